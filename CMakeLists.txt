@@ -23,6 +23,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
@@ -54,6 +56,7 @@ foreach(component control sim drivers daemon tools tests)
   endif()
 endforeach()
 
-install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/spray-rig
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/spray-rig
         FILES_MATCHING PATTERN "*.toml" PATTERN "*.dbc")
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+include(cmake/SprayPackaging.cmake)

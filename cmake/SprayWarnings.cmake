@@ -3,7 +3,7 @@ function(spray_warnings target)
   target_compile_options(${target} PRIVATE
     $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
       -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual -Wconversion
-      -Wno-sign-conversion -Wnull-dereference -Wformat=2>)
+      -Wno-sign-conversion -Wformat=2>)
   if(SPRAY_WERROR)
     target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
   endif()

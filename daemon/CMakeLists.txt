@@ -1,11 +1,15 @@
 # The daemon: configuration, real-time loop, supervisor, wiring of control + drivers + sim.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
-  add_subdirectory(dds)
-endif()
+add_subdirectory(dds)
+add_subdirectory(alloc)
 
 spray_library(spray_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}
-  PUBLIC_LIBS spray_control spray_sim spray_drivers tomlplusplus::tomlplusplus
-              spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::LIBSYSTEMD)
+  PUBLIC_LIBS spray_control spray_sim spray_sim_nodes spray_drivers spray_dds tomlplusplus::tomlplusplus
+              CLI11::CLI11 nlohmann_json::nlohmann_json
+              spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::LIBSYSTEMD
+  TEST_LIBS spray_alloc_counter)
+
+target_compile_definitions(spray_daemon PRIVATE SPRAY_VERSION="${PROJECT_VERSION}"
+  SPRAY_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plot/plot_telemetry.py")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/spray_rigd_main.cpp)
   add_executable(spray-rigd app/spray_rigd_main.cpp)
@@ -15,4 +19,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/spray_rigd_main.cpp)
     target_link_libraries(spray-rigd PRIVATE spray_dds)
   endif()
   install(TARGETS spray-rigd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+endif()
+if(TARGET spray-rigd)
+  target_link_libraries(spray-rigd PRIVATE spray_alloc_counter)
+  target_compile_definitions(spray-rigd PRIVATE SPRAY_VERSION="${PROJECT_VERSION}")
 endif()

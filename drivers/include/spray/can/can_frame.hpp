@@ -12,6 +12,7 @@ struct CanFrame {
   uint8_t dlc = 0;            // 0..8
   std::array<uint8_t, 8> data{};
   int64_t timestamp_ns = 0;   // receive time, CLOCK_MONOTONIC-compatible (0 if unknown)
+  bool remote = false;        // remote transmission request (RTR): no data, dlc = requested length
 };
 
 }  // namespace spray::can

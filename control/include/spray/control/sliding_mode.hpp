@@ -1,0 +1,93 @@
+#pragma once
+// The two sliding-mode laws of paper 002 for Rig A (integrating DC-motor valve with dead zone and
+// direction-dependent delay). Both own a delayed-state observer (002 eq. 3) and output a motor
+// voltage. Sliding surface s = x̂ − x̂_d (eq. 5), x̂_d from the set point through the inverse map.
+//   law 1 "smc1" (eq. 4):      u = −(1/K_m)(u_d sign(s) + a s)
+//   law 2 "smc2" (eq. 16/19):  u = −(1/K_m)(E (x(t−h) − x̂(t−ĥ)) + u_d sign(s) + a s)
+// Chattering trade-off: with boundary_layer_deg = 0 (the paper) sign(s) switches every cycle at
+// 1 kHz once on the surface; with u_d/K_m below the dead zone that chatter is absorbed by the
+// valve (but leaves an offset band), above it the motor buzzes. A boundary layer φ > 0 replaces
+// sign(s) by sat(s/φ): no chatter, but inside |s| < φ the command is proportional and falls into
+// the dead zone sooner, so the valve stops in a wider band (steady offset grows with φ).
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "spray/control/delayed_state_observer.hpp"
+#include "spray/control/pressure_controller.hpp"
+#include "spray/control/valve_map.hpp"
+
+namespace spray::control {
+
+struct SlidingModeParams {
+  // K_m, c0, c1, E, ĥ (fixed or h_hat_open_s/h_hat_close_s + follow_direction), h_max, dt.
+  DelayedStateObserverParams observer{};
+  ValveMapParams map{};
+  double a_per_s = 5.85;           // a, 002 §6
+  double u_d_v = 4.0;              // u_d, 002 Table 1
+  double u_max_v = 12.0;           // saturation ±u_max (rigs.md: 12 V rig)
+  double boundary_layer_deg = 0.0; // φ; 0 = pure sign() as in the paper
+  // Add c0·sign(u) so that f_d(u') = u wherever |u| ≥ c1 − c0 (exact inverse of 002 eq. 2).
+  bool dead_zone_compensation = false;
+  // Observer fed from ControlInput::p_raw_bar instead of the filtered p_bar (no filter lag added
+  // to the plant delay, but the pump ripple enters law 2's E-term directly).
+  bool observer_uses_raw_pressure = false;
+};
+
+// Design conditions of 002 that the paper's own Table 1 numbers do not all meet (rigs.md):
+// they are reported, not enforced.
+struct SlidingModeDesignCheck {
+  double switching_amplitude_v = 0.0;  // u_d/K_m: size of the discontinuous term of u
+  bool overcomes_dead_zone = false;    // §4: u_d/K_m > c1
+  bool theorem2_gain = false;          // Theorem 2: u_d > K_m c0
+  double m1 = 0.0;                     // eq. 17: u_d = m1 + K_m c1
+  bool m1_positive = false;            // eq. 18: m1 > 0 (law 2)
+  std::optional<std::string> theorem1; // observer gain vs π/(2 h_max), see stability.hpp
+  // One human-readable line per unmet condition (empty when all hold).
+  std::vector<std::string> warnings() const;
+};
+// Throws std::invalid_argument if K_m ≤ 0.
+SlidingModeDesignCheck check_sliding_mode_design(const SlidingModeParams& p);
+
+class SlidingModeLaw : public PressureController {
+ public:
+  ControlOutput step(const ControlInput& in) override;
+  // Bumpless: the next step() initialises x̂ and its whole history from the measured pressure,
+  // so s starts from the true (delayed) state instead of a stale estimate. u0 is not needed: the
+  // observer is fed ControlInput::u_applied_prev from then on.
+  void reset(double u0) override;
+  OutputKind output_kind() const override { return OutputKind::MotorVoltage; }
+
+  const DelayedStateObserver& observer() const noexcept { return observer_; }
+  const ValveMap& map() const noexcept { return map_; }
+  const SlidingModeParams& params() const noexcept { return p_; }
+
+ protected:
+  enum class Variant { kLaw1, kLaw2 };
+  // Throws std::invalid_argument naming the offending parameter.
+  SlidingModeLaw(Variant variant, const SlidingModeParams& p);
+
+ private:
+  Variant variant_;
+  SlidingModeParams p_;
+  ValveMap map_;
+  DelayedStateObserver observer_;
+  bool init_pending_ = true;
+};
+
+// 002 eq. 4.
+class SlidingModeLaw1 final : public SlidingModeLaw {
+ public:
+  explicit SlidingModeLaw1(const SlidingModeParams& p) : SlidingModeLaw(Variant::kLaw1, p) {}
+  std::string_view name() const override { return "smc1"; }
+};
+
+// 002 eq. 16/19. The paper runs it with ĥ = 0 (set observer.h_hat_s = 0).
+class SlidingModeLaw2 final : public SlidingModeLaw {
+ public:
+  explicit SlidingModeLaw2(const SlidingModeParams& p) : SlidingModeLaw(Variant::kLaw2, p) {}
+  std::string_view name() const override { return "smc2"; }
+};
+
+}  // namespace spray::control

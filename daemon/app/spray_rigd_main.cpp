@@ -1,0 +1,73 @@
+// spray-rigd: boom-pressure / dose-rate control daemon. main() only parses the command line;
+// daemon_app.cpp wires the control library, the CAN drivers, the simulated rig or a recorded log,
+// DDS and systemd together.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+
+#include "spray/can/dbc.hpp"
+#include "spray/daemon/config_document.hpp"
+#include "spray/daemon/daemon_app.hpp"
+#include "spray/daemon/supervisor.hpp"
+
+#ifndef SPRAY_VERSION
+#define SPRAY_VERSION "0.0.0"
+#endif
+
+using namespace spray;
+using namespace spray::daemon;
+
+int main(int argc, char** argv) {
+  DaemonOptions o;
+  CLI::App app{"spray-rigd: boom-pressure and dose-rate control daemon for agricultural sprayers"};
+  app.add_option("--config,-c", o.config, "rig configuration (TOML)")->required();
+  app.add_flag("--sim", o.sim, "run against the simulated rig on an in-process CAN bus");
+  app.add_option("--replay", o.replay, "replay a candump -L log in simulated time");
+  app.add_option("--can", o.can, "CAN interface (overrides can.interface)");
+  app.add_option("--time", o.time_mode, "simulated (as fast as possible) or real (1 kHz wall clock)")
+      ->check(CLI::IsMember({"simulated", "real"}));
+  app.add_option("--scenario", o.scenario, "scenario file (config/scenarios/*.toml)");
+  app.add_option("--duration", o.duration_s, "seconds to run (default: the scenario's length)");
+  app.add_option("--controller", o.controller, "pi, pi-split, gain-scheduled, fuzzy-pid, pid, smc1, smc2");
+  app.add_option("--set", o.sets, "override a config value: dotted.key=value (repeatable)");
+  app.add_flag("--check-config", o.check_config, "validate the configuration and exit");
+  app.add_option("--telemetry-csv", o.telemetry_csv, "write telemetry (decimated) as CSV");
+  app.add_option("--report", o.report, "write the run report as JSON");
+  app.add_option("--plot", o.plot, "PNG of set point, pressure, valve command and speed (needs --telemetry-csv)");
+  app.add_option("--record-can", o.record_can, "--sim: record the bus as a candump -L log");
+  app.add_option("--replay-commands", o.replay_commands, "--replay: write the commands it would send");
+  app.add_option("--status-period", o.status_period_s, "seconds between console status lines (0: none)");
+  app.add_flag("--quiet,-q", o.quiet, "no periodic status lines");
+  app.add_flag("--fault-table", o.fault_table, "print the supervisor's fault table (Markdown) and exit");
+  app.set_version_flag("--version", SPRAY_VERSION);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+  if (o.fault_table) {
+    std::fputs(supervisor_fault_table_markdown().c_str(), stdout);
+    return 0;
+  }
+  if (o.sim && !o.replay.empty()) {
+    std::fprintf(stderr, "spray-rigd: --sim and --replay exclude each other\n");
+    return 2;
+  }
+  try {
+    return run_daemon(o).exit_code;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "spray-rigd: configuration error: %s\n", e.what());
+    return 2;
+  } catch (const can::DbcError& e) {
+    std::fprintf(stderr, "spray-rigd: DBC error: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "spray-rigd: invalid setting: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "spray-rigd: %s\n", e.what());
+    return 1;
+  }
+}

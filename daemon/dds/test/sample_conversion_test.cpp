@@ -1,0 +1,114 @@
+#include "spray/dds/sample_conversion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "spray/daemon/fault_ids.hpp"
+
+namespace spray::daemon {
+namespace {
+
+ShortName name(std::string_view s) {
+  ShortName n{};
+  std::memcpy(n.data(), s.data(), std::min(s.size(), n.size() - 1));
+  return n;
+}
+
+TEST(SampleConversion, TelemetryRoundTripsEveryField) {
+  TelemetrySample s;
+  s.t_ns = 1'234'567'890;
+  s.p_raw_bar = 3.1;
+  s.p_filt_bar = 3.0;
+  s.p_set_bar = 3.2;
+  s.p_true_bar = 2.9;
+  s.speed_mps = 2.0;
+  s.speed_filt_mps = 1.9;
+  s.target_rate_lpha = 200;
+  s.applied_rate_lpha = 198;
+  s.valve_cmd_v = -4;
+  s.observer_x_deg = 70.1;
+  s.observer_xd_deg = 70.3;
+  s.measured_x_deg = 69.9;
+  s.sections_cmd_mask = 0xf;
+  s.sections_fb_mask = 0x7;
+  s.active_faults = fault_bit(FaultId::OffRate);
+  s.state = 1;
+  s.setpoint_status = 2;
+  s.controller = name("smc2");
+  spray_rig_Telemetry d{};
+  to_dds(s, "rig-a", d);
+  EXPECT_STREQ(d.rig_id, "rig-a");
+  TelemetrySample back;
+  from_dds(d, back);
+  EXPECT_EQ(back.t_ns, s.t_ns);
+  EXPECT_EQ(back.p_true_bar, s.p_true_bar);
+  EXPECT_EQ(back.valve_cmd_v, s.valve_cmd_v);
+  EXPECT_EQ(back.measured_x_deg, s.measured_x_deg);
+  EXPECT_EQ(back.sections_fb_mask, s.sections_fb_mask);
+  EXPECT_EQ(back.active_faults, s.active_faults);
+  EXPECT_EQ(back.setpoint_status, 2);
+  EXPECT_EQ(view(back.controller), "smc2");
+}
+
+TEST(SampleConversion, StatusListsEveryFaultWithActiveFlagCountAndStateName) {
+  StatusSnapshot s;
+  s.state = static_cast<uint8_t>(SupervisorState::Holding);
+  s.active_faults = fault_bit(FaultId::SpeedBelowMinimum);
+  s.fault_counts[static_cast<std::size_t>(FaultId::SpeedBelowMinimum)] = 3;
+  s.cycles = 1000;
+  s.target_rate_lpha = 250;
+  s.controller = name("pi");
+  s.last_command.sequence = 99;
+  s.last_command.accepted = false;
+  std::strcpy(s.last_command.reason.data(), "nope");
+  spray_rig_Status d{};
+  to_dds(s, {"rig-a", "config/rig-a.toml#abcd", "0.1.0"}, d);
+  EXPECT_STREQ(d.rig_id, "rig-a");
+  EXPECT_STREQ(d.state_name, "holding");
+  ASSERT_EQ(d.fault_count, kFaultCount);
+  const auto i = static_cast<std::size_t>(FaultId::SpeedBelowMinimum);
+  EXPECT_STREQ(d.faults[i].name, "speed_below_minimum");
+  EXPECT_TRUE(d.faults[i].active);
+  EXPECT_EQ(d.faults[i].count, 3u);
+  EXPECT_FALSE(d.faults[0].active);
+  EXPECT_STREQ(d.faults[0].name, "pressure_stale");
+  EXPECT_EQ(d.cycles, 1000u);
+  EXPECT_EQ(d.target_rate_lpha, 250);
+  EXPECT_STREQ(d.controller, "pi");
+  EXPECT_STREQ(d.config_identity, "config/rig-a.toml#abcd");
+  EXPECT_STREQ(d.version, "0.1.0");
+  EXPECT_EQ(d.last_command.sequence_no, 99u);
+  EXPECT_FALSE(d.last_command.accepted);
+  EXPECT_STREQ(d.last_command.reason, "nope");
+}
+
+TEST(SampleConversion, CommandRoundTripsAndKeepsUnknownKindNumber) {
+  OperatorCommand c;
+  c.kind = OperatorCommand::Kind::SelectController;
+  c.sequence = 5;
+  c.controller = name("smc1");
+  spray_rig_Command d{};
+  to_dds(c, "rig-b", d);
+  EXPECT_EQ(d.kind, spray_rig_SELECT_CONTROLLER);
+  OperatorCommand back;
+  from_dds(d, back);
+  EXPECT_EQ(back.kind, c.kind);
+  EXPECT_EQ(back.sequence, 5u);
+  EXPECT_EQ(view(back.controller), "smc1");
+  const int unknown_kind = 9;  // as a peer with a newer IDL could send
+  std::memcpy(&d.kind, &unknown_kind, sizeof d.kind);
+  from_dds(d, back);
+  EXPECT_EQ(static_cast<unsigned>(back.kind), 9u);
+}
+
+TEST(SampleConversion, BoundedCopyTruncatesAndTerminates) {
+  char buf[4];
+  copy_bounded(buf, "abcdef");
+  EXPECT_STREQ(buf, "abc");
+  EXPECT_EQ(bounded_view("abcd", 4), "abcd");  // a full array without NUL stays in bounds
+}
+
+}  // namespace
+}  // namespace spray::daemon

@@ -1,0 +1,134 @@
+#pragma once
+// One control cycle, the same on the vehicle, against the in-process simulated rig and on a
+// replayed field log: read the bus, filter, compute the set point, let the supervisor decide,
+// run the active law, shape the output, command the valve and sections, hand telemetry on.
+// Called from the loop thread only. No allocation, no locks, no I/O, no DDS, no logging.
+#include <cstdint>
+#include <vector>
+
+#include "spray/control/actuator_shaping.hpp"
+#include "spray/control/pressure_filters.hpp"
+#include "spray/control/setpoint.hpp"
+#include "spray/control/speed_filter.hpp"
+#include "spray/daemon/controller_bank.hpp"
+#include "spray/daemon/cycle_scheduler.hpp"
+#include "spray/daemon/loop_channels.hpp"
+#include "spray/daemon/rig_io.hpp"
+#include "spray/daemon/supervisor.hpp"
+
+namespace spray::daemon {
+
+enum class ActuatorKind : uint8_t { MotorVoltage, TimeProportioning };
+
+struct OperatorLimits {
+  double min_rate_lpha = 20.0, max_rate_lpha = 600.0;
+  double min_manual_bar = 0.5, max_manual_bar = 6.5;
+};
+
+struct ControlLoopConfig {
+  double rate_hz = 1000.0;
+  control::PressureFilterParams filters{};
+  control::SpeedFilterParams speed_filter{};
+  control::SetpointParams setpoint{};
+  ActuatorKind actuator = ActuatorKind::MotorVoltage;
+  control::MotorVoltageShaperParams motor{};
+  control::TimeProportioningParams time_proportioning{};
+  std::vector<int> nozzles_per_section{3, 3, 3, 3};
+  double target_rate_lpha = 200.0;   // at start-up
+  bool spray_on_at_start = true;
+  OperatorLimits limits{};
+  double telemetry_rate_hz = 100.0;
+  double status_rate_hz = 2.0;
+};
+
+// The operator's (or task controller's) intent, as the loop holds it.
+struct OperatorState {
+  bool spray_on = true;
+  bool manual = false;               // manual pressure set point instead of rate control
+  double target_rate_lpha = 200.0;
+  double manual_pressure_bar = 0.0;
+  uint32_t sections_mask = 0xFFFFFFFFu;  // sections the operator wants open
+};
+
+// What the last cycle did (for the simulator runner's metrics and for tests).
+struct CycleResult {
+  int64_t t_ns = 0;
+  double p_raw_bar = 0, p_filt_bar = 0, p_set_bar = 0;
+  double speed_mps = 0, speed_for_setpoint_mps = 0;
+  double applied_rate_lpha = 0;
+  double valve_cmd_v = 0;
+  bool valve_enabled = false;
+  bool controlling = false;          // the law ran this cycle
+  uint32_t sections_cmd_mask = 0;
+  control::SetpointStatus setpoint_status = control::SetpointStatus::NoSpeed;
+  control::ControlDiagnostics diag{};
+};
+
+class ControlLoop {
+ public:
+  ControlLoop(const ControlLoopConfig& config, ControllerBank& laws, Supervisor& supervisor,
+              RigIo& io, LoopChannels& channels);
+
+  // One cycle at tick.woke_ns (the loop's notion of now).
+  void cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept;
+
+  // Operator commands applied in the loop thread (scenario player, DDS via channels.commands).
+  CommandResult apply(const OperatorCommand& cmd) noexcept;
+  // Ground truth for telemetry when simulating (-1: unknown).
+  void set_truth(double p_true_bar) noexcept { p_true_bar_ = p_true_bar; }
+  // Loop statistics for the Status topic, set by the runner before each cycle.
+  void set_loop_stats(const CycleScheduler& sched, uint64_t heap_allocations) noexcept;
+  // Publish a status snapshot now (start-up, shutdown).
+  void publish_status(int64_t now_ns) noexcept;
+  // Safe stop: motor off, sections closed (SIGTERM, end of run).
+  void command_safe_stop(int64_t now_ns) noexcept;
+
+  const CycleResult& last() const noexcept { return last_; }
+  const OperatorState& operator_state() const noexcept { return op_; }
+  const Supervisor& supervisor() const noexcept { return supervisor_; }
+  const ControllerBank& laws() const noexcept { return laws_; }
+  uint64_t telemetry_dropped() const noexcept { return telemetry_dropped_; }
+  // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
+  void set_backpressure(bool on) noexcept { backpressure_ = on; }
+
+ private:
+  void push_telemetry() noexcept;
+  void fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept;
+  uint32_t valid_sections_mask() const noexcept;
+
+  ControlLoopConfig cfg_;
+  ControllerBank& laws_;
+  Supervisor& supervisor_;
+  RigIo& io_;
+  LoopChannels& ch_;
+  control::PressureFilterChain filter_;
+  control::SpeedFilter speed_filter_;
+  control::SetpointCalculator setpoint_;
+  control::MotorVoltageShaper motor_;
+  control::TimeProportioningShaper tp_;
+  double dt_s_;
+  OperatorState op_{};
+  CycleResult last_{};
+  bool have_pressure_ = false;
+  double p_raw_ = 0.0;
+  double speed_mps_ = 0.0;
+  bool have_speed_ = false;
+  double p_set_held_ = 0.0;
+  double u_applied_prev_ = 0.0;      // in the law's unit (V, or aperture %)
+  bool was_controlling_ = false;
+  double p_true_bar_ = -1.0;
+  int64_t telemetry_period_ns_, status_period_ns_;
+  int64_t next_telemetry_ns_ = 0, next_status_ns_ = 0;
+  uint32_t last_status_faults_ = 0;
+  SupervisorState last_status_state_ = SupervisorState::Starting;
+  CommandResult last_command_{};
+  bool command_changed_ = false;
+  uint64_t telemetry_dropped_ = 0;
+  bool backpressure_ = false;
+  // loop statistics mirrored into the Status topic
+  uint64_t cycles_ = 0, overruns_ = 0, skipped_ = 0, heap_allocations_ = 0;
+  double lat_p50_us_ = 0, lat_p99_us_ = 0, lat_max_us_ = 0;
+  std::array<SupervisorEvent, Supervisor::kEventCapacity> events_{};
+};
+
+}  // namespace spray::daemon

@@ -1,0 +1,47 @@
+#pragma once
+// spray-rigd as a library call: the whole daemon (configuration, bus, loop thread, io thread,
+// DDS, systemd notification, report) for one run. main() parses the command line into
+// DaemonOptions; tests and benchmarks call run_daemon() in-process.
+#include <atomic>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "spray/sim/sim_world.hpp"
+
+namespace spray::daemon {
+
+struct DaemonOptions {
+  std::string config;
+  bool sim = false;
+  std::string replay;
+  std::string can;
+  std::string time_mode;  // "", simulated, real
+  std::string scenario;
+  double duration_s = -1;
+  std::string controller;
+  std::vector<std::string> sets;
+  bool check_config = false;
+  std::string telemetry_csv, report, plot, record_can, replay_commands;
+  double status_period_s = -1;
+  bool quiet = false;
+  bool fault_table = false;
+  std::string own_node = "SprayRigD";  // DBC node name of this daemon
+  // In-process use (tests, benchmarks): called in the loop thread before every simulated cycle,
+  // to inject faults into the simulated rig at given times. Must not allocate.
+  std::function<void(double t_s, sim::SimWorld& world)> sim_script;
+  std::atomic<bool>* stop = nullptr;    // external stop flag; null: SIGINT/SIGTERM
+  bool print_summary = true;
+};
+
+struct DaemonOutcome {
+  int exit_code = 0;       // 0 ok, 3 real-time setup refused
+  nlohmann::json report;   // what --report writes
+};
+
+// Throws ConfigError, can::DbcError, std::invalid_argument (bad settings) or
+// std::runtime_error (bus, files) before the loop starts.
+DaemonOutcome run_daemon(const DaemonOptions& options);
+
+}  // namespace spray::daemon

@@ -1,0 +1,362 @@
+#include "spray/daemon/control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+namespace spray::daemon {
+namespace {
+
+template <std::size_t N>
+void copy_name(std::array<char, N>& out, std::string_view in) noexcept {
+  const std::size_t n = std::min(in.size(), N - 1);
+  std::memcpy(out.data(), in.data(), n);
+  out[n] = '\0';
+}
+
+CommandResult result(uint32_t seq, bool ok, std::string_view reason) noexcept {
+  CommandResult r{};
+  r.sequence = seq;
+  r.accepted = ok;
+  copy_name(r.reason, reason);
+  return r;
+}
+
+uint32_t all_sections(const std::vector<int>& nozzles_per_section) noexcept {
+  const std::size_t n = std::min<std::size_t>(nozzles_per_section.size(), 32);
+  return n >= 32 ? 0xFFFFFFFFu : ((1u << n) - 1u);
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
+                         Supervisor& supervisor, RigIo& io, LoopChannels& channels)
+    : cfg_(config),
+      laws_(laws),
+      supervisor_(supervisor),
+      io_(io),
+      ch_(channels),
+      filter_(config.filters),
+      speed_filter_(config.speed_filter),
+      setpoint_(config.setpoint),
+      motor_(config.motor),
+      tp_(config.time_proportioning),
+      dt_s_(1.0 / config.rate_hz),
+      telemetry_period_ns_(static_cast<int64_t>(1e9 / std::max(config.telemetry_rate_hz, 1e-3))),
+      status_period_ns_(static_cast<int64_t>(1e9 / std::max(config.status_rate_hz, 1e-3))) {
+  op_.spray_on = config.spray_on_at_start;
+  op_.target_rate_lpha = config.target_rate_lpha;
+  op_.sections_mask = all_sections(config.nozzles_per_section);
+  if (cfg_.actuator == ActuatorKind::TimeProportioning)
+    u_applied_prev_ = config.time_proportioning.initial_aperture_pct;
+  last_command_ = result(0, true, "no command yet");
+}
+
+uint32_t ControlLoop::valid_sections_mask() const noexcept {
+  return all_sections(cfg_.nozzles_per_section);
+}
+
+CommandResult ControlLoop::apply(const OperatorCommand& cmd) noexcept {
+  using K = OperatorCommand::Kind;
+  CommandResult r = result(cmd.sequence, true, "ok");
+  switch (cmd.kind) {
+    case K::TargetRate:
+      if (!std::isfinite(cmd.value) || cmd.value < cfg_.limits.min_rate_lpha ||
+          cmd.value > cfg_.limits.max_rate_lpha) {
+        r = result(cmd.sequence, false, "target rate outside the configured limits");
+        break;
+      }
+      op_.target_rate_lpha = cmd.value;
+      op_.manual = false;
+      break;
+    case K::AutoRate:
+      op_.manual = false;
+      break;
+    case K::SprayOnOff:
+      op_.spray_on = cmd.value != 0.0;
+      break;
+    case K::ManualPressure:
+      if (!std::isfinite(cmd.value) || cmd.value < cfg_.limits.min_manual_bar ||
+          cmd.value > cfg_.limits.max_manual_bar) {
+        r = result(cmd.sequence, false, "manual pressure outside the configured limits");
+        break;
+      }
+      op_.manual = true;
+      op_.manual_pressure_bar = cmd.value;
+      break;
+    case K::Sections:
+      if ((cmd.sections_mask & ~valid_sections_mask()) != 0u) {
+        r = result(cmd.sequence, false, "sections mask names sections this boom does not have");
+        break;
+      }
+      op_.sections_mask = cmd.sections_mask;
+      break;
+    case K::SelectController: {
+      const std::size_t len = ::strnlen(cmd.controller.data(), cmd.controller.size());
+      const std::string_view name(cmd.controller.data(), len);
+      const std::size_t before = laws_.active_index();
+      if (const std::string_view why = laws_.select(name); !why.empty()) {
+        r = result(cmd.sequence, false, why);
+        break;
+      }
+      if (laws_.active_index() != before) was_controlling_ = false;  // bumpless restart
+      break;
+    }
+  }
+  last_command_ = r;
+  command_changed_ = true;
+  return r;
+}
+
+void ControlLoop::set_loop_stats(const CycleScheduler& sched, uint64_t heap_allocations) noexcept {
+  cycles_ = sched.cycles();
+  overruns_ = sched.overruns();
+  skipped_ = sched.skipped();
+  heap_allocations_ = heap_allocations;
+  // Percentiles scan the histogram: only when a status is due soon enough to matter.
+  if (cycles_ % 100 == 0) {
+    const auto& h = sched.wake_latency();
+    lat_p50_us_ = static_cast<double>(h.percentile_ns(0.5)) * 1e-3;
+    lat_p99_us_ = static_cast<double>(h.percentile_ns(0.99)) * 1e-3;
+    lat_max_us_ = static_cast<double>(h.max_ns()) * 1e-3;
+  }
+}
+
+void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept {
+  const int64_t now = tick.woke_ns;
+  ch_.loop_alive.fetch_add(1, std::memory_order_relaxed);
+
+  // Commands handed over by the io thread (already range-checked there, checked again here).
+  OperatorCommand cmd{};
+  while (ch_.commands.try_dequeue(cmd)) {
+    const CommandResult r = apply(cmd);
+    ch_.results.try_enqueue(r);
+  }
+  CommandResult refused{};
+  while (ch_.rejected.try_dequeue(refused)) {
+    last_command_ = refused;
+    command_changed_ = true;
+  }
+
+  // 1. Bus.
+  const RigInputs& in = io_.poll(now);
+  if (in.pressure_new) {
+    if (!have_pressure_) filter_.reset(in.pressure_bar);
+    p_raw_ = in.pressure_bar;
+    have_pressure_ = true;
+  }
+  // The filter runs at the loop rate; a missing sample is held (zero-order hold) meanwhile.
+  const double p_filt = have_pressure_ ? filter_.step(p_raw_) : 0.0;
+  if (in.speed) {
+    speed_mps_ = in.speed->speed_mps;
+    have_speed_ = true;
+  }
+  const double v_est =
+      have_speed_ ? speed_filter_.update(speed_mps_, dt_s_).speed_mps : 0.0;
+
+  // 2. Set point: from rate and filtered speed (000 eq. 1), or manual.
+  control::SetpointResult sp{};
+  if (op_.manual) {
+    sp.p_set_bar = std::clamp(op_.manual_pressure_bar, cfg_.limits.min_manual_bar,
+                              cfg_.limits.max_manual_bar);
+    sp.p_raw_bar = sp.p_set_bar;
+    sp.status = control::SetpointStatus::Ok;
+  } else {
+    sp = setpoint_.compute(op_.target_rate_lpha, v_est);
+  }
+  const double applied_rate = setpoint_.applied_rate_lpha(p_filt, v_est);
+
+  // 3. Supervisor.
+  const uint32_t sections_fb = in.sections_fb_mask;
+  SupervisorInputs si{};
+  si.now_ns = now;
+  si.pressure_valid = in.pressure_valid;
+  si.pressure_age_ns = in.pressure_age_ns;
+  si.pressure_filtered_bar = p_filt;
+  si.speed_valid = in.speed_valid;
+  si.speed_age_ns = in.speed_age_ns;
+  si.speed_mps = v_est;
+  si.valve_heartbeat_age_ns = in.valve_heartbeat_age_ns;
+  si.sections_cmd_mask = last_.sections_cmd_mask;
+  si.sections_fb_mask = sections_fb;
+  si.bus_state = in.bus_state;
+  si.overrun_streak = overrun_streak;
+  si.applied_rate_lpha = op_.manual ? 0.0 : applied_rate;
+  si.target_rate_lpha = op_.manual ? 0.0 : op_.target_rate_lpha;
+  si.spray_requested = op_.spray_on;
+  const SupervisorDecision& d = supervisor_.step(si);
+
+  double p_set = sp.p_set_bar;
+  if (d.hold_setpoint) p_set = p_set_held_;
+  else p_set_held_ = p_set;
+
+  // 4. Law and actuator.
+  control::PressureController& law = laws_.active();
+  control::ControlOutput out{};
+  double volts = 0.0;
+  bool enable = false;
+  const bool control_now = d.allow_control && have_pressure_;
+  if (control_now) {
+    if (!was_controlling_) law.reset(u_applied_prev_);  // bumpless (re)start
+    out = law.step({dt_s_, p_set, p_filt, p_raw_, u_applied_prev_});
+    if (cfg_.actuator == ActuatorKind::TimeProportioning) {
+      const auto tp = tp_.shape(out.u, dt_s_);
+      volts = tp.voltage_v;
+      u_applied_prev_ = tp.aperture_estimate_pct;
+    } else {
+      volts = motor_.shape(out.u, dt_s_);
+      u_applied_prev_ = volts;
+    }
+    enable = true;
+  } else if (d.drive_to_relief) {
+    volts = d.relief_voltage_v;
+    enable = true;
+    if (cfg_.actuator == ActuatorKind::TimeProportioning) {
+      const auto tp = tp_.shape(volts > 0 ? 100.0 : 0.0, dt_s_);
+      volts = tp.voltage_v;
+      u_applied_prev_ = tp.aperture_estimate_pct;
+    } else {
+      motor_.reset(volts);
+      u_applied_prev_ = volts;
+    }
+  } else {
+    // Motor stop: hold the valve where it is.
+    volts = 0.0;
+    enable = false;
+    if (cfg_.actuator == ActuatorKind::TimeProportioning) {
+      u_applied_prev_ = tp_.aperture_estimate_pct();
+      tp_.reset(u_applied_prev_);
+    } else {
+      motor_.reset(0.0);
+      u_applied_prev_ = 0.0;
+    }
+  }
+  was_controlling_ = control_now;
+
+  const uint32_t sections =
+      d.close_sections || !op_.spray_on ? 0u : (op_.sections_mask & valid_sections_mask());
+  io_.send_valve(volts, enable);
+  io_.send_sections(sections, now);
+  can::RigStatus rs{};
+  rs.set_point_bar = p_set;
+  rs.measured_bar = p_filt;
+  rs.target_rate_lpha = op_.manual ? 0.0 : op_.target_rate_lpha;
+  rs.controller_state = static_cast<uint8_t>(d.state);
+  rs.fault_bits = static_cast<uint16_t>(d.active_faults & 0xFFFu);
+  io_.send_status(rs, now);
+
+  // 5. Record.
+  last_.t_ns = now;
+  last_.p_raw_bar = p_raw_;
+  last_.p_filt_bar = p_filt;
+  last_.p_set_bar = p_set;
+  last_.speed_mps = speed_mps_;
+  last_.speed_for_setpoint_mps = v_est;
+  last_.applied_rate_lpha = sections != 0u ? applied_rate : 0.0;
+  last_.valve_cmd_v = volts;
+  last_.valve_enabled = enable;
+  last_.controlling = control_now;
+  last_.sections_cmd_mask = sections;
+  last_.setpoint_status = sp.status;
+  last_.diag = out.diag;
+
+  const std::size_t n_events = supervisor_.drain_events(events_);
+  for (std::size_t i = 0; i < n_events; ++i) ch_.events.try_enqueue(events_[i]);
+
+  if (now >= next_telemetry_ns_) {
+    // On the period grid, so the decimated rate is exact.
+    next_telemetry_ns_ = next_telemetry_ns_ == 0 ? now + telemetry_period_ns_
+                                                 : std::max(next_telemetry_ns_ + telemetry_period_ns_, now);
+    push_telemetry();
+  }
+  const bool changed = d.active_faults != last_status_faults_ ||
+                       d.state != last_status_state_ || command_changed_;
+  if (now >= next_status_ns_ || changed) publish_status(now);
+}
+
+void ControlLoop::push_telemetry() noexcept {
+  const SupervisorDecision& d = supervisor_.decision();
+  TelemetrySample s{};
+  s.t_ns = last_.t_ns;
+  s.p_raw_bar = last_.p_raw_bar;
+  s.p_filt_bar = last_.p_filt_bar;
+  s.p_set_bar = last_.p_set_bar;
+  s.p_true_bar = p_true_bar_;
+  s.speed_mps = last_.speed_mps;
+  s.speed_filt_mps = last_.speed_for_setpoint_mps;
+  s.target_rate_lpha = op_.manual ? 0.0 : op_.target_rate_lpha;
+  s.applied_rate_lpha = last_.applied_rate_lpha;
+  s.valve_cmd_v = last_.valve_cmd_v;
+  s.observer_x_deg = std::isfinite(last_.diag.observer_x_deg) ? last_.diag.observer_x_deg : 0.0;
+  s.observer_xd_deg = std::isfinite(last_.diag.observer_xd_deg) ? last_.diag.observer_xd_deg : 0.0;
+  s.measured_x_deg = std::isfinite(last_.diag.measured_x_deg) ? last_.diag.measured_x_deg : 0.0;
+  s.sections_cmd_mask = last_.sections_cmd_mask;
+  s.sections_fb_mask = io_.inputs().sections_fb_mask;
+  s.active_faults = d.active_faults;
+  s.state = static_cast<uint8_t>(d.state);
+  s.setpoint_status = static_cast<uint8_t>(last_.setpoint_status);
+  copy_name(s.controller, laws_.active().name());
+  if (ch_.telemetry.try_enqueue(s)) return;
+  if (backpressure_) {
+    // Simulated time: the consumer decides the pace; nothing real is waiting on this loop.
+    while (!ch_.telemetry.try_enqueue(s) && !ch_.stop.load(std::memory_order_relaxed))
+      std::this_thread::yield();
+    return;
+  }
+  ++telemetry_dropped_;
+  ch_.telemetry_dropped.fetch_add(1, std::memory_order_relaxed);
+}
+
+void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept {
+  const SupervisorDecision& d = supervisor_.decision();
+  s.t_ns = now_ns;
+  s.state = static_cast<uint8_t>(d.state);
+  s.active_faults = d.active_faults;
+  const auto& counts = supervisor_.fault_counts();
+  for (std::size_t i = 0; i < counts.size() && i < s.fault_counts.size(); ++i)
+    s.fault_counts[i] = counts[i];
+  s.transitions = supervisor_.transitions();
+  s.cycles = cycles_;
+  s.overruns = overruns_;
+  s.skipped_cycles = skipped_;
+  s.latency_p50_us = lat_p50_us_;
+  s.latency_p99_us = lat_p99_us_;
+  s.latency_max_us = lat_max_us_;
+  s.loop_heap_allocations = heap_allocations_;
+  const can::CanBusStats& bs = io_.bus().stats();
+  s.can_rx = bs.rx_frames;
+  s.can_tx = bs.tx_frames;
+  s.can_tx_dropped = bs.tx_dropped;
+  s.can_error_frames = bs.error_frames;
+  s.can_bus_off = bs.bus_off;
+  s.can_reopens = bs.reopens;
+  s.decode_rejects = io_.decode_rejects();
+  s.can_state = static_cast<uint8_t>(io_.bus().state());
+  s.target_rate_lpha = op_.target_rate_lpha;
+  s.p_set_bar = last_.p_set_bar;
+  s.spray_on = op_.spray_on;
+  s.manual_pressure = op_.manual;
+  copy_name(s.controller, laws_.active().name());
+  s.last_command = last_command_;
+}
+
+void ControlLoop::publish_status(int64_t now_ns) noexcept {
+  StatusSnapshot s{};
+  fill_status(s, now_ns);
+  ch_.status.try_enqueue(s);  // full: the io thread is behind; the next one carries the news
+  next_status_ns_ = now_ns + status_period_ns_;
+  last_status_faults_ = s.active_faults;
+  last_status_state_ = static_cast<SupervisorState>(s.state);
+  command_changed_ = false;
+}
+
+void ControlLoop::command_safe_stop(int64_t now_ns) noexcept {
+  io_.send_valve(0.0, false);
+  io_.send_sections(0u, now_ns);
+  last_.valve_cmd_v = 0.0;
+  last_.valve_enabled = false;
+  last_.sections_cmd_mask = 0;
+}
+
+}  // namespace spray::daemon

@@ -1,0 +1,128 @@
+#include "spray/daemon/cosimulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace spray::daemon {
+
+void ScenarioOperator::drive(double t_s, ControlLoop& loop) noexcept {
+  const sim::ScenarioSample s = player_.at(t_s);
+  using K = OperatorCommand::Kind;
+  auto send = [&](K kind, double value, uint32_t mask = 0) {
+    OperatorCommand c{};
+    c.kind = kind;
+    c.value = value;
+    c.sections_mask = mask;
+    c.sequence = ++seq_;
+    loop.apply(c);
+  };
+  const bool manual = std::isfinite(s.p_set_bar);
+  const bool was_manual = !first_ && std::isfinite(prev_.p_set_bar);
+  if (manual && (first_ || !was_manual || s.p_set_bar != prev_.p_set_bar))
+    send(K::ManualPressure, s.p_set_bar);
+  if (!manual && std::isfinite(s.target_rate_l_per_ha) &&
+      (first_ || was_manual || s.target_rate_l_per_ha != prev_.target_rate_l_per_ha))
+    send(K::TargetRate, s.target_rate_l_per_ha);
+  if (first_ || s.sections != prev_.sections) {
+    OperatorCommand c{};
+    c.kind = K::Sections;
+    c.sequence = ++seq_;
+    c.sections_mask = s.sections;
+    // The scenario's "all sections" is every bit; narrow it to the boom's sections, since
+    // apply() rejects masks that name sections the boom does not have.
+    for (uint32_t bit = 31; bit > 0; --bit) {
+      c.sections_mask = s.sections & ((1u << bit) - 1u);
+      if (loop.apply(c).accepted) break;
+    }
+  }
+  if (first_ || s.spray_on != prev_.spray_on) send(K::SprayOnOff, s.spray_on ? 1.0 : 0.0);
+  prev_ = s;
+  first_ = false;
+}
+
+SimCoSimulation::SimCoSimulation(const sim::SimConfig& config, const can::DbcDatabase& db,
+                                 can::VirtualCanBus& hub, const sim::Scenario* scenario,
+                                 double duration_s, double dt_s)
+    : hub_(hub), world_(config, db, hub.endpoint("rig-sim"), scenario, duration_s, dt_s) {
+  if (scenario != nullptr) operator_.emplace(*scenario);
+}
+
+void SimCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept {
+  hub_.set_time_ns(now_ns);
+  if (script_) script_(world_.time_s(now_ns), world_);
+  world_.step(now_ns);
+  if (operator_) operator_->drive(world_.time_s(now_ns), loop);
+  loop.set_truth(world_.plant().true_pressure_bar());
+}
+
+void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexcept {
+  const OperatorState& op = loop.operator_state();
+  world_.record(now_ns, loop.last().p_set_bar, op.spray_on,
+                op.manual ? std::nan("") : op.target_rate_lpha);
+}
+
+ReplayBus::ReplayBus(std::vector<can::CandumpEntry> entries,
+                     std::vector<can::MessageRef> own_messages, std::size_t send_capacity) {
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+    return a.frame.timestamp_ns < b.frame.timestamp_ns;
+  });
+  for (const auto& e : entries) {
+    const bool own = std::any_of(own_messages.begin(), own_messages.end(),
+                                 [&](const can::MessageRef& m) { return m.matches(e.frame); });
+    (own ? recorded_ : input_).push_back(e.frame);
+  }
+  sent_.reserve(send_capacity);
+}
+
+int64_t ReplayBus::first_timestamp_ns() const noexcept {
+  int64_t t = input_.empty() ? 0 : input_.front().timestamp_ns;
+  if (!recorded_.empty()) t = std::min(t, recorded_.front().timestamp_ns);
+  return t;
+}
+
+int64_t ReplayBus::last_timestamp_ns() const noexcept {
+  int64_t t = input_.empty() ? 0 : input_.back().timestamp_ns;
+  if (!recorded_.empty()) t = std::max(t, recorded_.back().timestamp_ns);
+  return t;
+}
+
+can::SendResult ReplayBus::send(const can::CanFrame& frame) {
+  if (sent_.size() == sent_.capacity()) {
+    ++send_overflow_;
+    ++stats_.tx_dropped;
+    return can::SendResult::Dropped;
+  }
+  can::CanFrame f = frame;
+  f.timestamp_ns = now_ns_;
+  sent_.push_back(f);
+  ++stats_.tx_frames;
+  return can::SendResult::Ok;
+}
+
+std::size_t ReplayBus::receive(std::span<can::CanFrame> out) {
+  std::size_t n = 0;
+  while (n < out.size() && next_ < input_.size() && input_[next_].timestamp_ns <= now_ns_) {
+    out[n++] = input_[next_++];
+  }
+  stats_.rx_frames += n;
+  return n;
+}
+
+ReplayCoSimulation::ReplayCoSimulation(ReplayBus& bus, const sim::Scenario* scenario,
+                                       int64_t t0_ns)
+    : bus_(bus), t0_ns_(t0_ns) {
+  if (scenario != nullptr) operator_.emplace(*scenario);
+}
+
+void ReplayCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept {
+  bus_.set_time_ns(now_ns);
+  if (operator_) operator_->drive(static_cast<double>(now_ns - t0_ns_) * 1e-9, loop);
+}
+
+void ReplayCoSimulation::after_cycle(int64_t, const ControlLoop&) noexcept {}
+
+bool ReplayCoSimulation::finished(int64_t now_ns) const noexcept {
+  return now_ns > bus_.last_timestamp_ns();
+}
+
+}  // namespace spray::daemon

@@ -1,0 +1,320 @@
+#include "spray/daemon/daemon_app.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "spray/can/candump_log.hpp"
+#include "spray/can/dbc_parser.hpp"
+#include "spray/can/socketcan_bus.hpp"
+#include "spray/can/virtual_can_bus.hpp"
+#include "spray/daemon/config_document.hpp"
+#include "spray/daemon/control_loop.hpp"
+#include "spray/daemon/controller_bank.hpp"
+#include "spray/daemon/cosimulation.hpp"
+#include "spray/daemon/io_worker.hpp"
+#include "spray/daemon/loop_runner.hpp"
+#include "spray/daemon/process_stats.hpp"
+#include "spray/daemon/rig_config.hpp"
+#include "spray/daemon/rig_io.hpp"
+#include "spray/daemon/run_report.hpp"
+#include "spray/daemon/systemd_notifier.hpp"
+#include "spray/sim/scenario_toml.hpp"
+
+#ifndef SPRAY_VERSION
+#define SPRAY_VERSION "0.0.0"
+#endif
+#ifndef SPRAY_PLOT_SCRIPT
+#define SPRAY_PLOT_SCRIPT ""
+#endif
+
+namespace spray::daemon {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+}  // namespace
+
+
+
+// Kernel receive filters: every message of the DBC that another node sends.
+std::vector<can::CanFilter> receive_filters(const can::DbcDatabase& db, const std::string& own) {
+  std::vector<can::CanFilter> f;
+  for (const auto& m : db.messages) {
+    if (m.transmitter == own) continue;
+    f.push_back(m.extended ? can::CanFilter::ext_ignoring_source(m.id)
+                           : can::CanFilter::exact_std(m.id));
+  }
+  return f;
+}
+
+std::vector<can::MessageRef> own_messages(const can::DbcDatabase& db, const std::string& own) {
+  std::vector<can::MessageRef> out;
+  for (const auto& m : db.messages)
+    if (m.transmitter == own) out.push_back(can::resolve_message(m));
+  return out;
+}
+
+CommandLimits command_limits(const RigConfig& c, const ControllerBank& bank) {
+  CommandLimits l{};
+  l.target_rate_min_lpha = c.loop.limits.min_rate_lpha;
+  l.target_rate_max_lpha = c.loop.limits.max_rate_lpha;
+  l.nozzle_pressure_min_bar = c.loop.limits.min_manual_bar;
+  l.nozzle_pressure_max_bar = c.loop.limits.max_manual_bar;
+  l.pressure_hard_limit_bar = c.supervisor.hard_limit_bar;
+  l.section_count = static_cast<unsigned>(c.loop.nozzles_per_section.size());
+  l.controllers = bank.available_names();
+  return l;
+}
+
+DaemonOutcome run_daemon(const DaemonOptions& o) {
+  // --- configuration -------------------------------------------------------------------------
+  ConfigDocument doc = ConfigDocument::load_file(o.config);
+  for (const auto& s : o.sets) doc.apply_override(s);
+  if (!o.controller.empty()) doc.apply_override("controller.active=\"" + o.controller + "\"");
+  const RigConfig cfg = load_rig_config(doc);
+  const can::DbcDatabase db = can::load_dbc_file(cfg.dbc_path);
+  std::optional<sim::Scenario> scenario;
+  if (!o.scenario.empty()) scenario = sim::load_scenario_file(o.scenario);
+
+  const bool replay = !o.replay.empty();
+  const bool simulated_world = o.sim || replay;
+  const std::string time_mode = !o.time_mode.empty() ? o.time_mode
+                                : simulated_world    ? "simulated"
+                                                     : "real";
+  if (time_mode == "simulated" && !simulated_world)
+    throw std::invalid_argument("--time simulated needs --sim or --replay (a real bus runs in real time)");
+  double duration = o.duration_s;
+  if (duration < 0) duration = scenario ? scenario->duration_s : 0.0;
+
+  ControllerBank bank(cfg.controllers,
+                      cfg.loop.actuator == ActuatorKind::TimeProportioning
+                          ? control::OutputKind::AperturePercent
+                          : control::OutputKind::MotorVoltage,
+                      cfg.fuzzy_preload);
+  if (o.check_config) {
+    std::printf("%s: OK (%s, rig %s, controller %s, dbc %s with %zu messages)\n",
+                cfg.source.c_str(), cfg.identity.c_str(), cfg.rig_name.c_str(),
+                cfg.controllers.active.c_str(), cfg.dbc_path.c_str(), db.messages.size());
+    return {0, {}};
+  }
+
+  // --- the bus and what is on it ------------------------------------------------------------
+  const double dt_s = 1.0 / cfg.loop_rate_hz;
+  std::unique_ptr<can::VirtualCanBus> hub;
+  std::unique_ptr<can::CanBus> bus_owner;
+  can::CanBus* bus = nullptr;
+  std::unique_ptr<CycleHooks> hooks;
+  SimCoSimulation* simulation = nullptr;
+  ReplayBus* replay_bus = nullptr;
+  std::unique_ptr<can::LogRecorder> recorder;
+  int64_t t_start_ns = 0;
+  if (o.sim) {
+    hub = std::make_unique<can::VirtualCanBus>(4096);
+    bus = &hub->endpoint("spray-rigd");
+    auto s = std::make_unique<SimCoSimulation>(cfg.sim, db, *hub, scenario ? &*scenario : nullptr,
+                                               duration > 0 ? duration : 3600.0, dt_s);
+    if (o.sim_script) s->set_script(o.sim_script);
+    simulation = s.get();
+    hooks = std::move(s);
+    if (!o.record_can.empty()) {
+      const auto frames = static_cast<std::size_t>((duration > 0 ? duration : 60.0) * 2500.0) + 4096;
+      recorder = std::make_unique<can::LogRecorder>(o.record_can, "vcan0", frames);
+      hub->set_tap([r = recorder.get()](const can::CanFrame& f, std::string_view) { r->push(f); });
+    }
+  } else if (replay) {
+    auto entries = can::CandumpReader::read_all(o.replay);
+    if (entries.empty()) throw std::runtime_error(o.replay + ": no frames in the log");
+    auto rb = std::make_unique<ReplayBus>(std::move(entries), own_messages(db, o.own_node),
+                                          static_cast<std::size_t>(4 * 1024 * 1024));
+    replay_bus = rb.get();
+    // Start on the recording's cycle grid so frames land in the cycles they were sent in.
+    const int64_t period = static_cast<int64_t>(std::llround(1e9 / cfg.loop_rate_hz));
+    t_start_ns = (replay_bus->first_timestamp_ns() / period) * period;
+    hooks = std::make_unique<ReplayCoSimulation>(*replay_bus, scenario ? &*scenario : nullptr,
+                                                 t_start_ns);
+    bus_owner = std::move(rb);
+    bus = bus_owner.get();
+  } else {
+    can::SocketCanConfig sc{};
+    sc.interface = o.can.empty() ? cfg.can_interface : o.can;
+    sc.filters = receive_filters(db, o.own_node);
+    sc.rcvbuf_bytes = cfg.can_receive_buffer_kib * 1024;
+    bus_owner = std::make_unique<can::SocketCanBus>(sc);
+    bus = bus_owner.get();
+  }
+
+  // --- daemon parts --------------------------------------------------------------------------
+  LoopChannels channels(time_mode == "simulated" ? 1u << 14 : 8192);
+  Supervisor supervisor(cfg.supervisor);
+  RigIo io(db, cfg.io, *bus);
+  ControlLoop loop(cfg.loop, bank, supervisor, io, channels);
+  loop.set_backpressure(time_mode == "simulated");
+
+  std::unique_ptr<DdsBridge> dds;
+  std::optional<CommandValidator> validator;
+  if (cfg.dds.enabled) {
+    DdsSettings ds = cfg.dds;
+    ds.config_identity = cfg.identity;
+    ds.version = SPRAY_VERSION;
+    dds = std::make_unique<DdsBridge>(ds);
+    validator.emplace(command_limits(cfg, bank));
+  }
+  SystemdNotifier notifier;
+  IoWorkerConfig iw{};
+  iw.telemetry_csv = o.telemetry_csv;
+  iw.console_period_s = o.quiet ? 0.0 : (o.status_period_s >= 0 ? o.status_period_s : 1.0);
+  if (time_mode == "real" && cfg.rt.enabled) iw.fifo_priority = cfg.io_fifo_priority;
+  IoWorker worker(channels, iw, dds.get(), validator ? &*validator : nullptr, &notifier);
+  worker.start();
+
+  RunnerConfig rc{};
+  rc.period_ns = static_cast<int64_t>(std::llround(1e9 / cfg.loop_rate_hz));
+  rc.duration_s = duration;
+  rc.real_time = time_mode == "real" && cfg.rt.enabled;
+  rc.rt = cfg.rt;
+  rc.overrun = cfg.overrun;
+
+  std::unique_ptr<Clock> clock;
+  if (time_mode == "simulated")
+    clock = std::make_unique<SimulatedClock>(t_start_ns);
+  else
+    clock = std::make_unique<MonotonicClock>();
+
+  spdlog::info("spray-rigd {}: {} ({}), controller {}, {} time, {}{}", SPRAY_VERSION,
+               cfg.rig_name, cfg.identity, bank.active().name(), time_mode,
+               o.sim ? "simulated rig on an in-process CAN bus"
+                     : replay ? "replaying " + o.replay : "CAN " + (o.can.empty() ? cfg.can_interface : o.can),
+               duration > 0 ? fmt::format(", {} s", duration) : std::string());
+
+  std::atomic<bool>& stop = o.stop != nullptr ? *o.stop : g_stop;
+  if (o.stop == nullptr) {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+  }
+  WatchdogFeeder watchdog(notifier, channels.loop_alive);
+  const CpuSample cpu0 = sample_process_cpu();
+  RunResult result{};
+  std::thread loop_thread([&] {
+    result = run_control_loop(*clock, loop, hooks.get(), rc, stop);
+  });
+  // READY once the loop thread is up and cycling.
+  for (int i = 0; i < 2000 && channels.loop_alive.load() == 0 && !stop; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  notifier.ready();
+  watchdog.start();
+  loop_thread.join();
+  watchdog.stop();
+  notifier.stopping();
+  const CpuSample cpu1 = sample_process_cpu();
+  if (result.rt_error) {
+    worker.stop();
+    spdlog::error("{}", result.rt_error_message);
+    return {3, {}};
+  }
+  if (!result.rt.warnings.empty())
+    for (const auto& w : result.rt.warnings) spdlog::warn("rt: {}", w);
+
+  // Final status: the motor is stopped and the sections are closed (run_control_loop did it).
+  worker.stop();
+  StatusSnapshot final_status{};
+  if (auto s = worker.last_status()) final_status = *s;
+  final_status.state = static_cast<uint8_t>(SupervisorState::Stopped);
+  final_status.t_ns = result.t_end_ns;
+  final_status.cycles = result.cycles;
+  final_status.overruns = result.overruns;
+  final_status.loop_heap_allocations = result.loop_heap_allocations;
+  worker.publish_final_status(final_status);
+  if (recorder) recorder->stop();
+
+  // --- report ------------------------------------------------------------------------------
+  RunDescription d{};
+  d.controller = std::string(bank.active().name());
+  d.scenario = scenario ? scenario->name : "";
+  d.rig = cfg.rig_name;
+  d.config_identity = cfg.identity;
+  d.time_mode = time_mode;
+  d.mode = o.sim ? "sim" : replay ? "replay" : "can";
+  d.duration_s = static_cast<double>(result.t_end_ns - result.t_start_ns) * 1e-9;
+  d.wall_s = static_cast<double>(cpu1.wall_ns - cpu0.wall_ns) * 1e-9;
+  d.cpu_pct = cpu_percent(cpu0, cpu1);
+  d.max_rss_kib = max_rss_kib();
+  d.telemetry_dropped = loop.telemetry_dropped();
+  std::optional<sim::MetricsReport> metrics;
+  if (simulation != nullptr) metrics = simulation->world().metrics().report();
+  nlohmann::json report = make_run_report(d, result, metrics);
+  report["supervisor"] = {{"transitions", supervisor.transitions()}};
+  for (std::size_t i = 0; i < kFaultCount; ++i)
+    report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =
+        supervisor.fault_counts()[i];
+  report["can"] = {{"rx", bus->stats().rx_frames},
+                   {"tx", bus->stats().tx_frames},
+                   {"tx_dropped", bus->stats().tx_dropped},
+                   {"decode_rejects", io.decode_rejects()},
+                   {"unknown_frames", io.unknown_frames()}};
+  if (replay_bus != nullptr) {
+    report["replay"] = {{"log", o.replay},
+                        {"frames_recorded_commands", replay_bus->recorded_commands().size()},
+                        {"frames_sent", replay_bus->sent().size()}};
+    if (!o.replay_commands.empty()) {
+      can::CandumpWriter w(o.replay_commands, "replay");
+      for (const auto& f : replay_bus->sent()) w.write(f);
+      w.flush();
+    }
+  }
+  if (!o.report.empty()) write_json_file(o.report, report);
+
+  const double factor = d.wall_s > 0 ? d.duration_s / d.wall_s : 0.0;
+  if (o.print_summary) {
+  std::printf("spray-rigd: %s, %s, %.1f s of %s time in %.3f s wall (x%.1f), %llu cycles, "
+              "%llu overruns, %llu loop allocations\n",
+              d.controller.c_str(), d.scenario.empty() ? "no scenario" : d.scenario.c_str(),
+              d.duration_s, time_mode.c_str(), d.wall_s, factor,
+              static_cast<unsigned long long>(result.cycles),
+              static_cast<unsigned long long>(result.overruns),
+              static_cast<unsigned long long>(result.loop_heap_allocations));
+  if (metrics) {
+    const auto& m = *metrics;
+    std::printf("  IAE %.3f bar·s, L2 %.4f bar", m.iae_bar_s, m.l2_bar);
+    if (m.dose_error_pct) std::printf(", dose error %+.2f %%", *m.dose_error_pct);
+    if (m.on_rate_distance_pct) std::printf(", on-rate distance %.1f %%", *m.on_rate_distance_pct);
+    std::printf("\n");
+    for (const auto& s : m.steps)
+      std::printf("  step t=%5.1f s %5.2f -> %5.2f bar: settling %s, overshoot %.1f %%, "
+                  "steady-state error %.2f %%\n",
+                  s.t_start_s, s.from_bar, s.to_bar,
+                  s.settling_time_s ? fmt::format("{:.3f} s", *s.settling_time_s).c_str() : "never",
+                  s.overshoot_pct, s.steady_state_error_pct);
+  }
+  std::printf("  wake-up latency p50 %.1f us, p99 %.1f us, max %.1f us; CPU %.1f %%, max RSS %lld KiB\n",
+              static_cast<double>(result.wake_latency.percentile_ns(0.5)) * 1e-3,
+              static_cast<double>(result.wake_latency.percentile_ns(0.99)) * 1e-3,
+              static_cast<double>(result.wake_latency.max_ns()) * 1e-3, d.cpu_pct,
+              static_cast<long long>(d.max_rss_kib));
+  if (!o.report.empty()) std::printf("  report: %s\n", o.report.c_str());
+  }
+
+  if (!o.plot.empty()) {
+    if (o.telemetry_csv.empty()) {
+      spdlog::warn("--plot needs --telemetry-csv; no plot written");
+    } else {
+      std::string script = SPRAY_PLOT_SCRIPT;
+      if (script.empty() || !std::filesystem::exists(script)) script = "tools/plot/plot_telemetry.py";
+      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + o.telemetry_csv + "' '" +
+                              o.plot + "' --title '" + d.controller + " / " +
+                              (d.scenario.empty() ? cfg.rig_name : d.scenario) + "'";
+      if (std::system(cmd.c_str()) != 0) spdlog::warn("plot failed: {}", cmd);
+    }
+  }
+  return {0, report};
+}
+
+
+}  // namespace spray::daemon

@@ -1,0 +1,86 @@
+#include "spray/daemon/run_report.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace spray::daemon {
+namespace {
+
+nlohmann::json opt(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+nlohmann::json latency_json(const LatencyHistogram& h) {
+  auto us = [](int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+  return {{"samples", h.count()},
+          {"p50", us(h.percentile_ns(0.5))},
+          {"p99", us(h.percentile_ns(0.99))},
+          {"p999", us(h.percentile_ns(0.999))},
+          {"max", us(h.max_ns())}};
+}
+
+nlohmann::json control_json(const sim::MetricsReport& m) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : m.steps) {
+    steps.push_back({{"t_s", s.t_start_s},
+                     {"from_bar", s.from_bar},
+                     {"to_bar", s.to_bar},
+                     {"settling_s", opt(s.settling_time_s)},
+                     {"overshoot_pct", s.overshoot_pct},
+                     {"steady_state_error_pct", s.steady_state_error_pct}});
+  }
+  return {{"iae_bar_s", m.iae_bar_s},
+          {"l2_bar", m.l2_bar},
+          {"dose_error_pct", opt(m.dose_error_pct)},
+          {"on_rate_distance_pct", opt(m.on_rate_distance_pct)},
+          {"applied_volume_l", m.applied_volume_l},
+          {"target_volume_l", m.target_volume_l},
+          {"sprayed_distance_m", m.sprayed_distance_m},
+          {"samples", m.samples},
+          {"steps", steps}};
+}
+
+nlohmann::json make_run_report(const RunDescription& d, const RunResult& r,
+                               const std::optional<sim::MetricsReport>& metrics) {
+  nlohmann::json j;
+  j["controller"] = d.controller;
+  j["scenario"] = d.scenario;
+  j["rig"] = d.rig;
+  j["config"] = d.config_identity;
+  j["mode"] = d.mode;
+  j["time"] = d.time_mode;
+  j["duration_s"] = d.duration_s;
+  j["wall_s"] = d.wall_s;
+  j["realtime_factor"] = d.wall_s > 0 ? d.duration_s / d.wall_s : 0.0;
+  if (metrics) j["control"] = control_json(*metrics);
+  j["loop"] = {{"cycles", r.cycles},
+               {"overruns", r.overruns},
+               {"skipped", r.skipped},
+               {"max_overrun_streak", r.max_overrun_streak},
+               {"heap_allocations", r.loop_heap_allocations},
+               {"wakeup_latency_us", latency_json(r.wake_latency)},
+               {"cycle_work_us", latency_json(r.work_time)},
+               {"cpu_pct", d.cpu_pct},
+               {"max_rss_kib", d.max_rss_kib},
+               {"telemetry_dropped", d.telemetry_dropped}};
+  j["rt"] = {{"requested", r.rt.enabled},
+             {"sched_fifo", r.rt.fifo},
+             {"priority", r.rt.priority},
+             {"cpu", r.rt.cpu},
+             {"memory_locked", r.rt.memory_locked},
+             {"warnings", r.rt.warnings}};
+  return j;
+}
+
+void write_json_file(const std::string& path, const nlohmann::json& j) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write report: " + std::strerror(errno));
+  f << j.dump(2) << '\n';
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace spray::daemon

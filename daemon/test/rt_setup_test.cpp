@@ -1,0 +1,245 @@
+#include "spray/daemon/rt_setup.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+using spray::daemon::apply_realtime_setup;
+using spray::daemon::RtReport;
+using spray::daemon::RtSettings;
+using spray::daemon::RtSetupError;
+using spray::daemon::validate_rt_settings;
+
+namespace {
+
+struct ChildResult {
+  int exit_code = -1;
+  std::string text;  // what the child wrote: exception message or report summary
+};
+
+// Real-time settings change the whole process (and dropping root is one-way), so every case
+// runs in a forked child that reports back through a pipe and its exit code.
+ChildResult run_in_child(const std::function<int(std::string&)>& body) {
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    std::string text;
+    int code = 99;
+    try {
+      code = body(text);
+    } catch (const std::exception& e) {
+      text = std::string("unexpected exception: ") + e.what();
+      code = 98;
+    }
+    const auto n = write(fds[1], text.data(), text.size());
+    (void)n;
+    _exit(code);
+  }
+  close(fds[1]);
+  ChildResult r;
+  char buf[512];
+  ssize_t n;
+  while ((n = read(fds[0], buf, sizeof buf)) > 0) r.text.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+constexpr int kCannotRaiseLimit = 77;  // child exit code: this machine forbids the set-up
+
+// Drop every capability the way a service user has none: set the rlimits, then leave root.
+// Raising a hard limit needs CAP_SYS_RESOURCE, which some containers withhold.
+int become_nobody(rlim_t rtprio_limit, rlim_t memlock_limit_bytes) {
+  const rlimit rt{rtprio_limit, rtprio_limit};
+  const rlimit mem{memlock_limit_bytes, memlock_limit_bytes};
+  if (setrlimit(RLIMIT_RTPRIO, &rt) != 0 || setrlimit(RLIMIT_MEMLOCK, &mem) != 0) {
+    return kCannotRaiseLimit;
+  }
+  return (setgid(65534) == 0 && setuid(65534) == 0 && geteuid() == 65534) ? 0 : 10;
+}
+
+RtSettings small_settings() {
+  RtSettings s;
+  s.prefault_stack_bytes = 64 * 1024;
+  s.prefault_heap_bytes = 1024 * 1024;
+  return s;
+}
+
+}  // namespace
+
+TEST(RtSettings, ValidationNamesTheParameter) {
+  RtSettings s;
+  s.priority = 0;
+  try {
+    validate_rt_settings(s);
+    FAIL() << "priority 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("loop.priority"), std::string::npos) << e.what();
+  }
+  s.priority = 100;
+  EXPECT_THROW(validate_rt_settings(s), std::invalid_argument);
+  s.priority = 80;
+  EXPECT_NO_THROW(validate_rt_settings(s));
+  s.cpu_affinity = -2;
+  EXPECT_THROW(validate_rt_settings(s), std::invalid_argument);
+  s.cpu_affinity = -1;
+  s.prefault_heap_bytes = std::size_t{4} << 30;
+  EXPECT_THROW(validate_rt_settings(s), std::invalid_argument);
+  RtSettings disabled;
+  disabled.enabled = false;
+  disabled.priority = 0;  // ignored when disabled
+  EXPECT_NO_THROW(validate_rt_settings(disabled));
+}
+
+TEST(RtSetup, DisabledChangesNothing) {
+  const auto r = run_in_child([](std::string& text) {
+    RtSettings s = small_settings();
+    s.enabled = false;
+    const RtReport rep = apply_realtime_setup(s);
+    text = rep.summary();
+    return (!rep.fifo && sched_getscheduler(0) == SCHED_OTHER) ? 0 : 1;
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("disabled"), std::string::npos) << r.text;
+}
+
+TEST(RtSetup, AsRootAchievesFifoLockedMemoryAndPinning) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root (CAP_SYS_NICE)";
+  const auto r = run_in_child([](std::string& text) {
+    RtSettings s = small_settings();
+    s.priority = 80;
+    s.cpu_affinity = 0;
+    const RtReport rep = apply_realtime_setup(s);
+    text = rep.summary();
+    sched_param p{};
+    sched_getparam(0, &p);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    sched_getaffinity(0, sizeof set, &set);
+    if (sched_getscheduler(0) != SCHED_FIFO || p.sched_priority != 80) return 1;
+    if (!rep.fifo || rep.priority != 80 || !rep.memory_locked || !rep.malloc_tuned) return 2;
+    if (CPU_COUNT(&set) != 1 || !CPU_ISSET(0, &set) || rep.cpu != 0) return 3;
+    if (rep.stack_prefaulted_bytes != s.prefault_stack_bytes ||
+        rep.heap_prefaulted_bytes != s.prefault_heap_bytes || !rep.warnings.empty())
+      return 4;
+    // MCL_FUTURE: a new mapping is resident immediately.
+    void* m = mmap(nullptr, 1 << 20, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    unsigned char vec[256];
+    if (m == MAP_FAILED || mincore(m, 1 << 20, vec) != 0 || vec[0] == 0 || vec[255] == 0) return 5;
+    return 0;
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("SCHED_FIFO 80"), std::string::npos) << r.text;
+}
+
+TEST(RtSetup, WithoutPermissionThrowsWithAClearMessage) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to drop to nobody";
+  const auto r = run_in_child([](std::string& text) {
+    if (const int rc = become_nobody(0, 0); rc != 0) return rc;
+    RtSettings s = small_settings();
+    s.lock_memory = false;
+    try {
+      apply_realtime_setup(s);
+    } catch (const RtSetupError& e) {
+      text = e.what();
+      return sched_getscheduler(0) == SCHED_OTHER ? 0 : 2;
+    }
+    return 1;
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("SCHED_FIFO priority 80 not permitted (EPERM"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("CAP_SYS_NICE"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("LimitRTPRIO=80"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("loop.allow_non_rt = true"), std::string::npos) << r.text;
+}
+
+TEST(RtSetup, WithoutPermissionDegradesWhenAllowedAndSaysSo) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to drop to nobody";
+  const auto r = run_in_child([](std::string& text) {
+    if (const int rc = become_nobody(0, 0); rc != 0) return rc;
+    RtSettings s = small_settings();
+    s.allow_non_rt = true;  // mlockall also fails (RLIMIT_MEMLOCK 0): degrades too
+    const RtReport rep = apply_realtime_setup(s);
+    for (const auto& w : rep.warnings) text += w + "\n";
+    if (rep.fifo || rep.memory_locked || sched_getscheduler(0) != SCHED_OTHER) return 1;
+    if (rep.warnings.size() != 2) return 2;
+    return rep.heap_prefaulted_bytes == s.prefault_heap_bytes ? 0 : 3;
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("EPERM"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("normal priority (SCHED_OTHER)"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("mlockall"), std::string::npos) << r.text;
+}
+
+TEST(RtSetup, RtprioRlimitAloneIsEnoughWithoutCapabilities) {
+  // What the systemd unit relies on: LimitRTPRIO=/LimitMEMLOCK= instead of CAP_SYS_NICE.
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to drop to nobody";
+  const auto r = run_in_child([](std::string& text) {
+    if (const int rc = become_nobody(80, RLIM_INFINITY); rc != 0) {
+      text = "cannot raise RLIMIT_RTPRIO/RLIMIT_MEMLOCK here (no CAP_SYS_RESOURCE)";
+      return rc;
+    }
+    RtSettings s = small_settings();
+    s.priority = 80;
+    const RtReport rep = apply_realtime_setup(s);
+    text = rep.summary();
+    if (!rep.fifo || !rep.memory_locked || sched_getscheduler(0) != SCHED_FIFO) return 1;
+    s.priority = 81;  // above the limit
+    try {
+      apply_realtime_setup(s);
+    } catch (const RtSetupError& e) {
+      text = e.what();
+      return 0;
+    }
+    return 2;
+  });
+  if (r.exit_code == kCannotRaiseLimit) GTEST_SKIP() << r.text;
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("RLIMIT_RTPRIO is 80"), std::string::npos) << r.text;
+}
+
+TEST(RtSetup, MissingCpuIsAnErrorEvenWhenNonRtIsAllowed) {
+  const auto r = run_in_child([](std::string& text) {
+    RtSettings s = small_settings();
+    s.allow_non_rt = true;
+    s.cpu_affinity = CPU_SETSIZE - 1;
+    try {
+      apply_realtime_setup(s);
+    } catch (const RtSetupError& e) {
+      text = e.what();
+      return 0;
+    }
+    return 1;
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("loop.cpu ="), std::string::npos) << r.text;
+}
+
+TEST(RtSetup, StackPrefaultLargerThanTheStackIsRejected) {
+  const auto r = run_in_child([](std::string& text) {
+    RtSettings s = small_settings();
+    s.allow_non_rt = true;
+    s.prefault_stack_bytes = std::size_t{512} << 20;
+    try {
+      apply_realtime_setup(s);
+    } catch (const std::invalid_argument& e) {
+      text = e.what();
+      return sched_getscheduler(0) == SCHED_OTHER ? 0 : 2;  // rejected before any change
+    }
+    return 1;
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("loop.prefault_stack_kib"), std::string::npos) << r.text;
+}

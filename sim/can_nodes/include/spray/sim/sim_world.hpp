@@ -1,0 +1,66 @@
+#pragma once
+// The world around the controller when it is simulated: the plant (Rig A or Rig B), the vehicle
+// on its speed profile, the CAN nodes that put both on a bus, and the benchmark metrics taken on
+// the plant's noise-free pressure. Used in-process by spray-rigd --sim and on vcan by
+// spray-rig-sim. Single-threaded; step() does not allocate.
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "spray/can/can_bus.hpp"
+#include "spray/can/dbc.hpp"
+#include "spray/sim/metrics_recorder.hpp"
+#include "spray/sim/plant.hpp"
+#include "spray/sim/rig_a_params.hpp"
+#include "spray/sim/rig_b_params.hpp"
+#include "spray/sim/scenario.hpp"
+#include "spray/sim/simulated_rig_nodes.hpp"
+#include "spray/sim/vehicle.hpp"
+
+namespace spray::sim {
+
+enum class PlantKind : uint8_t { RigA, RigB };
+
+struct SimConfig {
+  PlantKind plant = PlantKind::RigA;
+  uint64_t seed = 1;
+  RigAParams rig_a{};
+  RigBParams rig_b{};
+  SimulatedRigNodesConfig nodes{};
+  double default_speed_mps = 2.0;     // without a scenario
+  double initial_pressure_bar = -1;   // < 0: the plant's own initial state (Rig A only)
+};
+
+std::unique_ptr<Plant> make_plant(const SimConfig& config);
+
+class SimWorld {
+ public:
+  // `scenario` (may be null) gives the speed profile and soil noise.
+  SimWorld(const SimConfig& config, const can::DbcDatabase& db, can::CanBus& bus,
+           const Scenario* scenario, double duration_s, double dt_s);
+
+  // Vehicle, nodes and plant advance to now_ns (the first call fixes t = 0).
+  void step(int64_t now_ns) noexcept;
+  // The controller's set point in force at now_ns and the operator's intent, for the metrics.
+  void record(int64_t now_ns, double p_set_bar, bool spray_on, double target_rate_lpha) noexcept;
+
+  double time_s(int64_t now_ns) const noexcept {
+    return started_ ? static_cast<double>(now_ns - t0_ns_) * 1e-9 : 0.0;
+  }
+  Plant& plant() noexcept { return *plant_; }
+  const Plant& plant() const noexcept { return *plant_; }
+  SimulatedRigNodes& nodes() noexcept { return *nodes_; }
+  const MetricsRecorder& metrics() const noexcept { return metrics_; }
+  const Vehicle& vehicle() const noexcept { return *vehicle_; }
+
+ private:
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<SimulatedRigNodes> nodes_;
+  std::unique_ptr<Vehicle> vehicle_;
+  MetricsRecorder metrics_;
+  double dt_s_;
+  int64_t t0_ns_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace spray::sim

@@ -1,0 +1,57 @@
+#include "spray/sim/sim_world.hpp"
+
+#include <cmath>
+
+#include "spray/sim/rig_a_plant.hpp"
+#include "spray/sim/rig_b_plant.hpp"
+
+namespace spray::sim {
+
+std::unique_ptr<Plant> make_plant(const SimConfig& config) {
+  if (config.plant == PlantKind::RigB) return std::make_unique<RigBPlant>(config.rig_b, config.seed);
+  auto p = std::make_unique<RigAPlant>(config.rig_a, config.seed);
+  if (config.initial_pressure_bar >= 0) p->reset_to_pressure(config.initial_pressure_bar);
+  return p;
+}
+
+SimWorld::SimWorld(const SimConfig& config, const can::DbcDatabase& db, can::CanBus& bus,
+                   const Scenario* scenario, double duration_s, double dt_s)
+    : plant_(make_plant(config)), metrics_(duration_s, dt_s), dt_s_(dt_s) {
+  nodes_ = std::make_unique<SimulatedRigNodes>(db, config.nodes, *plant_, bus);
+  std::vector<SpeedPoint> profile{{0.0, config.default_speed_mps}};
+  VehicleParams vp{};
+  vp.seed = config.seed;
+  if (scenario != nullptr) {
+    profile = scenario->speed;
+    vp = scenario->vehicle;
+  }
+  vehicle_ = std::make_unique<Vehicle>(std::move(profile), vp);
+}
+
+void SimWorld::step(int64_t now_ns) noexcept {
+  double dt = dt_s_;
+  if (!started_) {
+    started_ = true;
+    t0_ns_ = now_ns;
+    dt = 0.0;
+  }
+  vehicle_->step(dt);
+  nodes_->step(now_ns, dt, vehicle_->wheel_speed_mps(), vehicle_->direction() == Direction::Reverse);
+}
+
+void SimWorld::record(int64_t now_ns, double p_set_bar, bool spray_on,
+                      double target_rate_lpha) noexcept {
+  MetricsSample m{};
+  m.t_s = time_s(now_ns);
+  m.p_set_bar = p_set_bar;
+  m.p_true_bar = plant_->true_pressure_bar();
+  m.open_nozzles = plant_->open_nozzle_count();
+  m.spraying = spray_on && m.open_nozzles > 0;
+  m.nozzle_flow_lpm = plant_->nozzle_flow_lpm();
+  m.speed_mps = vehicle_->true_speed_mps();
+  m.target_rate_l_per_ha = target_rate_lpha;
+  m.nozzle_spacing_m = plant_->boom().nozzle_spacing_m;
+  metrics_.record(m);
+}
+
+}  // namespace spray::sim

@@ -1,0 +1,32 @@
+#pragma once
+// The boom as the plants see it: nozzles grouped in sections, one nozzle size, one spacing.
+// Nozzle law q = q_ref·√(p/p_ref) (rigs.md "Nozzles and the set point", ISO 10625 sizes).
+// Plain data plus pure functions; the sim's own copy (it never shares code with the controller).
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace spray::sim {
+
+// Bit i set = section i open. 32 sections is far beyond any boom here.
+using SectionMask = std::uint32_t;
+inline constexpr int kMaxSections = 32;
+inline constexpr SectionMask kAllSections = ~SectionMask{0};
+
+struct BoomLayout {
+  std::vector<int> nozzles_per_section{3, 3, 3, 3};  // rigs.md: 12 nozzles in 4 sections (assumption)
+  double nozzle_q_ref_lpm = 1.2;                     // ISO 03 at p_ref (ISO 10625, rigs.md)
+  double nozzle_p_ref_bar = 3.0;                     // ISO 10625 reference pressure
+  double nozzle_spacing_m = 0.5;                     // rigs.md assumption
+};
+
+// Throws std::invalid_argument("<who>.<field>: ...") on an empty/oversized/non-positive layout.
+void validate_boom(const BoomLayout& boom, std::string_view who);
+int total_nozzles(const BoomLayout& boom) noexcept;
+int open_nozzles(const BoomLayout& boom, SectionMask open) noexcept;
+// One nozzle's flow at pressure p; 0 for p ≤ 0 or non-finite p.
+double nozzle_flow_lpm(const BoomLayout& boom, double p_bar) noexcept;
+// Mask with the low `count` bits set.
+SectionMask all_sections_mask(int count) noexcept;
+
+}  // namespace spray::sim

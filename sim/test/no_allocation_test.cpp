@@ -1,0 +1,72 @@
+// The real-time rule, checked: the per-cycle calls of the sim never touch the heap.
+// This binary replaces global operator new to count allocations.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <new>
+
+#include "spray/sim/metrics_recorder.hpp"
+#include "spray/sim/rig_a_plant.hpp"
+#include "spray/sim/rig_b_plant.hpp"
+#include "spray/sim/scenario_player.hpp"
+#include "spray/sim/vehicle.hpp"
+
+namespace {
+long g_allocations = 0;
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace spray::sim {
+namespace {
+
+TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
+  RigAPlant a(RigAParams{}, 1);
+  RigBPlant b(RigBParams{}, 1);
+  VehicleParams vp;
+  vp.soil_noise_mps = 0.1;
+  Vehicle v({{0.0, 0.0}, {3.0, 2.0}}, vp);
+  Scenario s;
+  s.name = "x";
+  s.duration_s = 10.0;
+  s.speed = {{0.0, 2.0}};
+  s.pressure_set = {{0.0, 2.0}, {5.0, 4.0}};
+  s.sections = {{0.0, 0b1111}, {2.0, 0b0011}};
+  const ScenarioPlayer player(s);
+  MetricsRecorder rec(10.0, 1e-3);
+
+  const long before = g_allocations;
+  for (int i = 1; i <= 10000; ++i) {
+    const double t = i * 1e-3;
+    const auto sample = player.at(t);
+    a.set_sections(sample.sections);
+    a.step(12.0 * ((i / 700) % 2 ? 1.0 : -1.0), 1e-3);
+    b.step((i / 900) % 2 ? 12.0 : -12.0, 1e-3);
+    v.step(1e-3);
+    MetricsSample m;
+    m.t_s = t;
+    m.p_set_bar = sample.p_set_bar;
+    m.p_true_bar = a.true_pressure_bar();
+    m.spraying = true;
+    m.open_nozzles = a.open_nozzle_count();
+    m.nozzle_flow_lpm = a.nozzle_flow_lpm();
+    m.speed_mps = v.true_speed_mps();
+    m.target_rate_l_per_ha = 200.0;
+    rec.record(m);
+  }
+  EXPECT_EQ(g_allocations - before, 0);
+  // The counter does count: a report allocates.
+  const long mark = g_allocations;
+  const auto report = rec.report();
+  EXPECT_GT(g_allocations, mark);
+  EXPECT_EQ(report.samples, 10000U);
+}
+
+}  // namespace
+}  // namespace spray::sim

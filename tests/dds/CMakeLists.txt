@@ -1,0 +1,40 @@
+# Two-process DDS tests: a publisher (spray-rigd, or the dds_fake_daemon test double) and
+# spray-telemetry as separate processes over loopback. Serialised with RESOURCE_LOCK dds.
+if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_dds OR NOT TARGET spray-telemetry)
+  return()
+endif()
+find_package(CLI11 REQUIRED)
+
+add_executable(dds_fake_daemon dds_fake_daemon.cpp)
+spray_warnings(dds_fake_daemon)
+target_link_libraries(dds_fake_daemon PRIVATE spray_dds CLI11::CLI11)
+
+# platform.md: loopback only, unicast discovery (attributes in single quotes: no CMake escaping).
+set(SPRAY_DDS_LOOPBACK_URI
+  "<General><Interfaces><NetworkInterface name='lo'/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer address='127.0.0.1'/></Peers></Discovery>")
+set(script ${CMAKE_CURRENT_SOURCE_DIR}/dds_two_process_test.py)
+
+# spray_dds_test(<name> CHECK <check> DAEMON <command...>)
+function(spray_dds_test name)
+  cmake_parse_arguments(D "" "CHECK" "DAEMON" ${ARGN})
+  add_test(NAME ${name}
+           COMMAND /usr/bin/python3 ${script} --check ${D_CHECK}
+                   --telemetry $<TARGET_FILE:spray-telemetry> -- ${D_DAEMON}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES RESOURCE_LOCK dds TIMEOUT 60 LABELS dds
+                       ENVIRONMENT "CYCLONEDDS_URI=${SPRAY_DDS_LOOPBACK_URI}")
+endfunction()
+
+foreach(check rate late accept reject)
+  spray_dds_test(dds_fake_daemon_${check} CHECK ${check}
+                 DAEMON $<TARGET_FILE:dds_fake_daemon> --duration 8 --commands)
+endforeach()
+
+if(TARGET spray-rigd)
+  foreach(check rate late accept reject)
+    spray_dds_test(dds_spray_rigd_${check} CHECK ${check}
+                   DAEMON $<TARGET_FILE:spray-rigd> --config ${PROJECT_SOURCE_DIR}/config/rig-a.toml
+                          --sim --time real --duration 8
+                          --set dds.enabled=true --set dds.commands_enabled=true)
+  endforeach()
+endif()

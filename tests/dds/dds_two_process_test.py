@@ -1,0 +1,177 @@
+#!/usr/bin/python3
+"""Two-process DDS test: start a publisher (spray-rigd or dds_fake_daemon), then run
+spray-telemetry against it as a separate process and check one behaviour.
+
+  dds_two_process_test.py --check rate|late|accept|reject --telemetry PATH -- DAEMON ARGS...
+
+rate:   spray-telemetry --stats --duration 4 sees telemetry at the configured rate, no gap larger
+        than 3 periods (--max-gap-ms, default 30; SPRAY_DDS_MAX_GAP_MS overrides).
+late:   --status-once started 3 s after the daemon gets the current Status (late joiner).
+accept: --send target-rate 250 is accepted (exit 0) and a following Status shows target 250.
+reject: --send target-rate 5000 is rejected (exit 3) with a reason naming the value.
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+LOOPBACK_URI = ("<General><Interfaces><NetworkInterface name='lo'/></Interfaces>"
+                "<AllowMulticast>false</AllowMulticast></General><Discovery>"
+                "<ParticipantIndex>auto</ParticipantIndex>"
+                "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>"
+                "<Peers><Peer address='127.0.0.1'/></Peers></Discovery>")
+
+
+def fail(msg):
+    print(f"FAIL: {msg}", flush=True)
+    sys.exit(1)
+
+
+def rt_prefix():
+    """Receiver (and test-double publisher) at SCHED_FIFO 10 when root: on a loaded 2-core host
+    a normal process is descheduled for 100+ ms, which is the scheduler, not DDS, talking.
+    SPRAY_DDS_TEST_CHRT=0 turns it off."""
+    if os.environ.get("SPRAY_DDS_TEST_CHRT", "1") == "0" or os.geteuid() != 0:
+        return []
+    chrt = shutil.which("chrt")
+    return [chrt, "-f", "10"] if chrt else []
+
+
+def run_tool(tool, args, timeout):
+    cmd = rt_prefix() + [tool] + args
+    print("$ " + " ".join(cmd), flush=True)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    sys.stdout.write(p.stdout)
+    sys.stderr.write(p.stderr)
+    return p
+
+
+def status_once(tool, timeout_s=5):
+    p = run_tool(tool, ["--status-once", "--timeout", str(timeout_s)], timeout_s + 10)
+    if p.returncode != 0:
+        fail(f"--status-once exited {p.returncode}")
+    try:
+        return json.loads(p.stdout)
+    except json.JSONDecodeError as e:
+        fail(f"--status-once printed no JSON: {e}")
+
+
+def check_rate(tool, daemon, a):
+    time.sleep(1.0)  # daemon start-up
+    p = run_tool(tool, ["--stats", "--duration", "4", "--quiet"], 20)
+    if p.returncode != 0:
+        fail(f"spray-telemetry exited {p.returncode}")
+    stats = dict(kv.split("=", 1) for kv in p.stdout.split() if "=" in kv)
+    try:
+        received, rate, gap = (int(stats["received"]), float(stats["mean_rate_hz"]),
+                               float(stats["max_gap_ms"]))
+    except (KeyError, ValueError):
+        fail("no stats line")
+    expected_min = int(0.75 * a.rate_hz * 4)  # allow discovery time at the start
+    if received < expected_min:
+        fail(f"received {received} samples in 4 s, expected >= {expected_min}")
+    if abs(rate - a.rate_hz) > 0.05 * a.rate_hz:
+        fail(f"mean rate {rate} Hz, expected {a.rate_hz} +- 5 %")
+    if gap > a.max_gap_ms:
+        # Say whose fault: a matching source gap means the publisher was late, not DDS.
+        fail(f"largest inter-arrival gap {gap} ms > {a.max_gap_ms} ms (publisher's own largest "
+             f"gap {stats.get('max_source_gap_ms')} ms, largest transport latency "
+             f"{stats.get('max_latency_ms')} ms)")
+    print(f"ok: {received} samples, {rate} Hz, largest gap {gap} ms", flush=True)
+    return True  # let the daemon finish by itself
+
+
+def check_late(tool, daemon, a):
+    time.sleep(3.0)
+    if daemon.poll() is not None:
+        fail(f"daemon exited early ({daemon.returncode})")
+    s = status_once(tool)
+    for key in ("rig_id", "state", "loop", "operating_point", "last_command", "faults"):
+        if key not in s:
+            fail(f"Status JSON has no '{key}'")
+    if not s["rig_id"]:
+        fail("Status has an empty rig_id")
+    if s["loop"]["cycles"] <= 0:
+        fail("Status shows no loop cycles after 3 s")
+    print(f"ok: late joiner got Status of {s['rig_id']} in state {s['state']}", flush=True)
+    return True
+
+
+def check_accept(tool, daemon, a):
+    time.sleep(1.5)
+    p = run_tool(tool, ["--send", "target-rate", "250", "--timeout", "5"], 20)
+    if p.returncode != 0 or not p.stdout.startswith("accepted"):
+        fail(f"--send target-rate 250: exit {p.returncode}, expected 0 and 'accepted'")
+    deadline = time.monotonic() + 3
+    while True:
+        s = status_once(tool)
+        target = s["operating_point"]["target_rate_lpha"]
+        if abs(target - 250) < 1e-9:
+            break
+        if time.monotonic() > deadline:
+            fail(f"Status after the accepted command shows target {target}, expected 250")
+        time.sleep(0.3)
+    print("ok: target-rate 250 accepted and shown in Status", flush=True)
+    return False
+
+
+def check_reject(tool, daemon, a):
+    time.sleep(1.5)
+    p = run_tool(tool, ["--send", "target-rate", "5000", "--timeout", "5"], 20)
+    if p.returncode != 3 or not p.stdout.startswith("rejected"):
+        fail(f"--send target-rate 5000: exit {p.returncode}, expected 3 and 'rejected'")
+    m = re.search(r'reason="([^"]*)"', p.stdout)
+    if not m or "5000" not in m.group(1):
+        fail("rejection reason does not name the value 5000")
+    s = status_once(tool)
+    if abs(s["operating_point"]["target_rate_lpha"] - 5000) < 1e-9:
+        fail("rejected target 5000 shows up in Status")
+    print(f"ok: rejected with reason '{m.group(1)}'", flush=True)
+    return False
+
+
+CHECKS = {"rate": check_rate, "late": check_late, "accept": check_accept, "reject": check_reject}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--check", required=True, choices=sorted(CHECKS))
+    ap.add_argument("--telemetry", required=True, help="path of spray-telemetry")
+    ap.add_argument("--rate-hz", type=float, default=100.0)
+    ap.add_argument("--max-gap-ms", type=float,
+                    default=float(os.environ.get("SPRAY_DDS_MAX_GAP_MS", "30")))
+    ap.add_argument("daemon", nargs=argparse.REMAINDER, help="-- DAEMON ARGS...")
+    a = ap.parse_args()
+    daemon_cmd = a.daemon[1:] if a.daemon[:1] == ["--"] else a.daemon
+    if not daemon_cmd:
+        ap.error("no daemon command after --")
+    os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_URI)
+
+    if os.path.basename(daemon_cmd[0]) == "dds_fake_daemon":
+        daemon_cmd = rt_prefix() + daemon_cmd  # the real daemon sets its own priorities
+    print("$ " + " ".join(daemon_cmd), flush=True)
+    daemon = subprocess.Popen(daemon_cmd)
+    try:
+        wait_for_exit = CHECKS[a.check](a.telemetry, daemon, a)
+        if wait_for_exit:
+            rc = daemon.wait(timeout=30)
+            if rc != 0:
+                fail(f"daemon exited {rc}")
+    finally:
+        if daemon.poll() is None:
+            daemon.send_signal(signal.SIGTERM)
+            try:
+                daemon.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                daemon.kill()
+                daemon.wait()
+    print("PASS", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs every Debian package the build, the tests and the tools need (Debian 12).
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+packages=(
+  cmake ninja-build g++ pkg-config git
+  libeigen3-dev libspdlog-dev libfmt-dev libtomlplusplus-dev libcli11-dev
+  libreaderwriterqueue-dev libsystemd-dev libfuzzylite-dev nlohmann-json3-dev
+  cyclonedds-dev cyclonedds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev
+  can-utils rt-tests iproute2 systemd
+  python3 python3-matplotlib python3-numpy python3-canmatrix
+  qemu-system-x86 busybox-static xz-utils zstd cpio
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps: all ${#packages[@]} packages present"
+fi

@@ -1,0 +1,38 @@
+#include "spray/telemetry_tool/status_json.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace spray::daemon {
+namespace {
+
+TEST(StatusJson, CarriesOperatingPointFaultsAndLastCommand) {
+  spray_rig_Status s{};
+  std::strcpy(s.rig_id, "rig-a");
+  std::strcpy(s.state_name, "spraying");
+  s.fault_count = 2;
+  std::strcpy(s.faults[1].name, "pressure_invalid");
+  s.faults[1].active = true;
+  s.faults[1].count = 4;
+  std::strcpy(s.faults[2].name, "not_listed");  // beyond fault_count
+  s.target_rate_lpha = 250;
+  s.cycles = 10;
+  s.last_command.sequence_no = 9;
+  s.last_command.accepted = true;
+  std::strcpy(s.last_command.reason, "ok");
+  const auto j = status_to_json(s);
+  EXPECT_EQ(j["rig_id"], "rig-a");
+  EXPECT_EQ(j["state"], "spraying");
+  ASSERT_EQ(j["faults"].size(), 2u);
+  EXPECT_EQ(j["faults"][1]["name"], "pressure_invalid");
+  EXPECT_EQ(j["faults"][1]["active"], true);
+  EXPECT_EQ(j["faults"][1]["count"], 4);
+  EXPECT_EQ(j["operating_point"]["target_rate_lpha"], 250.0);
+  EXPECT_EQ(j["loop"]["cycles"], 10);
+  EXPECT_EQ(j["last_command"]["sequence"], 9);
+  EXPECT_EQ(j["last_command"]["reason"], "ok");
+}
+
+}  // namespace
+}  // namespace spray::daemon

@@ -1,0 +1,46 @@
+# spray_vm_test(): a ctest test that needs a vcan0 (SocketCAN). It runs on the host when the
+# host kernel has AF_CAN and vcan0, otherwise inside the qemu VM of tools/vcan_vm. Include this
+# file from any tests/<dir>/CMakeLists.txt:
+#   include(${PROJECT_SOURCE_DIR}/tools/vcan_vm/SprayVmTest.cmake)
+#   spray_vm_test(NAME hil_daemon_rig
+#                 PAYLOAD_TARGETS spray-rigd spray-rig-sim
+#                 PAYLOAD_FILES ${PROJECT_SOURCE_DIR}/config/rig_a.toml ${CMAKE_CURRENT_SOURCE_DIR}/hil.sh
+#                 COMMAND sh ./hil.sh
+#                 TIMEOUT 180)
+# COMMAND runs in the payload dir (/payload in the VM): ./NAME is a copied file or target.
+# The first use also adds the fixture test vcan_vm_image (downloads and prepares the kernel
+# once per build dir; FIXTURES_SETUP, so its time shows separately).
+include_guard(GLOBAL)
+
+set(SPRAY_VCAN_VM_DIR ${CMAKE_CURRENT_LIST_DIR})
+set(SPRAY_VCAN_VM_CACHE ${CMAKE_BINARY_DIR}/vcan_vm CACHE PATH
+    "Cache for the vcan test VM's kernel and initramfs (reused between runs)")
+
+add_test(NAME vcan_vm_image
+         COMMAND bash ${SPRAY_VCAN_VM_DIR}/run-on-vcan.sh --prepare-only --cache ${SPRAY_VCAN_VM_CACHE})
+set_tests_properties(vcan_vm_image PROPERTIES FIXTURES_SETUP vcan_vm_image TIMEOUT 600 LABELS "vcan;VM")
+
+function(spray_vm_test)
+  cmake_parse_arguments(V "" "NAME;TIMEOUT" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS" ${ARGN})
+  if(NOT V_NAME OR NOT V_COMMAND)
+    message(FATAL_ERROR "spray_vm_test: NAME and COMMAND are required")
+  endif()
+  if(NOT V_TIMEOUT)
+    set(V_TIMEOUT 180)
+  endif()
+  set(file_args)
+  foreach(t ${V_PAYLOAD_TARGETS})
+    list(APPEND file_args --file $<TARGET_FILE:${t}>)
+  endforeach()
+  foreach(f ${V_PAYLOAD_FILES})
+    list(APPEND file_args --file ${f})
+  endforeach()
+  math(EXPR vm_timeout "${V_TIMEOUT} - 10")
+  add_test(NAME ${V_NAME}
+           COMMAND bash ${SPRAY_VCAN_VM_DIR}/run-on-vcan.sh --name ${V_NAME}
+                   --cache ${SPRAY_VCAN_VM_CACHE} --timeout ${vm_timeout} ${file_args} -- ${V_COMMAND})
+  # One vcan user at a time: on a host with vcan0 the tests would share the interface, and in
+  # the VM case it keeps two emulated CPUs from competing on a 2-core CI machine.
+  set_tests_properties(${V_NAME} PROPERTIES TIMEOUT ${V_TIMEOUT} FIXTURES_REQUIRED vcan_vm_image
+                       RESOURCE_LOCK vcan0 LABELS "vcan;VM;${V_LABELS}")
+endfunction()
