@@ -40,6 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--status-period", o.status_period_s, "seconds between console status lines (0: none)");
   app.add_flag("--quiet,-q", o.quiet, "no periodic status lines");
   app.add_flag("--fault-table", o.fault_table, "print the supervisor's fault table (Markdown) and exit");
+  std::string stall;
+  app.add_option("--sim-stall-loop", stall,
+                 "--sim fault injection AT:FOR (s): the loop thread hangs for FOR s at time AT");
   app.set_version_flag("--version", SPRAY_VERSION);
   try {
     app.parse(argc, argv);
@@ -47,6 +50,17 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+  if (!stall.empty()) {
+    const auto colon = stall.find(':');
+    try {
+      o.stall_at_s = std::stod(stall.substr(0, colon));
+      o.stall_for_s = colon == std::string::npos ? 1.0 : std::stod(stall.substr(colon + 1));
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "spray-rigd: --sim-stall-loop expects AT:FOR in seconds, got '%s'\n",
+                   stall.c_str());
+      return 2;
+    }
+  }
   if (o.fault_table) {
     std::fputs(supervisor_fault_table_markdown().c_str(), stdout);
     return 0;

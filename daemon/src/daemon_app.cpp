@@ -103,7 +103,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     std::printf("%s: OK (%s, rig %s, controller %s, dbc %s with %zu messages)\n",
                 cfg.source.c_str(), cfg.identity.c_str(), cfg.rig_name.c_str(),
                 cfg.controllers.active.c_str(), cfg.dbc_path.c_str(), db.messages.size());
-    return {0, {}};
+    return {0, {}, {}};
   }
 
   // --- the bus and what is on it ------------------------------------------------------------
@@ -121,7 +121,17 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     bus = &hub->endpoint("spray-rigd");
     auto s = std::make_unique<SimCoSimulation>(cfg.sim, db, *hub, scenario ? &*scenario : nullptr,
                                                duration > 0 ? duration : 3600.0, dt_s);
-    if (o.sim_script) s->set_script(o.sim_script);
+    if (o.sim_script || o.stall_at_s >= 0) {
+      auto script = o.sim_script;
+      const double at = o.stall_at_s, span = o.stall_for_s;
+      s->set_script([script, at, span, done = false](double t, sim::SimWorld& w) mutable {
+        if (script) script(t, w);
+        if (at >= 0 && !done && t >= at) {
+          done = true;  // a hung loop thread, as far as everything else can tell
+          std::this_thread::sleep_for(std::chrono::duration<double>(span));
+        }
+      });
+    }
     simulation = s.get();
     hooks = std::move(s);
     if (!o.record_can.empty()) {
@@ -217,7 +227,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   if (result.rt_error) {
     worker.stop();
     spdlog::error("{}", result.rt_error_message);
-    return {3, {}};
+    return {3, {}, {}};
   }
   if (!result.rt.warnings.empty())
     for (const auto& w : result.rt.warnings) spdlog::warn("rt: {}", w);
@@ -313,7 +323,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
       if (std::system(cmd.c_str()) != 0) spdlog::warn("plot failed: {}", cmd);
     }
   }
-  return {0, report};
+  return {0, report, worker.events()};
 }
 
 

@@ -64,6 +64,11 @@ void IoWorker::stop() {
   if (csv_ != nullptr) std::fflush(csv_);
 }
 
+std::vector<SupervisorEvent> IoWorker::events() const {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  return event_log_;
+}
+
 std::optional<StatusSnapshot> IoWorker::last_status() const {
   std::lock_guard<std::mutex> lock(status_mutex_);
   return last_status_;
@@ -104,6 +109,10 @@ bool IoWorker::drain_once() {
   while (ch_.events.try_dequeue(e)) {
     any = true;
     events_.fetch_add(1, std::memory_order_relaxed);
+    {
+      std::lock_guard<std::mutex> lock(status_mutex_);
+      if (event_log_.size() < 100000) event_log_.push_back(e);
+    }
     const double ts = static_cast<double>(e.t_ns) * 1e-9;
     switch (e.kind) {
       case SupervisorEvent::Kind::StateChange:

@@ -466,6 +466,7 @@ void read_rig_b(const ConfigView& v, sim::RigBParams& p) {
   p.hold_threshold_v = v.get_or<double>("hold_threshold_v", p.hold_threshold_v, Range::positive());
   p.u_max_v = v.get_or<double>("u_max_v", p.u_max_v, Range::positive());
   p.initial_aperture_pct = v.get_or<double>("initial_aperture_pct", p.initial_aperture_pct, {0, 100});
+  p.tau_scale = v.get_or<double>("tau_scale", p.tau_scale, {0, 10, true, false});
   const auto amps = v.get_array_or<double>("pulsation_amplitude_bar", {0.35}, Range::non_negative());
   const auto freqs = v.get_array_or<double>("pulsation_frequency_hz", {5.0}, Range::positive());
   if (amps.size() != freqs.size())

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "spray/daemon/supervisor.hpp"
 #include "spray/sim/sim_world.hpp"
 
 namespace spray::daemon {
@@ -32,12 +33,16 @@ struct DaemonOptions {
   // to inject faults into the simulated rig at given times. Must not allocate.
   std::function<void(double t_s, sim::SimWorld& world)> sim_script;
   std::atomic<bool>* stop = nullptr;    // external stop flag; null: SIGINT/SIGTERM
+  // --sim fault injection: the loop thread stalls (sleeps) for stall_for_s once the simulated
+  // time passes stall_at_s (< 0: never). Exercises the overrun policy and the systemd watchdog.
+  double stall_at_s = -1.0, stall_for_s = 0.0;
   bool print_summary = true;
 };
 
 struct DaemonOutcome {
   int exit_code = 0;       // 0 ok, 3 real-time setup refused
   nlohmann::json report;   // what --report writes
+  std::vector<SupervisorEvent> events;  // every supervisor transition and fault change, in order
 };
 
 // Throws ConfigError, can::DbcError, std::invalid_argument (bad settings) or

@@ -41,6 +41,8 @@ class IoWorker {
   void stop();  // drains what is queued, then joins
 
   std::optional<StatusSnapshot> last_status() const;
+  // Every supervisor event seen so far (for reports and tests; bounded).
+  std::vector<SupervisorEvent> events() const;
   uint64_t telemetry_rows() const noexcept { return rows_.load(); }
   uint64_t events_logged() const noexcept { return events_.load(); }
   uint64_t commands_forwarded() const noexcept { return commands_.load(); }
@@ -64,6 +66,7 @@ class IoWorker {
   mutable std::mutex status_mutex_;  // non-RT threads only (io worker and main)
   std::optional<StatusSnapshot> last_status_;
   std::optional<TelemetrySample> last_telemetry_;
+  std::vector<SupervisorEvent> event_log_;  // guarded by status_mutex_
   std::vector<OperatorCommand> commands_in_;
   std::atomic<uint64_t> rows_{0}, events_{0}, commands_{0};
   int64_t t0_ns_ = -1;
