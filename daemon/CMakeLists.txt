@@ -22,5 +22,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/spray_rigd_main.cpp)
 endif()
 if(TARGET spray-rigd)
   target_link_libraries(spray-rigd PRIVATE spray_alloc_counter)
-  target_compile_definitions(spray-rigd PRIVATE SPRAY_VERSION="${PROJECT_VERSION}")
+  # Without --config: the installed default (the source tree's in a build that is not installed
+  # is not used, so an installed daemon never reads a developer's checkout).
+  target_compile_definitions(spray-rigd PRIVATE SPRAY_VERSION="${PROJECT_VERSION}"
+    SPRAY_DEFAULT_CONFIG="${CMAKE_INSTALL_FULL_SYSCONFDIR}/spray-rig/rig-a.toml")
 endif()

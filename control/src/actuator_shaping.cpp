@@ -78,7 +78,9 @@ TimeProportioningOutput TimeProportioningShaper::shape(double desired, double dt
     aperture_pct_ = std::clamp(aperture_pct_ + direction_ * params_.slew_rate_pct_per_s * dt, 0.0, 100.0);
     quantum_elapsed_s_ += dt;
   }
-  return {direction_ * params_.drive_voltage_v, aperture_pct_, direction_};
+  const double res = params_.resolution_pct;
+  const double applied = aperture_pct_ + std::clamp(target - aperture_pct_, -res, res);
+  return {direction_ * params_.drive_voltage_v, aperture_pct_, direction_, applied};
 }
 
 }  // namespace spray::control

@@ -1,5 +1,6 @@
 #include "spray/control/speed_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -10,6 +11,10 @@ SpeedFilter::SpeedFilter(const SpeedFilterParams& params) : params_(params) {
     throw std::invalid_argument("speed_filter.time_constant_s must be finite and >= 0");
   if (!std::isfinite(params.reference_band_mps) || params.reference_band_mps < 0.0)
     throw std::invalid_argument("speed_filter.reference_band_mps must be finite and >= 0");
+  if (!std::isfinite(params.lead_s) || params.lead_s < 0.0)
+    throw std::invalid_argument("speed_filter.lead_s must be finite and >= 0");
+  if (!std::isfinite(params.accel_time_constant_s) || params.accel_time_constant_s < 0.0)
+    throw std::invalid_argument("speed_filter.accel_time_constant_s must be finite and >= 0");
 }
 
 void SpeedFilter::reset(double speed_mps) noexcept {
@@ -24,6 +29,8 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
     return last_;
   }
   const double v = measured_mps > 0.0 ? measured_mps : 0.0;
+  const double before = last_.filtered_mps;
+  const bool was_initialised = initialised_;
   if (!initialised_) {
     reset(v);  // start at the first measurement instead of ramping up from 0
   } else if (params_.time_constant_s <= 0.0) {
@@ -33,11 +40,19 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
     const double alpha = 1.0 - std::exp(-dt_s / params_.time_constant_s);
     last_.filtered_mps += alpha * (v - last_.filtered_mps);
   }
+  if (was_initialised && std::isfinite(dt_s) && dt_s > 0.0) {
+    const double slope = (last_.filtered_mps - before) / dt_s;
+    const double tau_a = params_.accel_time_constant_s;
+    const double beta = tau_a > 0.0 ? 1.0 - std::exp(-dt_s / tau_a) : 1.0;
+    last_.accel_mps2 += beta * (slope - last_.accel_mps2);
+  }
   last_.measurement_valid = true;
   last_.using_reference = params_.use_reference_in_band && std::isfinite(reference_mps) &&
                           reference_mps > 0.0 &&
                           std::fabs(reference_mps - last_.filtered_mps) <= params_.reference_band_mps;
-  last_.speed_mps = last_.using_reference ? reference_mps : last_.filtered_mps;
+  last_.speed_mps = last_.using_reference
+                        ? reference_mps
+                        : std::max(0.0, last_.filtered_mps + params_.lead_s * last_.accel_mps2);
   return last_;
 }
 

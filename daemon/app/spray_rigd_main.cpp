@@ -14,6 +14,9 @@
 #ifndef SPRAY_VERSION
 #define SPRAY_VERSION "0.0.0"
 #endif
+#ifndef SPRAY_DEFAULT_CONFIG
+#define SPRAY_DEFAULT_CONFIG "/etc/spray-rig/rig-a.toml"
+#endif
 
 using namespace spray;
 using namespace spray::daemon;
@@ -21,7 +24,8 @@ using namespace spray::daemon;
 int main(int argc, char** argv) {
   DaemonOptions o;
   CLI::App app{"spray-rigd: boom-pressure and dose-rate control daemon for agricultural sprayers"};
-  app.add_option("--config,-c", o.config, "rig configuration (TOML)")->required();
+  o.config = SPRAY_DEFAULT_CONFIG;
+  app.add_option("--config,-c", o.config, "rig configuration (TOML)")->capture_default_str();
   app.add_flag("--sim", o.sim, "run against the simulated rig on an in-process CAN bus");
   app.add_option("--replay", o.replay, "replay a candump -L log in simulated time");
   app.add_option("--can", o.can, "CAN interface (overrides can.interface)");

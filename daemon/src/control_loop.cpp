@@ -203,7 +203,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     if (cfg_.actuator == ActuatorKind::TimeProportioning) {
       const auto tp = tp_.shape(out.u, dt_s_);
       volts = tp.voltage_v;
-      u_applied_prev_ = tp.aperture_estimate_pct;
+      u_applied_prev_ = tp.applied_pct;  // not the bare estimate: see TimeProportioningOutput
     } else {
       volts = motor_.shape(out.u, dt_s_);
       u_applied_prev_ = volts;

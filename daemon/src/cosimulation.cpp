@@ -45,6 +45,7 @@ SimCoSimulation::SimCoSimulation(const sim::SimConfig& config, const can::DbcDat
                                  double duration_s, double dt_s)
     : hub_(hub), world_(config, db, hub.endpoint("rig-sim"), scenario, duration_s, dt_s) {
   if (scenario != nullptr) operator_.emplace(*scenario);
+  world_.set_hub(&hub);
 }
 
 void SimCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept {

@@ -40,6 +40,22 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
 
+// --can with --scenario (HIL, tests/hil): the scenario plays the operator on the daemon's clock;
+// the rig on the bus (spray-rig-sim) plays its speed profile.
+class ScenarioOperatorHooks final : public CycleHooks {
+ public:
+  explicit ScenarioOperatorHooks(const sim::Scenario& s) : op_(s) {}
+  void before_cycle(int64_t now_ns, ControlLoop& loop) noexcept override {
+    if (t0_ns_ < 0) t0_ns_ = now_ns;
+    op_.drive(static_cast<double>(now_ns - t0_ns_) * 1e-9, loop);
+  }
+  void after_cycle(int64_t, const ControlLoop&) noexcept override {}
+
+ private:
+  ScenarioOperator op_;
+  int64_t t0_ns_ = -1;
+};
+
 }  // namespace
 
 
@@ -140,7 +156,12 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
       hub->set_tap([r = recorder.get()](const can::CanFrame& f, std::string_view) { r->push(f); });
     }
   } else if (replay) {
-    auto entries = can::CandumpReader::read_all(o.replay);
+    std::vector<can::CandumpEntry> entries;
+    try {
+      entries = can::CandumpReader::read_all(o.replay);
+    } catch (const std::invalid_argument& e) {  // "candump line N: ...": say which file
+      throw std::runtime_error(o.replay + ": " + e.what());
+    }
     if (entries.empty()) throw std::runtime_error(o.replay + ": no frames in the log");
     auto rb = std::make_unique<ReplayBus>(std::move(entries), own_messages(db, o.own_node),
                                           static_cast<std::size_t>(4 * 1024 * 1024));
@@ -159,6 +180,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     sc.rcvbuf_bytes = cfg.can_receive_buffer_kib * 1024;
     bus_owner = std::make_unique<can::SocketCanBus>(sc);
     bus = bus_owner.get();
+    if (scenario) hooks = std::make_unique<ScenarioOperatorHooks>(*scenario);
   }
 
   // --- daemon parts --------------------------------------------------------------------------
@@ -268,7 +290,13 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                    {"tx", bus->stats().tx_frames},
                    {"tx_dropped", bus->stats().tx_dropped},
                    {"decode_rejects", io.decode_rejects()},
-                   {"unknown_frames", io.unknown_frames()}};
+                   {"unknown_frames", io.unknown_frames()},
+                   {"rx_overflow", bus->stats().rx_overflow},
+                   {"error_frames", bus->stats().error_frames},
+                   {"error_passive", bus->stats().error_passive},
+                   {"protocol_errors", bus->stats().protocol_errors},
+                   {"bus_off", bus->stats().bus_off},
+                   {"reopens", bus->stats().reopens}};
   if (replay_bus != nullptr) {
     report["replay"] = {{"log", o.replay},
                         {"frames_recorded_commands", replay_bus->recorded_commands().size()},

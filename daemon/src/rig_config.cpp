@@ -227,6 +227,9 @@ void read_process(const ConfigView& root, RigConfig& c) {
   c.loop.speed_filter.time_constant_s = sp.get_or<double>("speed_filter_tau_s", 0.5, {0, 10});
   c.loop.speed_filter.use_reference_in_band = sp.get_or<bool>("use_reference_in_band", false);
   c.loop.speed_filter.reference_band_mps = sp.get_or<double>("reference_band_mps", 0.15, {0, 5});
+  c.loop.speed_filter.lead_s = sp.get_or<double>("speed_lead_s", 0.0, {0, 2});
+  c.loop.speed_filter.accel_time_constant_s =
+      sp.get_or<double>("speed_accel_tau_s", c.loop.speed_filter.accel_time_constant_s, {0, 10});
 
   // operator defaults and limits
   const ConfigView op = root.table("operator");

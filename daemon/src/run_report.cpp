@@ -16,11 +16,17 @@ nlohmann::json opt(const std::optional<double>& v) {
 
 nlohmann::json latency_json(const LatencyHistogram& h) {
   auto us = [](int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+  // benchmarks.md asks for a histogram beside the percentiles: non-empty buckets only.
+  auto histogram = nlohmann::json::array();
+  for (std::size_t i = 0; i < h.bucket_count(); ++i)
+    if (h.bucket_value(i) != 0)
+      histogram.push_back({{"lower_us", us(h.bucket_lower_ns(i))}, {"count", h.bucket_value(i)}});
   return {{"samples", h.count()},
           {"p50", us(h.percentile_ns(0.5))},
           {"p99", us(h.percentile_ns(0.99))},
           {"p999", us(h.percentile_ns(0.999))},
-          {"max", us(h.max_ns())}};
+          {"max", us(h.max_ns())},
+          {"histogram", std::move(histogram)}};
 }
 
 nlohmann::json control_json(const sim::MetricsReport& m) {

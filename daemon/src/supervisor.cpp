@@ -381,7 +381,7 @@ constexpr std::array<FaultTableRow, kFaultCount> kTable{{
      "alarm only", S::Spraying, false},
     {FaultId::OverrunStreak, "overrun_streak_limit consecutive overruns", nullptr,
      &C::overrun_clear_ns, "motor stop, close the sections", S::Safe, true},
-    {FaultId::OffRate, "|applied - target| > off_rate_tolerance_pct of target while spraying",
+    {FaultId::OffRate, "abs(applied - target) > off_rate_tolerance_pct of target while spraying",
      &C::off_rate_ns, &C::off_rate_clear_ns, "alarm only", S::Spraying, false},
 }};
 }  // namespace

@@ -1,7 +1,6 @@
 #include "spray/sim/simulated_rig_nodes.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "spray/can/devices/canopen.hpp"
 #include "spray/can/signal_codec.hpp"
@@ -13,6 +12,11 @@ can::MessageRef message_for(const can::DbcDatabase& db, const std::string& name,
                             const std::string& what) {
   can::MessageRef m = can::resolve_message(db, name);
   return node_id >= 0 ? can::with_canopen_node(m, node_id, what) : m;
+}
+
+// An encoder wrote the frame (a clamped value is still a frame a real node would send).
+bool sent_ok(can::CodecStatus st) noexcept {
+  return st == can::CodecStatus::Ok || st == can::CodecStatus::Clamped;
 }
 
 }  // namespace
@@ -60,7 +64,9 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
     next_pressure_ns_ = next_speed_ns_ = next_heartbeat_ns_ = next_valve_status_ns_ =
         next_section_fb_ns_ = now_ns;
   }
-  // 1. Commands from the controller.
+  // 1. Commands from the controller. service(): after a link-down the nodes reopen as the
+  //    daemon does (otherwise they stay silent for good).
+  bus_.service(now_ns);
   std::array<can::CanFrame, 64> rx{};
   for (;;) {
     const std::size_t n = bus_.receive(rx);
@@ -96,10 +102,13 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
   // 3. Frames that are due.
   can::CanFrame f{};
   if (due(now_ns, next_pressure_ns_, cfg_.pressure_period_ms) && !faults_.pressure_silent) {
-    const double p = faults_.pressure_nan ? std::numeric_limits<double>::quiet_NaN()
-                                          : plant_.measured_pressure_bar() +
-                                                faults_.pressure_offset_bar;
-    if (transducer_.encode_pdo(p, f) != can::CodecStatus::ShortFrame) send(f);
+    if (faults_.pressure_nan) {
+      send(transducer_.encode_pdo_bits(0x7FC00000u));  // IEEE 754 quiet NaN as the process value
+    } else {
+      if (sent_ok(transducer_.encode_pdo(
+              plant_.measured_pressure_bar() + faults_.pressure_offset_bar, f)))
+        send(f);
+    }
   }
   if (due(now_ns, next_speed_ns_, cfg_.speed_period_ms) && !faults_.speed_silent) {
     const uint64_t dir_bits = reverse ? 0b00 : 0b01;
@@ -107,8 +116,8 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
         faults_.speed_not_available
             ? 0xFFFF
             : static_cast<uint64_t>(std::llround(std::fabs(wheel_speed_mps) / 0.001));
-    if (speed_ecu_.encode_bits(cfg_.speed_source, speed_bits, dir_bits, f) !=
-        can::CodecStatus::ShortFrame) {
+    f = can::CanFrame{};
+    if (sent_ok(speed_ecu_.encode_bits(cfg_.speed_source, speed_bits, dir_bits, f))) {
       if (faults_.speed_source_address >= 0 && f.extended)
         f.id = (f.id & ~0xFFu) | static_cast<uint32_t>(faults_.speed_source_address & 0xFF);
       send(f);
@@ -128,7 +137,8 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
     st.stopped_by_timeout = timed_out && cmd.has_value();
     st.alive_counter = cmd.has_value() ? cmd->alive_counter : 0;
     st.timestamp_ns = now_ns;
-    if (valve_.encode_status(st, f) != can::CodecStatus::ShortFrame) send(f);
+    f = can::CanFrame{};
+    if (sent_ok(valve_.encode_status(st, f))) send(f);
   }
   if (due(now_ns, next_section_fb_ns_, cfg_.section_feedback_period_ms)) {
     f = section_fb_msg_.make_frame();

@@ -12,6 +12,11 @@ struct SpeedFilterParams {
   double time_constant_s = 0.5;       // low-pass time constant; 0 = no filtering
   bool use_reference_in_band = false; // use the reference speed while |v_ref − v_filt| ≤ band
   double reference_band_mps = 0.15;   // tracking-error band for the reference substitution
+  // Preview: speed_mps = filtered + lead_s·â, â the low-passed slope of the filtered speed.
+  // On a ramp the low-pass lags by τ and the pressure loop by the valve's delay; a lead of
+  // about their sum keeps the rate on target while the vehicle speeds up or slows down.
+  double lead_s = 0.0;                // 0 = no preview (the estimate is the filtered speed)
+  double accel_time_constant_s = 0.3; // low-pass on the slope â; 0 = unfiltered slope
 };
 
 struct SpeedEstimate {
@@ -19,6 +24,7 @@ struct SpeedEstimate {
   double filtered_mps = 0.0;   // low-passed wheel speed
   bool using_reference = false;
   bool measurement_valid = true;  // false: the last input was not finite and was ignored
+  double accel_mps2 = 0.0;        // low-passed slope of filtered_mps (used by the lead)
 };
 
 class SpeedFilter {

@@ -17,6 +17,10 @@
 #include "spray/sim/simulated_rig_nodes.hpp"
 #include "spray/sim/vehicle.hpp"
 
+namespace spray::can {
+class VirtualCanBus;
+}
+
 namespace spray::sim {
 
 enum class PlantKind : uint8_t { RigA, RigB };
@@ -52,6 +56,9 @@ class SimWorld {
   SimulatedRigNodes& nodes() noexcept { return *nodes_; }
   const MetricsRecorder& metrics() const noexcept { return metrics_; }
   const Vehicle& vehicle() const noexcept { return *vehicle_; }
+  // The in-process hub the rig is on, when there is one (fault scripts: bus-off, link down).
+  can::VirtualCanBus* hub() noexcept { return hub_; }
+  void set_hub(can::VirtualCanBus* hub) noexcept { hub_ = hub; }
 
  private:
   std::unique_ptr<Plant> plant_;
@@ -61,6 +68,7 @@ class SimWorld {
   double dt_s_;
   int64_t t0_ns_ = 0;
   bool started_ = false;
+  can::VirtualCanBus* hub_ = nullptr;
 };
 
 }  // namespace spray::sim

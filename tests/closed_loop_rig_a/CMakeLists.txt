@@ -1,0 +1,10 @@
+# Rig A closed loop on the simulated rig, in-process through run_daemon (simulated time): the
+# shipped default against the benchmark targets, and the stability of paper 002's laws (§6).
+if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_daemon)
+  return()
+endif()
+
+foreach(t rig_a_default rig_a_stability)
+  spray_unit_test(${t}_test SOURCES ${t}_test.cpp LIBS spray_daemon spray_alloc_counter)
+  target_compile_definitions(${t}_test PRIVATE SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

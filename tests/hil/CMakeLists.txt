@@ -1,0 +1,30 @@
+# Hardware-in-the-loop on vcan0: spray-rigd against spray-rig-sim as two processes (hil.sh), on
+# the host when its kernel has AF_CAN and vcan0, else in the qemu VM of tools/vcan_vm.
+if(NOT TARGET spray-rigd OR NOT TARGET spray-rig-sim)
+  message(STATUS "tests/hil: spray-rigd or spray-rig-sim not built: skipping")
+  return()
+endif()
+
+add_executable(hil_check hil_check.cpp)
+spray_warnings(hil_check)
+target_link_libraries(hil_check PRIVATE spray_drivers nlohmann_json::nlohmann_json CLI11::CLI11 fmt::fmt)
+
+include(${PROJECT_SOURCE_DIR}/tools/vcan_vm/SprayVmTest.cmake)
+set(hil_files ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${PROJECT_SOURCE_DIR}/config/rig-a.dbc
+              ${CMAKE_CURRENT_SOURCE_DIR}/hil.sh ${CMAKE_CURRENT_SOURCE_DIR}/field-pass-short.toml)
+# The field pass compressed to 12 s: the VM runs in real time and CI has ~30 s for it.
+spray_vm_test(NAME hil_daemon_rig_on_vcan
+              PAYLOAD_TARGETS spray-rigd spray-rig-sim hil_check
+              PAYLOAD_FILES ${hil_files}
+              COMMAND sh ./hil.sh ./field-pass-short.toml 12
+              TIMEOUT 120)
+
+# The whole 40 s field pass (about 50 s of VM): off in CI, -DSPRAY_HIL_FULL_FIELD_PASS=ON.
+option(SPRAY_HIL_FULL_FIELD_PASS "Also run the 40 s field pass as a HIL test on vcan" OFF)
+if(SPRAY_HIL_FULL_FIELD_PASS)
+  spray_vm_test(NAME hil_field_pass_full_on_vcan
+                PAYLOAD_TARGETS spray-rigd spray-rig-sim hil_check
+                PAYLOAD_FILES ${hil_files} ${PROJECT_SOURCE_DIR}/config/scenarios/field-pass.toml
+                COMMAND sh ./hil.sh ./field-pass.toml 40
+                TIMEOUT 180)
+endif()

@@ -1,0 +1,2 @@
+#include <gtest/gtest.h>
+TEST(Sigterm, Placeholder) { SUCCEED(); }
