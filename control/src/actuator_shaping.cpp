@@ -78,8 +78,8 @@ TimeProportioningOutput TimeProportioningShaper::shape(double desired, double dt
     aperture_pct_ = std::clamp(aperture_pct_ + direction_ * params_.slew_rate_pct_per_s * dt, 0.0, 100.0);
     quantum_elapsed_s_ += dt;
   }
-  const double res = params_.resolution_pct;
-  const double applied = aperture_pct_ + std::clamp(target - aperture_pct_, -res, res);
+  // Holding means the request is within one resolution of the estimate: it counts as met.
+  const double applied = direction_ != 0 ? aperture_pct_ : target;
   return {direction_ * params_.drive_voltage_v, aperture_pct_, direction_, applied};
 }
 

@@ -66,3 +66,30 @@ TEST(SpeedFilter, BadInputsAreSafe) {
   EXPECT_DOUBLE_EQ(e.speed_mps, 0.0);
   EXPECT_THROW(SpeedFilter({.time_constant_s = -1.0}), std::invalid_argument);
 }
+
+TEST(SpeedFilter, LeadPreviewsARampAndIsIdleAtConstantSpeed) {
+  // Ramp at 0.8 m/s² sampled every 1 ms: the low-pass lags by τ·a; a lead of τ + 0.2 s puts the
+  // estimate 0.2 s ahead of the true speed once the slope estimate has settled.
+  const double tau = 0.15, a = 0.8, dt = 1e-3;
+  SpeedFilter plain({.time_constant_s = tau});
+  SpeedFilter lead({.time_constant_s = tau, .lead_s = tau + 0.2, .accel_time_constant_s = 0.3});
+  plain.reset(1.0);
+  lead.reset(1.0);
+  SpeedEstimate ep{}, el{};
+  double v = 1.0;
+  for (int i = 0; i < 3000; ++i) {
+    v += a * dt;
+    ep = plain.update(v, dt);
+    el = lead.update(v, dt);
+  }
+  EXPECT_NEAR(ep.speed_mps, v - tau * a, 0.01);
+  EXPECT_NEAR(el.accel_mps2, a, 0.01);
+  EXPECT_NEAR(el.speed_mps, v + 0.2 * a, 0.01);
+  for (int i = 0; i < 5000; ++i) el = lead.update(v, dt);  // constant again: the lead fades out
+  EXPECT_NEAR(el.speed_mps, v, 0.01);
+  SpeedFilter stop({.time_constant_s = 0.0, .lead_s = 1.0, .accel_time_constant_s = 0.0});
+  stop.reset(0.5);
+  EXPECT_GE(stop.update(0.0, 0.1).speed_mps, 0.0);  // braking hard never gives a negative speed
+  EXPECT_THROW(SpeedFilter({.lead_s = -0.1}), std::invalid_argument);
+  EXPECT_THROW(SpeedFilter({.accel_time_constant_s = std::nan("")}), std::invalid_argument);
+}

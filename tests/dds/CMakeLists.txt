@@ -21,7 +21,13 @@ function(spray_dds_test name)
            COMMAND /usr/bin/python3 ${script} --check ${D_CHECK}
                    --telemetry $<TARGET_FILE:spray-telemetry> -- ${D_DAEMON}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(${name} PROPERTIES RESOURCE_LOCK dds TIMEOUT 60 LABELS dds
+  # The rate check measures inter-arrival gaps: it also takes the "rt" lock, so no other
+  # timing-sensitive or CPU-heavy test (real-time runs, the qemu VM) runs beside it.
+  set(locks dds)
+  if(D_CHECK STREQUAL "rate")
+    list(APPEND locks rt)
+  endif()
+  set_tests_properties(${name} PROPERTIES RESOURCE_LOCK "${locks}" TIMEOUT 60 LABELS dds
                        ENVIRONMENT "CYCLONEDDS_URI=${SPRAY_DDS_LOOPBACK_URI}")
 endfunction()
 

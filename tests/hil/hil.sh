@@ -3,11 +3,13 @@
 # simulated Rig A) as two processes, the way they run on a bench. Runs in the payload dir (in the
 # qemu VM of tools/vcan_vm, or on a host with vcan0; see tools/vcan_vm/README.md).
 #   sh hil.sh [SCENARIO.toml [DURATION_S]]        (default: field-pass-short.toml, 12 s)
-# Phases, on the rig's clock (the rig starts first, the daemon ~0.3 s later):
+# Phases, from the moment the rig hears the daemon (the rig starts first and holds its scenario
+# clock until then, --wait-for-daemon, so both play the scenario from the same instant):
 #   0 .. D       the scenario; at 4 s cansend injects 5 wheel-speed frames from a wrong source
 #                address (SA 0x42, the daemon accepts only the tractor's 0xF0) and 4 error frames
 #   D+0.5 .. +1  vcan0 down, then up, with both running (needs root: skipped otherwise)
-#   D+2.5        both stop; hil_check asserts on their reports, the daemon's log and candump -L.
+#   D+2 .. D+2.5 the daemon, then the rig stop; hil_check asserts on their reports, the daemon's
+#                log and the candump -L capture.
 # Env: HIL_CAN (vcan0), HIL_OUT (a temp dir), HIL_DOSE_TOLERANCE (3 %).
 set -u
 cd "$(dirname "$0")"
@@ -19,15 +21,14 @@ mkdir -p "$out"
 name=$(sed -n 's/^name *= *"\(.*\)"/\1/p' "$scenario" | head -1)
 t0=$(date +%s)
 say() { echo "hil: t=$(( $(date +%s) - t0 ))s $*"; }
-after() {  # after SECONDS: sleep until that many seconds since the rig started
+after() {  # after SECONDS: sleep until that many seconds into the scenario
   awk -v s="$1" -v a="$rig_start" -v n="$(date +%s.%N 2>/dev/null || date +%s)" \
     'BEGIN { d = a + s - n; if (d > 0) system("sleep " d) }'
 }
 
 candump -L "$can" > "$out/candump.log" 2>"$out/candump.err" &
 dump=$!
-rig_start=$(date +%s.%N 2>/dev/null || date +%s)
-./spray-rig-sim --config ./rig-a.toml --can "$can" --scenario "$scenario" \
+./spray-rig-sim --config ./rig-a.toml --can "$can" --scenario "$scenario" --wait-for-daemon 20 \
   --duration "$(awk -v d="$dur" 'BEGIN { print d + 2.5 }')" --report "$out/sim.json" \
   > "$out/sim.log" 2>&1 &
 rig=$!
@@ -36,6 +37,13 @@ sleep 0.3
   --duration "$(awk -v d="$dur" 'BEGIN { print d + 2.0 }')" --report "$out/daemon.json" \
   --status-period 0 > "$out/daemon.log" 2>&1 &
 daemon=$!
+i=0
+until grep -q "daemon heard" "$out/sim.log" 2>/dev/null; do
+  i=$((i + 1))
+  [ $i -le 200 ] && kill -0 "$rig" 2>/dev/null || { echo "hil: the rig never heard the daemon"; cat "$out/sim.log" "$out/daemon.log"; exit 1; }
+  sleep 0.1
+done
+rig_start=$(date +%s.%N 2>/dev/null || date +%s)
 say "rig (pid $rig) and daemon (pid $daemon) on $can, scenario $name, $dur s"
 
 after 4

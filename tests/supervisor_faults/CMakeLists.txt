@@ -13,7 +13,7 @@ target_compile_definitions(spray_supervisor_faults_test PRIVATE
 if(TARGET spray-rigd)
   spray_unit_test(spray_sigterm_test
     SOURCES sigterm_test.cpp
-    LIBS spray_drivers)
+    LIBS spray_drivers fmt::fmt)
   target_compile_definitions(spray_sigterm_test PRIVATE
     SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SPRAY_RIGD_BIN="$<TARGET_FILE:spray-rigd>")
   add_dependencies(spray_sigterm_test spray-rigd)

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -219,6 +220,7 @@ int64_t wall_now_ns() {
 Run run(const std::string& name, const ScenarioSpec& spec, const Injection& inj,
         std::vector<std::string> sets = {}, const std::string& time_mode = {},
         std::function<void(double, SimWorld&)> extra = {}) {
+  spdlog::set_level(spdlog::level::err);  // the events are printed on failure
   Run r;
   r.dir = fs::temp_directory_path() / fmt::format("spray-faults-{}-{}", ::getpid(), name);
   fs::create_directories(r.dir);
@@ -270,6 +272,7 @@ struct Row {
   double detected_ms = NAN;
   double deadline_ms = NAN;
   double expected_ms = NAN;
+  std::string deadline_note;  // instead of the numbers (overrun streak: cycles)
   std::string reaction;
   std::string recovered;
 };
@@ -278,10 +281,12 @@ std::string table_text(const std::vector<Row>& rows) {
   std::string s =
       "| fault | injected at (s) | detected after (ms) | deadline (ms) | expected (ms) | reaction "
       "observed | recovered after |\n|---|---|---|---|---|---|---|\n";
-  for (const auto& r : rows)
-    s += fmt::format("| {} | {:.3f} | {:.0f} | {:.0f} | {:.0f} | {} | {} |\n", r.fault,
-                     r.injected_s, r.detected_ms, r.deadline_ms, r.expected_ms, r.reaction,
-                     r.recovered);
+  for (const auto& r : rows) {
+    const std::string dl = r.deadline_note.empty() ? fmt::format("{:.0f}", r.deadline_ms) : r.deadline_note;
+    const std::string ex = r.deadline_note.empty() ? fmt::format("{:.0f}", r.expected_ms) : r.deadline_note;
+    s += fmt::format("| {} | {:.3f} | {:.0f} | {} | {} | {} | {} |\n", r.fault, r.injected_s,
+                     r.detected_ms, dl, ex, r.reaction, r.recovered);
+  }
   return s;
 }
 
@@ -453,7 +458,8 @@ Row over_pressure_soft() {
   const auto last_high = r.last_tel(inj.on_ms, inj.off_ms + 2000, [&](const TelRow& t) { return t.p_filt > soft; });
   const int64_t clr = expect_cleared(r, FaultId::OverPressure, *last_high + 1, ms(sup().over_pressure_clear_ns));
   expect_spraying_again(r, clr, "over_pressure");
-  row.reaction = fmt::format("fault; relief {} V from +{} ms to +{} ms, then held; sections open",
+  row.reaction = fmt::format("fault (filtered p > {} at +{} ms); relief {} V from +{} ms to +{} ms, "
+                             "then held; sections open", soft, *cross - inj.on_ms,
                              relief_v, det + kBusLagMs - inj.on_ms,
                              released ? *released + kBusLagMs - inj.on_ms : -1);
   row.recovered = fmt::format("{} ms after p < soft (clear {} ms), spraying",
@@ -485,8 +491,8 @@ Row over_pressure_hard() {
   EXPECT_EQ(clr, std::optional<int64_t>(kSprayOffMs)) << r.events_text();
   EXPECT_EQ(r.state_at(kSprayOffMs), SupervisorState::Stopped);
   expect_spraying_again(r, kSprayOnMs, "over_pressure_hard");
-  row.reaction = fmt::format("safe; relief {} V at +{} ms; sections closed at +{} ms", relief_v,
-                             det + kBusLagMs - inj.on_ms, det + kBusLagMs - inj.on_ms);
+  row.reaction = fmt::format("safe (filtered p > {} at +{} ms); relief {} V and sections closed at +{} ms",
+                             hard, *cross - inj.on_ms, relief_v, det + kBusLagMs - inj.on_ms);
   row.recovered = fmt::format("latched: cleared at spray off ({} ms after removal), spraying after spray on",
                               clr.value_or(-1) - inj.off_ms);
   return row;
@@ -555,7 +561,7 @@ Row speed_wrong_source() {
 // Slowing to 0.2 m/s: Holding (sections off, valve held) as soon as the filtered speed is under
 // speed_min, spraying again only at speed_resume (hysteresis in the value).
 Row speed_below_minimum() {
-  Row row{"speed_below_minimum (slow to 0.2 m/s)", 5.0};
+  Row row{"speed_below_minimum (2 -> 0.2 m/s from 5.0 s; injected = filtered speed < min)", 5.0};
   ScenarioSpec spec;
   spec.duration_s = 10.0;
   spec.speed = {{0.0, 2.0}, {5.0, 2.0}, {5.5, 0.2}, {7.0, 0.2}, {7.5, 2.0}, {10.0, 2.0}};
@@ -580,8 +586,8 @@ Row speed_below_minimum() {
   const int64_t clr = expect_cleared(r, FaultId::SpeedBelowMinimum, *resume, 0);
   expect_spraying_again(r, clr, "speed_below_minimum");
   row.reaction = fmt::format("holding; sections closed, valve held at +{} ms", det + kBusLagMs - *below);
-  row.recovered = fmt::format("at {:.2f} m/s (not {:.2f}): {} ms after >= min", vres, vmin,
-                              clr - *above_min);
+  row.recovered = fmt::format("when the filtered speed reached {:.2f} m/s, {} ms after it passed "
+                              "{:.2f} (hysteresis); spraying", vres, clr - *above_min, vmin);
   return row;
 }
 
@@ -760,7 +766,7 @@ Row overrun_streak() {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   });
   const uint32_t limit = sup().overrun_streak_limit;
-  row.deadline_ms = NAN;
+  row.deadline_note = fmt::format("{} overruns", limit);
   // The stalled cycles' samples: the first one with t >= kStallFromMs.
   std::size_t i0 = 0;
   while (i0 < r.samples.size() && r.samples[i0].t_ms < kStallFromMs) ++i0;

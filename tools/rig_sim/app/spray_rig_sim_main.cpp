@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--priority", o.priority, "SCHED_FIFO priority (default: loop.priority - 1)")
       ->check(CLI::Range(1, 99));
+  app.add_option("--wait-for-daemon", o.wait_for_daemon_s,
+                 "hold the scenario until the daemon's first frame, at most S seconds")
+      ->check(CLI::NonNegativeNumber);
   bool no_rt = false;
   app.add_flag("--no-rt", no_rt, "do not try SCHED_FIFO / mlockall");
   app.add_flag("--quiet,-q", o.quiet, "no summary on stdout");

@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -78,6 +79,26 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
   // The plant is physics: missed deadlines are caught up back to back, so that simulated time
   // keeps pace with the wall clock (and with the daemon's) instead of falling behind.
   daemon::MonotonicClock clock;
+  double waited_s = 0;
+  if (o.wait_for_daemon_s > 0) {
+    const int64_t w0 = clock.now_ns();
+    const int64_t give_up = w0 + static_cast<int64_t>(o.wait_for_daemon_s * 1e9);
+    std::array<can::CanFrame, 64> rx{};
+    bool heard = false;
+    // Only the daemon's ids pass the kernel filters; the frames read here are dropped (the next
+    // valve command follows 1 ms later).
+    for (int64_t t = w0; !heard && !stop.load(std::memory_order_relaxed); t += period_ns) {
+      if (t > give_up)
+        throw std::runtime_error(fmt::format("--wait-for-daemon: nothing from {} on {} in {} s",
+                                             o.daemon_node, sc.interface, o.wait_for_daemon_s));
+      clock.sleep_until(t);
+      bus.service(t);
+      const std::size_t n = bus.receive(rx);
+      for (std::size_t i = 0; i < n; ++i) heard = heard || !rx[i].error;
+    }
+    waited_s = static_cast<double>(clock.now_ns() - w0) * 1e-9;
+    spdlog::info("spray-rig-sim: daemon heard after {:.3f} s: scenario clock starts", waited_s);
+  }
   daemon::OverrunPolicy policy{};
   policy.safe_after_streak = 0;
   policy.skip_missed = false;
@@ -111,6 +132,7 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
   r["interface"] = sc.interface;
   r["scenario"] = scenario ? scenario->name : "";
   r["duration_s"] = static_cast<double>(last - t0) * 1e-9;
+  r["waited_for_daemon_s"] = waited_s;
   r["metrics_s"] = static_cast<double>(core.recorded()) * dt_s;
   r["control"] = daemon::control_json(m);
   r["loop"] = {{"cycles", sched.cycles()},

@@ -41,9 +41,10 @@ struct TimeProportioningOutput {
   double voltage_v = 0.0;              // +V_drive opening, −V_drive closing, 0 holding
   double aperture_estimate_pct = 0.0;  // after this cycle's drive
   int direction = 0;                   // +1 opening, −1 closing, 0 holding
-  // The request as the valve realises it: the estimate plus the part of the request within one
-  // resolution of it (a request the valve cannot resolve counts as met). For back-calculation:
-  // tracking the bare estimate would hold an integrator inside the 1 % deadband for ever.
+  // What the valve has realised of the request, for back-calculation: the estimate while moving,
+  // the request itself while holding (it is then within one resolution: the valve cannot do
+  // better). Tracking the bare estimate instead would hold an integrator inside the 1 % deadband
+  // for ever; tracking the request while moving would not see the slew.
   double applied_pct = 0.0;
 };
 

@@ -90,6 +90,9 @@ struct RigSimOptions {
   int priority = -1;             // SCHED_FIFO priority; -1: one below the daemon's loop.priority
   bool realtime = true;          // false: no SCHED_FIFO / mlockall attempt at all
   bool quiet = false;
+  // > 0: hold the scenario clock (send nothing) until the daemon's first frame arrives, at most
+  // this many seconds (then std::runtime_error), so both play the scenario from the same instant.
+  double wait_for_daemon_s = 0;
   std::atomic<bool>* stop = nullptr;  // external stop flag; null: SIGINT/SIGTERM
 };
 
