@@ -64,14 +64,16 @@ SlidingModeDesignCheck check_sliding_mode_design(const SlidingModeParams& p) {
 }
 
 SlidingModeLaw::SlidingModeLaw(Variant variant, const SlidingModeParams& p)
-    : variant_(variant), p_(validated(p)), map_(p.map), observer_(p.observer) {}
+    : variant_(variant), p_(validated(p)), map_(p.map), balance_(p.sections), observer_(p.observer) {}
 
 void SlidingModeLaw::reset(double /*u0*/) { init_pending_ = true; }
 
 ControlOutput SlidingModeLaw::step(const ControlInput& in) {
   ControlOutput out;
   const double p_meas = p_.observer_uses_raw_pressure ? in.p_raw_bar : in.p_bar;
-  const double x_meas = map_.angle_deg(p_meas);  // x(t−h): NaN if the measurement is
+  // x(t−h) through the map at the present nozzle count (rigs.md balance); NaN if the
+  // measurement is.
+  const double x_meas = map_.angle_deg(balance_.nominal_pressure_bar(p_meas, in.open_nozzles));
   if (init_pending_) {
     observer_.reset(std::isfinite(x_meas) ? x_meas : map_.x_zero_deg());
     init_pending_ = false;
@@ -79,7 +81,8 @@ ControlOutput SlidingModeLaw::step(const ControlInput& in) {
     observer_.update(in.u_applied_prev, x_meas, in.dt_s);
   }
   const double x_hat = observer_.x_hat_deg();
-  const double x_d = map_.angle_deg(std::max(in.p_set_bar, 0.0));  // 002 §4
+  const double x_d =  // 002 §4, at the present nozzle count
+      map_.angle_deg(balance_.nominal_pressure_bar(std::max(in.p_set_bar, 0.0), in.open_nozzles));
   const double s = x_hat - x_d;                                     // 002 eq. 5
 
   double v = p_.u_d_v * switching(s, p_.boundary_layer_deg) + p_.a_per_s * s;  // 002 eq. 4

@@ -3,27 +3,71 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace spray::control {
+namespace {
+void require_non_negative(double x, const char* name) {
+  if (!std::isfinite(x) || x < 0.0)
+    throw std::invalid_argument(std::string("speed_filter.") + name + " must be finite and >= 0");
+}
+}  // namespace
 
 SpeedFilter::SpeedFilter(const SpeedFilterParams& params) : params_(params) {
-  if (!std::isfinite(params.time_constant_s) || params.time_constant_s < 0.0)
-    throw std::invalid_argument("speed_filter.time_constant_s must be finite and >= 0");
-  if (!std::isfinite(params.reference_band_mps) || params.reference_band_mps < 0.0)
-    throw std::invalid_argument("speed_filter.reference_band_mps must be finite and >= 0");
-  if (!std::isfinite(params.lead_s) || params.lead_s < 0.0)
-    throw std::invalid_argument("speed_filter.lead_s must be finite and >= 0");
-  if (!std::isfinite(params.accel_time_constant_s) || params.accel_time_constant_s < 0.0)
-    throw std::invalid_argument("speed_filter.accel_time_constant_s must be finite and >= 0");
+  require_non_negative(params.time_constant_s, "time_constant_s");
+  require_non_negative(params.reference_band_mps, "reference_band_mps");
+  require_non_negative(params.lead_s, "lead_s");
+  require_non_negative(params.accel_time_constant_s, "accel_time_constant_s");
+  require_non_negative(params.jerk_psd, "jerk_psd");
+  require_non_negative(params.initial_accel_sigma_mps2, "initial_accel_sigma_mps2");
+  require_non_negative(params.accel_deadband_mps2, "accel_deadband_mps2");
+  if (!std::isnan(params.lead_decel_s)) require_non_negative(params.lead_decel_s, "lead_decel_s");
+  if (!std::isfinite(params.measurement_noise_mps) || !(params.measurement_noise_mps > 0.0))
+    throw std::invalid_argument("speed_filter.measurement_noise_mps must be finite and > 0");
 }
 
 void SpeedFilter::reset(double speed_mps) noexcept {
   const double v = std::isfinite(speed_mps) && speed_mps > 0.0 ? speed_mps : 0.0;
   last_ = SpeedEstimate{v, v, false, true};
+  const double r = params_.measurement_noise_mps;
+  p00_ = r * r;
+  p01_ = 0.0;
+  p11_ = params_.initial_accel_sigma_mps2 * params_.initial_accel_sigma_mps2;
   initialised_ = true;
 }
 
-SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double reference_mps) noexcept {
+double SpeedFilter::preview(double filtered, double accel) const noexcept {
+  const double band = params_.accel_deadband_mps2;
+  const double a = std::copysign(std::max(0.0, std::fabs(accel) - band), accel);
+  const double lead = a < 0.0 && !std::isnan(params_.lead_decel_s) ? params_.lead_decel_s : params_.lead_s;
+  return std::max(0.0, filtered + lead * a);
+}
+
+void SpeedFilter::kalman_step(double v, double dt_s, bool fresh) noexcept {
+  if (std::isfinite(dt_s) && dt_s > 0.0) {
+    // Predict x ← F x, P ← F P Fᵀ + Q with F = [1 dt; 0 1] and the white-jerk
+    // Q = q·[dt³/3 dt²/2; dt²/2 dt].
+    const double q = params_.jerk_psd, dt = dt_s;
+    last_.filtered_mps += last_.accel_mps2 * dt;
+    p00_ += 2.0 * dt * p01_ + dt * dt * p11_ + q * dt * dt * dt / 3.0;
+    p01_ += dt * p11_ + q * dt * dt / 2.0;
+    p11_ += q * dt;
+  }
+  if (!fresh) return;
+  // Correct with z = v (H = [1 0]).
+  const double r = params_.measurement_noise_mps * params_.measurement_noise_mps;
+  const double s = p00_ + r;
+  const double k0 = p00_ / s, k1 = p01_ / s;
+  const double innovation = v - last_.filtered_mps;
+  last_.filtered_mps += k0 * innovation;
+  last_.accel_mps2 += k1 * innovation;
+  p11_ -= k1 * p01_;
+  p01_ *= 1.0 - k0;
+  p00_ *= 1.0 - k0;
+}
+
+SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double reference_mps,
+                                  bool fresh) noexcept {
   if (!std::isfinite(measured_mps)) {
     last_.measurement_valid = false;
     return last_;
@@ -33,6 +77,8 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
   const bool was_initialised = initialised_;
   if (!initialised_) {
     reset(v);  // start at the first measurement instead of ramping up from 0
+  } else if (params_.mode == SpeedFilterMode::Kalman) {
+    kalman_step(v, dt_s, fresh);
   } else if (params_.time_constant_s <= 0.0) {
     last_.filtered_mps = v;
   } else if (std::isfinite(dt_s) && dt_s > 0.0) {
@@ -40,7 +86,8 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
     const double alpha = 1.0 - std::exp(-dt_s / params_.time_constant_s);
     last_.filtered_mps += alpha * (v - last_.filtered_mps);
   }
-  if (was_initialised && std::isfinite(dt_s) && dt_s > 0.0) {
+  if (params_.mode == SpeedFilterMode::LowPass && was_initialised && std::isfinite(dt_s) &&
+      dt_s > 0.0) {
     const double slope = (last_.filtered_mps - before) / dt_s;
     const double tau_a = params_.accel_time_constant_s;
     const double beta = tau_a > 0.0 ? 1.0 - std::exp(-dt_s / tau_a) : 1.0;
@@ -50,9 +97,8 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
   last_.using_reference = params_.use_reference_in_band && std::isfinite(reference_mps) &&
                           reference_mps > 0.0 &&
                           std::fabs(reference_mps - last_.filtered_mps) <= params_.reference_band_mps;
-  last_.speed_mps = last_.using_reference
-                        ? reference_mps
-                        : std::max(0.0, last_.filtered_mps + params_.lead_s * last_.accel_mps2);
+  last_.speed_mps = last_.using_reference ? reference_mps
+                                          : preview(last_.filtered_mps, last_.accel_mps2);
   return last_;
 }
 

@@ -1,6 +1,7 @@
 #include "spray/control/valve_map.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -40,6 +41,35 @@ double ValveMap::angle_deg(double p_bar) const noexcept {
   if (p_bar >= p_max_bar_) return p_.x_max_deg;
   const double sqrt_pa = std::sqrt(p_bar * kPaPerBar);
   return (p_.beta_sqrtpa - p_.gamma_deg * sqrt_pa) / (sqrt_pa - p_.alpha_sqrtpa_per_deg);
+}
+
+SectionBalance::SectionBalance(const SectionBalanceParams& p) : p_(p) {
+  if (!std::isfinite(p.pump_flow_lpm) || p.pump_flow_lpm < 0.0)
+    throw std::invalid_argument("section_balance.pump_flow_lpm must be finite and >= 0");
+  if (p.pump_flow_lpm > 0.0 && p.nominal_nozzles < 1)
+    throw std::invalid_argument("section_balance.nominal_nozzles must be >= 1");
+  if (!std::isfinite(p.k_n_lpm_per_sqrtpa) || !(p.k_n_lpm_per_sqrtpa > 0.0))
+    throw std::invalid_argument("section_balance.k_n_lpm_per_sqrtpa must be finite and > 0");
+}
+
+double SectionBalance::nominal_pressure_bar(double p_bar, int open_nozzles) const noexcept {
+  if (!enabled() || open_nozzles < 0 || std::isnan(p_bar)) return p_bar;
+  if (p_bar <= 0.0) return 0.0;
+  const double q = p_.pump_flow_lpm;
+  const double d = q / std::sqrt(p_bar * kPaPerBar) + (p_.nominal_nozzles - open_nozzles) * p_.k_n_lpm_per_sqrtpa;
+  if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
+  const double s0 = q / d;
+  return s0 * s0 / kPaPerBar;
+}
+
+double SectionBalance::pressure_bar(double p0_bar, int open_nozzles) const noexcept {
+  if (!enabled() || open_nozzles < 0 || std::isnan(p0_bar)) return p0_bar;
+  if (p0_bar <= 0.0) return 0.0;
+  const double q = p_.pump_flow_lpm;
+  const double c = q / std::sqrt(p0_bar * kPaPerBar) + (open_nozzles - p_.nominal_nozzles) * p_.k_n_lpm_per_sqrtpa;
+  if (!(c > 0.0)) return std::numeric_limits<double>::infinity();
+  const double s = q / c;
+  return s * s / kPaPerBar;
 }
 
 }  // namespace spray::control

@@ -103,3 +103,21 @@ TEST(TimeProportioningShaper, ClampsAndHoldsOnBadInput) {
   EXPECT_DOUBLE_EQ(s.aperture_estimate_pct(), 0.0);
   EXPECT_THROW(TimeProportioningShaper({.min_pulse_s = 0.0}), std::invalid_argument);
 }
+
+TEST(TimeProportioningShaper, AppliedIsTheEstimateWhileMovingAndTheRequestWhileHolding) {
+  TimeProportioningShaper s({.initial_aperture_pct = 50.0});
+  // Inside the 1 % resolution the valve holds; the request counts as realised, so a tracking
+  // integrator is not pulled back to 50 % and can still accumulate the last step.
+  TimeProportioningOutput out = s.shape(50.6, kDt);
+  EXPECT_EQ(out.direction, 0);
+  EXPECT_DOUBLE_EQ(out.applied_pct, 50.6);
+  // While moving, only what the valve has travelled so far (the slew the law must see).
+  out = s.shape(60.0, kDt);
+  EXPECT_EQ(out.direction, 1);
+  EXPECT_DOUBLE_EQ(out.applied_pct, out.aperture_estimate_pct);
+  EXPECT_LT(out.applied_pct, 50.1);
+  // Non-finite request: holds, and reports the estimate.
+  for (int k = 0; k < 400; ++k) out = s.shape(std::nan(""), kDt);
+  EXPECT_EQ(out.direction, 0);
+  EXPECT_DOUBLE_EQ(out.applied_pct, out.aperture_estimate_pct);
+}

@@ -294,3 +294,30 @@ TEST(SlidingModeClosedLoop, DirectionFollowingDelayEstimateLimitsOvershoot) {
     EXPECT_LE(follow, fixed + 1e-9);
   }
 }
+
+// Section-aware map: with half the nozzles closed, x̂_d is the angle at which the balance gives
+// the set point with 6 nozzles, and x(t−h) is recovered through the same relation; unknown
+// nozzle count (< 0) keeps the paper's map.
+TEST(SlidingModeSections, DesiredAndMeasuredAnglesUseTheOpenNozzleCount) {
+  SlidingModeParams p;
+  p.sections = {.pump_flow_lpm = 40.0, .nominal_nozzles = 12, .k_n_lpm_per_sqrtpa = 1.2 / std::sqrt(3e5)};
+  SlidingModeLaw2 law(p);
+  const ValveMap& map = law.map();
+  const SectionBalance& b = law.balance();
+  const double x_true = 70.0;  // the valve's angle; with 6 nozzles it gives more than map(x)
+  const double p_meas = b.pressure_bar(map.pressure_bar(x_true), 6);
+  EXPECT_GT(p_meas, map.pressure_bar(x_true));
+  law.reset(0.0);
+  ControlInput in;
+  in.p_set_bar = 3.0;
+  in.p_bar = in.p_raw_bar = p_meas;
+  in.open_nozzles = 6;
+  const ControlOutput out = law.step(in);
+  EXPECT_NEAR(out.diag.measured_x_deg, x_true, 1e-9);
+  EXPECT_NEAR(out.diag.observer_xd_deg, map.angle_deg(b.nominal_pressure_bar(3.0, 6)), 1e-12);
+  EXPECT_LT(out.diag.observer_xd_deg, map.angle_deg(3.0));  // fewer nozzles: less closing needed
+  SlidingModeLaw2 nominal(p);
+  nominal.reset(0.0);
+  in.open_nozzles = -1;
+  EXPECT_NEAR(nominal.step(in).diag.observer_xd_deg, map.angle_deg(3.0), 1e-12);
+}

@@ -93,3 +93,108 @@ TEST(SpeedFilter, LeadPreviewsARampAndIsIdleAtConstantSpeed) {
   EXPECT_THROW(SpeedFilter({.lead_s = -0.1}), std::invalid_argument);
   EXPECT_THROW(SpeedFilter({.accel_time_constant_s = std::nan("")}), std::invalid_argument);
 }
+
+namespace {
+// Feeds a 100 ms frame, then predicts through the 1 ms cycles until the next one (as the loop does).
+SpeedEstimate frame_then_cycles(SpeedFilter& f, double v) {
+  SpeedEstimate e = f.update(v, 1e-3, std::nan(""), true);
+  for (int k = 1; k < 100; ++k) e = f.update(v, 1e-3, std::nan(""), false);
+  return e;
+}
+SpeedFilterParams kalman(double lead = 0.0) {
+  SpeedFilterParams p;
+  p.mode = SpeedFilterMode::Kalman;
+  p.jerk_psd = 0.1;
+  p.measurement_noise_mps = 0.05;
+  p.lead_s = lead;
+  return p;
+}
+}  // namespace
+
+TEST(SpeedFilterKalman, TracksARampWithZeroSteadyStateLag) {
+  // 0.8 m/s² ramp seen as 100 ms frames: after the transient the estimate is on the true speed
+  // (a low-pass of τ = 0.15 s would lag by τ·a = 0.12 m/s), and â is the ramp's slope.
+  SpeedFilter f(kalman());
+  SpeedFilter lp({.time_constant_s = 0.15});
+  double v = 1.0;
+  SpeedEstimate e{}, el{};
+  for (int i = 0; i < 50; ++i) {  // 5 s
+    v += 0.08;
+    e = f.update(v, 1e-3, std::nan(""), true);
+    el = lp.update(v, 0.1);
+    for (int k = 1; k < 100; ++k) e = f.update(v, 1e-3, std::nan(""), false);
+  }
+  // At the end of the last frame interval the true speed has moved on by 0.099 s·a.
+  EXPECT_NEAR(e.filtered_mps, v + 0.099 * 0.8, 0.01);
+  EXPECT_NEAR(e.accel_mps2, 0.8, 0.02);
+  EXPECT_LT(el.filtered_mps, v - 0.05);  // the low-pass does lag
+}
+
+TEST(SpeedFilterKalman, LeadPreviewsPerDirectionAndDeadbandIgnoresSmallSlopes) {
+  SpeedFilterParams p = kalman(0.1);
+  p.lead_decel_s = 0.4;
+  p.accel_deadband_mps2 = 0.2;
+  SpeedFilter f(p);
+  double v = 3.0;
+  SpeedEstimate e{};
+  for (int i = 0; i < 20; ++i) e = frame_then_cycles(f, v -= 0.09);  // −0.9 m/s², 3 → 1.2 m/s
+  // (|â| − 0.2)·0.4 ahead of the filtered speed.
+  EXPECT_NEAR(e.speed_mps - e.filtered_mps, -(std::fabs(e.accel_mps2) - 0.2) * 0.4, 1e-9);
+  EXPECT_LT(e.speed_mps - e.filtered_mps, -0.2);
+  SpeedFilter g(p);
+  v = 1.0;
+  for (int i = 0; i < 30; ++i) e = frame_then_cycles(g, v += 0.015);  // 0.15 m/s² < deadband
+  EXPECT_DOUBLE_EQ(e.speed_mps, e.filtered_mps);
+}
+
+TEST(SpeedFilterKalman, AttenuatesBoundedSoilNoise) {
+  // ±0.1 m/s uniform draws every 0.2 s, linear in between (the field's soil noise), at 2 m/s.
+  // This noise is correlated over 0.2 s, inside the band a ramp-tracking filter must pass, so the
+  // attenuation is modest (≈ 17 % in rms at the frame); the test guards that it is attenuated,
+  // never amplified, and stays bounded.
+  SpeedFilter f(kalman());
+  unsigned seed = 12345u;
+  auto uniform = [&seed] {  // LCG: deterministic, no <random> distribution differences
+    seed = seed * 1664525u + 1013904223u;
+    return (static_cast<double>(seed >> 8) / 16777216.0) * 2.0 - 1.0;
+  };
+  double a = 0.1 * uniform(), b = 0.1 * uniform();
+  double raw_sq = 0.0, est_sq = 0.0, est_max = 0.0;
+  int n = 0;
+  for (int i = 0; i < 600; ++i) {  // 60 s of frames
+    if (i % 2 == 0 && i > 0) { a = b; b = 0.1 * uniform(); }
+    const double noise = (i % 2 == 0) ? a : 0.5 * (a + b);
+    const double err = f.update(2.0 + noise, 1e-3, std::nan(""), true).speed_mps - 2.0;
+    for (int k = 1; k < 100; ++k) f.update(2.0 + noise, 1e-3, std::nan(""), false);
+    if (i < 50) continue;  // initial transient
+    raw_sq += noise * noise;
+    est_sq += err * err;
+    est_max = std::fmax(est_max, std::fabs(err));
+    ++n;
+  }
+  const double raw_rms = std::sqrt(raw_sq / n), est_rms = std::sqrt(est_sq / n);
+  EXPECT_LT(est_rms, 0.9 * raw_rms);
+  EXPECT_LT(est_max, 0.12);  // bounded: at most 20 % past the noise bound (the a-state overshoots)
+}
+
+TEST(SpeedFilterKalman, HeldFramesAreNotReCountedAndBadInputIsRejected) {
+  // Re-feeding the same frame every cycle as "fresh" would shrink the noise 1000×; with
+  // fresh = false the prediction alone runs, so a constant speed stays put.
+  SpeedFilter f(kalman());
+  f.update(2.0, 1e-3, std::nan(""), true);
+  SpeedEstimate e{};
+  for (int k = 0; k < 1000; ++k) e = f.update(2.0, 1e-3, std::nan(""), false);
+  EXPECT_DOUBLE_EQ(e.filtered_mps, 2.0);
+  e = f.update(std::nan(""), 1e-3, std::nan(""), true);
+  EXPECT_FALSE(e.measurement_valid);
+  EXPECT_DOUBLE_EQ(e.speed_mps, 2.0);
+  SpeedFilterParams bad = kalman();
+  bad.measurement_noise_mps = 0.0;
+  EXPECT_THROW(SpeedFilter{bad}, std::invalid_argument);
+  bad = kalman();
+  bad.jerk_psd = -1.0;
+  EXPECT_THROW(SpeedFilter{bad}, std::invalid_argument);
+  bad = kalman();
+  bad.lead_decel_s = -0.1;
+  EXPECT_THROW(SpeedFilter{bad}, std::invalid_argument);
+}

@@ -28,6 +28,13 @@ uint32_t all_sections(const std::vector<int>& nozzles_per_section) noexcept {
   return n >= 32 ? 0xFFFFFFFFu : ((1u << n) - 1u);
 }
 
+int open_nozzles(uint32_t mask, const std::vector<int>& nozzles_per_section) noexcept {
+  int n = 0;
+  for (std::size_t i = 0; i < nozzles_per_section.size() && i < 32; ++i)
+    if ((mask >> i) & 1u) n += nozzles_per_section[i];
+  return n;
+}
+
 }  // namespace
 
 ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
@@ -148,12 +155,17 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   }
   // The filter runs at the loop rate; a missing sample is held (zero-order hold) meanwhile.
   const double p_filt = have_pressure_ ? filter_.step(p_raw_) : 0.0;
+  // in.speed is the latest non-stale sample, present every cycle: a new frame has a new stamp.
+  bool speed_frame = false;
   if (in.speed) {
     speed_mps_ = in.speed->speed_mps;
     have_speed_ = true;
+    speed_frame = in.speed->timestamp_ns != speed_stamp_ns_;
+    speed_stamp_ns_ = in.speed->timestamp_ns;
   }
   const double v_est =
-      have_speed_ ? speed_filter_.update(speed_mps_, dt_s_).speed_mps : 0.0;
+      have_speed_ ? speed_filter_.update(speed_mps_, dt_s_, control::kNaN, speed_frame).speed_mps
+                  : 0.0;
 
   // 2. Set point: from rate and filtered speed (000 eq. 1), or manual.
   control::SetpointResult sp{};
@@ -191,7 +203,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   if (d.hold_setpoint) p_set = p_set_held_;
   else p_set_held_ = p_set;
 
-  // 4. Law and actuator.
+  // 4. Law and actuator. The sections this cycle commands set the nozzle count the section-aware
+  // map uses (the section valves switch within a cycle of the command).
+  const uint32_t sections =
+      d.close_sections || !op_.spray_on ? 0u : (op_.sections_mask & valid_sections_mask());
   control::PressureController& law = laws_.active();
   control::ControlOutput out{};
   double volts = 0.0;
@@ -199,7 +214,8 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   const bool control_now = d.allow_control && have_pressure_;
   if (control_now) {
     if (!was_controlling_) law.reset(u_applied_prev_);  // bumpless (re)start
-    out = law.step({dt_s_, p_set, p_filt, p_raw_, u_applied_prev_});
+    out = law.step({dt_s_, p_set, p_filt, p_raw_, u_applied_prev_,
+                    open_nozzles(sections, cfg_.nozzles_per_section)});
     if (cfg_.actuator == ActuatorKind::TimeProportioning) {
       const auto tp = tp_.shape(out.u, dt_s_);
       volts = tp.voltage_v;
@@ -234,8 +250,6 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   }
   was_controlling_ = control_now;
 
-  const uint32_t sections =
-      d.close_sections || !op_.spray_on ? 0u : (op_.sections_mask & valid_sections_mask());
   io_.send_valve(volts, enable);
   io_.send_sections(sections, now);
   can::RigStatus rs{};

@@ -66,7 +66,8 @@ void read_pid(const ConfigView& v, control::PidParams& p) {
   if (p.u_max <= p.u_min) v.fail("u_max", "must be above u_min");
 }
 
-void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt_s) {
+void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt_s,
+              double k_n_lpm_per_sqrtpa) {
   auto& o = p.observer;
   o.dt_s = loop_dt_s;
   o.k_m_deg_per_vs = v.get_or<double>("k_m_deg_per_vs", o.k_m_deg_per_vs, Range::positive());
@@ -89,6 +90,11 @@ void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt
   p.map.alpha_sqrtpa_per_deg = v.get_or<double>("map_alpha", p.map.alpha_sqrtpa_per_deg);
   p.map.beta_sqrtpa = v.get_or<double>("map_beta", p.map.beta_sqrtpa);
   p.map.gamma_deg = v.get_or<double>("map_gamma", p.map.gamma_deg);
+  // Section-aware map (rigs.md balance); K_n comes from the [nozzles] size.
+  p.sections.pump_flow_lpm = v.get_or<double>("pump_flow_lpm", p.sections.pump_flow_lpm, {0, 1e4});
+  p.sections.nominal_nozzles = static_cast<int>(
+      v.get_or<int64_t>("nominal_nozzles", p.sections.nominal_nozzles, {1, 100000}));
+  p.sections.k_n_lpm_per_sqrtpa = k_n_lpm_per_sqrtpa;
   if (o.c0_v > o.c1_v) v.fail("c0_v", "the dead zone needs c0 <= c1 (002 eq. 2)");
   const double h_used = std::max({o.h_hat_s, o.follow_direction ? o.h_hat_open_s : 0.0,
                                   o.follow_direction ? o.h_hat_close_s : 0.0});
@@ -230,6 +236,15 @@ void read_process(const ConfigView& root, RigConfig& c) {
   c.loop.speed_filter.lead_s = sp.get_or<double>("speed_lead_s", 0.0, {0, 2});
   c.loop.speed_filter.accel_time_constant_s =
       sp.get_or<double>("speed_accel_tau_s", c.loop.speed_filter.accel_time_constant_s, {0, 10});
+  auto& sf = c.loop.speed_filter;
+  sf.mode = sp.get_enum("speed_filter", {"lowpass", "kalman"}, "lowpass") == "kalman"
+                ? control::SpeedFilterMode::Kalman
+                : control::SpeedFilterMode::LowPass;
+  sf.jerk_psd = sp.get_or<double>("speed_kalman_jerk_psd", sf.jerk_psd, {0, 1e4});
+  sf.measurement_noise_mps =
+      sp.get_or<double>("speed_kalman_noise_mps", sf.measurement_noise_mps, {0, 10, true, false});
+  sf.lead_decel_s = sp.get_or<double>("speed_lead_decel_s", sf.lead_s, {0, 2});
+  sf.accel_deadband_mps2 = sp.get_or<double>("speed_accel_deadband_mps2", 0.0, {0, 10});
 
   // operator defaults and limits
   const ConfigView op = root.table("operator");
@@ -404,8 +419,10 @@ void read_controllers(const ConfigView& root, RigConfig& c) {
         t->get_or<int64_t>("centroid_resolution", q.surface.centroid_resolution, {50, 10000}));
     c.fuzzy_preload = t->get_or<bool>("preload", c.fuzzy_preload);
   }
-  if (auto t = v.optional_table("smc1")) read_smc(*t, cc.smc1, dt);
-  if (auto t = v.optional_table("smc2")) read_smc(*t, cc.smc2, dt);
+  const control::NozzleModel nozzle = control::make_nozzle_model(c.loop.setpoint.nozzle_size);
+  const double k_n = nozzle.q_ref_lpm / std::sqrt(nozzle.p_ref_bar * 1e5);  // L/min per √Pa
+  if (auto t = v.optional_table("smc1")) read_smc(*t, cc.smc1, dt, k_n);
+  if (auto t = v.optional_table("smc2")) read_smc(*t, cc.smc2, dt, k_n);
   if (cc.active == "fuzzy-pid") c.fuzzy_preload = true;
 }
 

@@ -53,6 +53,7 @@ void validate(const SupervisorConfig& c) {
   non_negative("off_rate_ns", c.off_rate_ns);
   non_negative("off_rate_clear_ns", c.off_rate_clear_ns);
   non_negative("startup_grace_ns", c.startup_grace_ns);
+  non_negative("unload_ns", c.unload_ns);
   // Age thresholds: an age of 0 is a fresh frame, so these must be positive.
   if (c.pressure_stale_ns <= 0) bad("pressure_stale_ns", "must be > 0");
   if (c.speed_stale_ns <= 0) bad("speed_stale_ns", "must be > 0");
@@ -105,6 +106,9 @@ void Supervisor::reset() noexcept {
   speed_lost_ = false;
   speed_lost_since_ = 0;
   section_escalated_ = false;
+  prev_sections_cmd_ = 0;
+  unloading_ = false;
+  unload_since_ = 0;
   event_head_ = 0;
   event_count_ = 0;
   events_dropped_ = 0;
@@ -203,10 +207,24 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
   update(FaultId::PressureInvalid,
          judged(pressure_fresh ? cond(!pressure_good) : Cond::Unknown), c.pressure_invalid_ns,
          c.pressure_clear_ns, false, in);
-  update(FaultId::OverPressure, pressure_good ? cond(p > c.soft_limit_bar) : Cond::Unknown,
-         c.soft_limit_ns, c.over_pressure_clear_ns, false, in);
-  update(FaultId::OverPressureHard, pressure_good ? cond(p > c.hard_limit_bar) : Cond::Unknown,
-         c.hard_limit_ns, c.over_pressure_clear_ns, true, in);
+  if (prev_sections_cmd_ != 0 && in.sections_cmd_mask == 0) {
+    unloading_ = true;
+    unload_since_ = now;
+  }
+  if (in.sections_cmd_mask != 0) unloading_ = false;
+  prev_sections_cmd_ = in.sections_cmd_mask;
+  const bool unloading = unloading_ && now - unload_since_ < c.unload_ns;
+  // While unloading, a high pressure is not judged (the closing caused it); a low one still
+  // counts toward clearing.
+  const auto over = [&](double limit) {
+    if (!pressure_good) return Cond::Unknown;
+    if (!(p > limit)) return Cond::Absent;
+    return unloading ? Cond::Unknown : Cond::Present;
+  };
+  update(FaultId::OverPressure, over(c.soft_limit_bar), c.soft_limit_ns, c.over_pressure_clear_ns,
+         false, in);
+  update(FaultId::OverPressureHard, over(c.hard_limit_bar), c.hard_limit_ns,
+         c.over_pressure_clear_ns, true, in);
 
   update(FaultId::SpeedStale, judged(cond(!speed_fresh)), 0, c.speed_clear_ns, false, in);
   update(FaultId::SpeedInvalid, judged(speed_fresh ? cond(!speed_good) : Cond::Unknown),
@@ -323,6 +341,11 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
     close = stop = true;
   }
   if (section_escalated_) close = true;
+  if (unloading && (stop || next != SupervisorState::Spraying)) {
+    // The sections were just closed and nothing regulates: unload the pump.
+    relief = pressure_good ? p > c.relief_release_bar : true;
+    if (!relief) stop = true;
+  }
 
   SupervisorDecision& d = decision_;
   d.drive_to_relief = relief;

@@ -55,6 +55,7 @@ SupervisorConfig load_supervisor_config(const ConfigView& v, const SupervisorCon
   read_ms(v, "off_rate", c.off_rate_ns, ms_range);
   read_ms(v, "off_rate_clear", c.off_rate_clear_ns, ms_range);
   read_ms(v, "startup_grace", c.startup_grace_ns, ms_range);
+  read_ms(v, "unload", c.unload_ns, ms_range);
 
   // Relations between keys, reported at the key that breaks them.
   if (c.hard_limit_bar <= c.soft_limit_bar) {

@@ -568,3 +568,46 @@ INSTANTIATE_TEST_SUITE_P(AllFaults, FaultRowTest, ::testing::Range<std::size_t>(
 
 }  // namespace
 }  // namespace spray::daemon
+
+namespace spray::daemon {
+namespace {
+
+// Closing every section with a constant-flow pump sends the pressure to the check valve at once:
+// the supervisor unloads (relief) instead of latching a hard over-pressure it caused itself.
+TEST(SupervisorTest, ClosingTheSectionsUnloadsThePumpWithoutLatchingOverPressure) {
+  Bench b;
+  b.run_for(ms(500));
+  b.spray = false;      // operator switches spraying off: the sections close
+  b.step();
+  b.p_bar = 7.0;        // the check valve
+  auto d = b.run_for(ms(50));
+  EXPECT_EQ(d.state, SupervisorState::Stopped);
+  EXPECT_TRUE(d.close_sections);
+  EXPECT_TRUE(d.drive_to_relief);
+  EXPECT_LT(d.relief_voltage_v, 0.0);
+  EXPECT_FALSE(b.active(FaultId::OverPressureHard));
+  EXPECT_FALSE(b.active(FaultId::OverPressure));
+  b.p_bar = 5.5;        // unloaded below relief_release_bar: hold
+  d = b.run_for(ms(20));
+  EXPECT_FALSE(d.drive_to_relief);
+  EXPECT_TRUE(d.motor_stop);
+  // Had it stayed at the check valve past the unload window, that would be a fault after all.
+  b.p_bar = 7.0;
+  d = b.run_for(SupervisorConfig{}.unload_ns + ms(50));
+  EXPECT_TRUE(b.active(FaultId::OverPressureHard));
+  EXPECT_EQ(d.state, SupervisorState::Safe);
+}
+
+TEST(SupervisorTest, UnloadIsBlindWhenThePressureIsUnknown) {
+  Bench b;
+  b.run_for(ms(500));
+  b.heartbeat_on = false;
+  b.pressure_on = false;
+  // Heartbeat lost after 350 ms: sections close; the pressure is stale, so relief is blind.
+  const auto& d = b.run_for(ms(400));
+  EXPECT_TRUE(d.close_sections);
+  EXPECT_TRUE(d.drive_to_relief);
+}
+
+}  // namespace
+}  // namespace spray::daemon

@@ -43,10 +43,23 @@ TEST(RigADefault, FieldPassDose) {
               dose, on_rate, c.at("iae_bar_s").get<double>());
   EXPECT_GE(dose, -2.0);
   EXPECT_LE(dose, 2.0);
-  // Issue target: >= 90 %. Not reached: on the ramps (≈ 14 m of the 78 m pass) the 0.1/0.2 s
-  // valve delay plus the noise-limited speed preview leave the rate 5–15 % off; the speed lead
-  // of [setpoint] brought it from 80 % to 86 %. Guarded here at the level reached.
-  EXPECT_GE(on_rate, 85.0);
+  // Issue target: >= 90 % (reached: 90.1 %). The constant-acceleration Kalman speed estimate with
+  // its direction-aware lead (86.4 → 89.4 %) and the section-aware valve map (→ 90.1 %) carry it;
+  // ≈ 1.3 m of the 78 m are physically lost (below ≈ 1.1 m/s the 1 bar nozzle floor over-doses).
+  EXPECT_GE(on_rate, 90.0);
+}
+
+// The section-aware map is what removes the pressure jump of the headland switch (20 s: half the
+// sections off): without it the law aims at the nominal-map angle and the rate runs off.
+TEST(RigADefault, FieldPassSectionAwareMapHelps) {
+  const auto with = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass.toml", "");
+  const auto without = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass.toml", "",
+                                       {"controller.smc2.pump_flow_lpm=0"});
+  const double on_with = with.report.at("control").at("on_rate_distance_pct").get<double>();
+  const double on_without = without.report.at("control").at("on_rate_distance_pct").get<double>();
+  std::printf("  field pass on-rate distance: section-aware map %.1f %%, nominal map %.1f %%\n",
+              on_with, on_without);
+  EXPECT_GT(on_with, on_without);
 }
 
 }  // namespace

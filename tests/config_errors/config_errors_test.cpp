@@ -8,10 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -211,8 +211,14 @@ TEST_F(ConfigErrors, MissingDbcNamesTheKey) {  // can.dbc resolves beside the co
   const fs::path p = write("rig-a.toml", base_);
   fs::remove(dir_ / "rig-a.dbc");
   const Result r = rigd({"--config", p.string()});
-  EXPECT_NE(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("rig-a.dbc"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exit_code, kConfigErrorExit) << r.err;
+  const std::size_t at = base_.find("\ndbc = ");
+  ASSERT_NE(at, std::string::npos);
+  const int line = static_cast<int>(std::count(base_.begin(), base_.begin() + static_cast<long>(at), '\n')) + 2;
+  EXPECT_NE(r.err.find(fmt::format("{}:{}:7: can.dbc: file not found: {}", p.string(), line,
+                                   (dir_ / "rig-a.dbc").string())),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(ConfigErrors, MalformedSet) {

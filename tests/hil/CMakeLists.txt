@@ -16,8 +16,9 @@ set(hil_files ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${PROJECT_SOURCE_DIR}/conf
 spray_vm_test(NAME hil_daemon_rig_on_vcan
               PAYLOAD_TARGETS spray-rigd spray-rig-sim hil_check
               PAYLOAD_FILES ${hil_files}
-              COMMAND sh ./hil.sh ./field-pass-short.toml 12
-              TIMEOUT 120)
+              COMMAND env HIL_RATE_HZ=250 sh ./hil.sh ./field-pass-short.toml 12
+              TIMEOUT 120
+              SMP 2)
 
 # The whole 40 s field pass (about 50 s of VM): off in CI, -DSPRAY_HIL_FULL_FIELD_PASS=ON.
 option(SPRAY_HIL_FULL_FIELD_PASS "Also run the 40 s field pass as a HIL test on vcan" OFF)

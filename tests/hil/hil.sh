@@ -8,14 +8,17 @@
 #   0 .. D       the scenario; at 4 s cansend injects 5 wheel-speed frames from a wrong source
 #                address (SA 0x42, the daemon accepts only the tractor's 0xF0) and 4 error frames
 #   D+0.5 .. +1  vcan0 down, then up, with both running (needs root: skipped otherwise)
-#   D+2 .. D+2.5 the daemon, then the rig stop; hil_check asserts on their reports, the daemon's
+#   D+2.5, D+3   the daemon, then the rig stop; hil_check asserts on their reports, the daemon's
 #                log and the candump -L capture.
-# Env: HIL_CAN (vcan0), HIL_OUT (a temp dir), HIL_DOSE_TOLERANCE (3 %).
+# Env: HIL_CAN (vcan0), HIL_OUT (a temp dir), HIL_DOSE_TOLERANCE (3 %), HIL_RATE_HZ (the loop
+# rate of both, loop.rate_hz; default the config's 1000. ctest uses 250 in the VM: see CMakeLists),
+# HIL_STRICT=1 (judge the dose error even when the loops did not keep time: see hil_check).
 set -u
 cd "$(dirname "$0")"
 scenario=${1:-./field-pass-short.toml}
 dur=${2:-12}
 can=${HIL_CAN:-vcan0}
+rate=${HIL_RATE_HZ:+--set loop.rate_hz=$HIL_RATE_HZ}
 out=${HIL_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/hil.XXXXXX")}
 mkdir -p "$out"
 name=$(sed -n 's/^name *= *"\(.*\)"/\1/p' "$scenario" | head -1)
@@ -28,13 +31,14 @@ after() {  # after SECONDS: sleep until that many seconds into the scenario
 
 candump -L "$can" > "$out/candump.log" 2>"$out/candump.err" &
 dump=$!
-./spray-rig-sim --config ./rig-a.toml --can "$can" --scenario "$scenario" --wait-for-daemon 20 \
-  --duration "$(awk -v d="$dur" 'BEGIN { print d + 2.5 }')" --report "$out/sim.json" \
+# shellcheck disable=SC2086 # $rate is empty or two words
+./spray-rig-sim --config ./rig-a.toml $rate --can "$can" --scenario "$scenario" --wait-for-daemon 20 \
+  --duration "$(awk -v d="$dur" 'BEGIN { print d + 3.0 }')" --report "$out/sim.json" \
   > "$out/sim.log" 2>&1 &
 rig=$!
 sleep 0.3
-./spray-rigd --config ./rig-a.toml --can "$can" --time real --scenario "$scenario" \
-  --duration "$(awk -v d="$dur" 'BEGIN { print d + 2.0 }')" --report "$out/daemon.json" \
+./spray-rigd --config ./rig-a.toml $rate --can "$can" --time real --scenario "$scenario" \
+  --duration "$(awk -v d="$dur" 'BEGIN { print d + 2.5 }')" --report "$out/daemon.json" \
   --status-period 0 > "$out/daemon.log" 2>&1 &
 daemon=$!
 i=0
@@ -44,7 +48,7 @@ until grep -q "daemon heard" "$out/sim.log" 2>/dev/null; do
   sleep 0.1
 done
 rig_start=$(date +%s.%N 2>/dev/null || date +%s)
-say "rig (pid $rig) and daemon (pid $daemon) on $can, scenario $name, $dur s"
+say "rig (pid $rig) and daemon (pid $daemon) on $can, scenario $name, $dur s${HIL_RATE_HZ:+, loops at $HIL_RATE_HZ Hz}"
 
 after 4
 rejects=5 errors=0
@@ -79,7 +83,8 @@ rc=0
 [ "$daemon_rc" = 0 ] || { echo "hil: spray-rigd exited $daemon_rc"; rc=1; }
 [ "$rig_rc" = 0 ] || { echo "hil: spray-rig-sim exited $rig_rc"; rc=1; }
 ./hil_check --dir "$out" --dbc ./rig-a.dbc --scenario "$name" --scenario-duration "$dur" \
-  --dose-tolerance "${HIL_DOSE_TOLERANCE:-3}" --injected-rejects "$rejects" \
-  --injected-errors "$errors" $link || rc=1
+  --dose-tolerance "${HIL_DOSE_TOLERANCE:-3}" --loop-rate-hz "${HIL_RATE_HZ:-1000}" \
+  --injected-rejects "$rejects" \
+  --injected-errors "$errors" $link ${HIL_STRICT:+--strict} || rc=1
 say "done, rc $rc (files in $out)"
 exit $rc

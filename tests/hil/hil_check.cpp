@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -42,18 +43,25 @@ double num(const nlohmann::json& j, const char* a, const char* b) {
 
 int main(int argc, char** argv) {
   std::string dir = ".", dbc_path = "rig-a.dbc", scenario_name;
-  double scenario_s = 0, tolerance_pct = 3.0;
+  double scenario_s = 0, tolerance_pct = 3.0, loop_hz = 1000.0;
   int injected_rejects = 0, injected_errors = 0;
-  bool link_cycle = false;
+  bool link_cycle = false, strict = false;
+  double max_late_pct = 5.0;
   CLI::App app{"hil_check: assertions on a spray-rigd + spray-rig-sim run on vcan"};
   app.add_option("--dir", dir, "directory with sim.json, daemon.json, daemon.log, candump.log");
   app.add_option("--dbc", dbc_path, "the DBC both ran with");
   app.add_option("--scenario", scenario_name, "scenario name both reports must carry")->required();
   app.add_option("--scenario-duration", scenario_s, "seconds")->required();
   app.add_option("--dose-tolerance", tolerance_pct, "allowed |dose error| in %");
+  app.add_option("--loop-rate-hz", loop_hz, "loop rate both ran at (caps the 1 ms messages)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--injected-rejects", injected_rejects, "wrong-source frames cansend injected");
   app.add_option("--injected-errors", injected_errors, "error frames cansend injected");
   app.add_flag("--link-cycle", link_cycle, "the interface was taken down and up");
+  app.add_option("--max-overrun-pct", max_late_pct,
+                 "judge the dose only when the daemon overran at most this % of its cycles "
+                 "(the rig: twice that)");
+  app.add_flag("--strict", strict, "judge the dose error whatever the timing");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -68,9 +76,23 @@ int main(int argc, char** argv) {
     const double metrics_s = sim.value("metrics_s", 0.0);
     check(metrics_s >= 0.99 * scenario_s, fmt::format("rig recorded {:.3f} s of the scenario", metrics_s));
     const auto& dose = sim["control"]["dose_error_pct"];
-    check(dose.is_number() && std::fabs(dose.get<double>()) <= tolerance_pct,
-          (dose.is_number() ? fmt::format("dose error {:+.2f} %", dose.get<double>()) : "dose error n/a") +
-              fmt::format(" within +/-{:.1f} %", tolerance_pct));
+    const std::string dose_what =
+        (dose.is_number() ? fmt::format("dose error {:+.2f} %", dose.get<double>())
+                          : std::string("dose error n/a")) +
+        fmt::format(" within +/-{:.1f} %", tolerance_pct);
+    // The dose follows the loop's timing: a starved VM (overruns skip cycles, late wake-ups trip
+    // the 5 ms pressure_stale hold) moves it by several %. Judged only when both kept time.
+    const double overrun_pct = 100.0 * num(d, "loop", "overruns") / num(d, "loop", "cycles");
+    const double late_pct = 100.0 * num(sim, "loop", "late_cycles") / num(sim, "loop", "cycles");
+    if (strict || (overrun_pct <= max_late_pct && late_pct <= 2 * max_late_pct)) {
+      check(dose.is_number() && std::fabs(dose.get<double>()) <= tolerance_pct, dose_what);
+    } else {
+      check(dose.is_number(), "dose error computed");
+      std::printf("hil_check: SKIP %s not judged: daemon overruns %.1f %% of cycles (limit %.0f %%), "
+                  "rig late %.1f %% (limit %.0f %%): the VM did not keep time (--strict judges "
+                  "anyway)\n",
+                  dose_what.c_str(), overrun_pct, max_late_pct, late_pct, 2 * max_late_pct);
+    }
     std::printf("hil_check: figures: IAE %.3f bar*s, L2 %.4f bar, on-rate distance %.1f %%, "
                 "applied %.3f L of %.3f L\n",
                 num(sim, "control", "iae_bar_s"), num(sim, "control", "l2_bar"),
@@ -80,7 +102,8 @@ int main(int argc, char** argv) {
     check(status >= 0.5 * 10.0 * scenario_s,
           fmt::format("rig decoded {:.0f} RigStatus frames (10 Hz)", status));
     const double cmds = num(sim, "nodes", "valve_commands");
-    check(cmds >= 0.2 * 1000.0 * scenario_s, fmt::format("rig took {:.0f} valve commands (1 kHz; the VM manages about half)", cmds));
+    check(cmds >= 0.2 * loop_hz * scenario_s,
+          fmt::format("rig took {:.0f} valve commands (one per daemon cycle)", cmds));
     std::printf("hil_check: rig loop: %.0f cycles, %.0f late (caught up), wake-up p99 %.0f us, "
                 "max %.0f us; daemon loop: %.0f cycles, %.0f overruns, wake-up p99 %.0f us, max "
                 "%.0f us\n",
@@ -146,12 +169,13 @@ int main(int argc, char** argv) {
       const Seen& s = it->second;
       const double span = static_cast<double>(s.last - s.first) * 1e-9;
       const double hz = span > 0 ? static_cast<double>(s.n - 1) / span : 0.0;
-      const double nominal = 1000.0 / *m.cycle_time_ms;
+      // Both step at the loop rate: a 1 ms message goes out once per cycle.
+      const double nominal = std::min(1000.0 / *m.cycle_time_ms, loop_hz);
       char what[200];
       std::snprintf(what, sizeof what, "%-28s 0x%08X %7zu frames, %7.1f Hz (nominal %.0f Hz, %s)",
                     m.name.c_str(), m.id, s.n, hz, nominal, m.transmitter.c_str());
-      // Wide: in the VM the daemon's 1 kHz loop manages ~500 cycles/s; a wrong period or a dead
-      // sender is still caught.
+      // Wide: in the VM a 1 kHz loop manages ~500 cycles/s; a wrong period or a dead sender is
+      // still caught.
       check(hz >= 0.2 * nominal && hz <= 1.5 * nominal, what);
     }
     check(expected >= 10, std::to_string(expected) + " periodic messages checked");

@@ -121,6 +121,7 @@ void stop_with(int sig) {
   std::printf("signal %d: exit %d, %zu frames recorded, last valve %.3f V enable %d, last sections 0x%X\n",
               sig, WEXITSTATUS(*status), frames, last_valve->output, last_valve->enable ? 1 : 0,
               static_cast<unsigned>(*last_sections));
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 
 TEST(SpraySignals, SigtermStopsMotorClosesSectionsExitsZero) { stop_with(SIGTERM); }

@@ -85,11 +85,9 @@ std::string scenario_toml(const ScenarioSpec& s) {
 // What the nodes saw, once per cycle, before the world step at t_ms.
 struct Sample {
   int64_t t_ms = 0;
-  int64_t wall_ns = 0;  // CLOCK_MONOTONIC (the real-time run's event clock)
   double motor_v = 0;
   bool motor_enabled = false;
   uint32_t sections = 0;
-  double p_true_bar = 0;
 };
 
 // One 1 kHz telemetry row (what the supervisor saw: filtered pressure and speed, rates).
@@ -248,17 +246,16 @@ Run run(const std::string& name, const ScenarioSpec& spec, const Injection& inj,
     const int64_t t_ms = std::llround(t * 1000.0);
     Sample s;
     s.t_ms = t_ms;
-    s.wall_ns = wall_now_ns();
     s.motor_v = w.nodes().motor_voltage_v();
     s.motor_enabled = w.nodes().motor_enabled();
     s.sections = w.nodes().section_command_mask();
-    s.p_true_bar = w.plant().true_pressure_bar();
     if (r.samples.size() < r.samples.capacity()) r.samples.push_back(s);  // never reallocates
     if (inj.set) inj.set(w, t_ms >= inj.on_ms && t_ms < inj.off_ms);
     if (extra) extra(t, w);
   };
   r.out = run_daemon(o);
   if (simulated) r.tel = read_telemetry(r.dir / "telemetry.csv");
+  fs::remove_all(r.dir);
   return r;
 }
 
@@ -292,6 +289,10 @@ std::string table_text(const std::vector<Row>& rows) {
 
 const SupervisorConfig& sup() { return rig_a().supervisor; }
 bool stopped(const Sample& s) { return !s.motor_enabled && s.motor_v == 0.0; }
+// After the daemon closes every section the supervisor unloads the pump: relief drive (Rig A:
+// negative voltage) for up to supervisor.unload_ms, then the valve is held.
+bool unloading(const Sample& s) { return s.motor_enabled && s.motor_v < 0.0; }
+bool stopped_or_unloading(const Sample& s) { return stopped(s) || unloading(s); }
 bool controlling(const Sample& s) { return s.motor_enabled; }
 bool closed(const Sample& s) { return s.sections == 0; }
 bool open(const Sample& s) { return s.sections == kAllSections; }
@@ -387,14 +388,20 @@ Row pressure_stale() {
   const int64_t last_good = inj.on_ms - 1;
   const int64_t close_at = last_good + ms_i(sup().pressure_close_sections_ns);
   EXPECT_TRUE(controlling(r.at(det + kBusLagMs - 1)));
-  EXPECT_TRUE(r.all(det + kBusLagMs, inj.off_ms, stopped)) << "valve driven without pressure";
+  EXPECT_TRUE(r.all(det + kBusLagMs, close_at + kBusLagMs, stopped)) << "valve driven without pressure";
+  EXPECT_TRUE(r.all(close_at + kBusLagMs, inj.off_ms, stopped_or_unloading))
+      << "valve driven without pressure other than unloading";
+  EXPECT_TRUE(r.first(close_at + kBusLagMs, inj.off_ms, unloading).has_value())
+      << "no (blind) unloading after the sections closed";
   EXPECT_TRUE(r.all(det + kBusLagMs, close_at + kBusLagMs, open));
   EXPECT_TRUE(r.all(close_at + kBusLagMs, inj.off_ms, closed)) << "sections not closed";
   // Frames again from off_ms: absent from then, cleared pressure_clear later.
   const int64_t clr = expect_cleared(r, FaultId::PressureStale, inj.off_ms, ms(sup().pressure_clear_ns));
-  EXPECT_TRUE(r.all(inj.off_ms, clr + kBusLagMs, stopped)) << "motor restarted before the clear time";
+  EXPECT_TRUE(r.all(inj.off_ms, clr + kBusLagMs, stopped_or_unloading))
+      << "motor restarted before the clear time";
   const std::string rec = expect_recovery(r, close_at, clr, "pressure_stale");
-  row.reaction = fmt::format("fault; valve 0 V/off at +{} ms; sections closed at +{} ms",
+  row.reaction = fmt::format("fault; valve 0 V/off at +{} ms; sections closed and pump unloaded "
+                             "(blind relief) at +{} ms",
                              det + kBusLagMs - inj.on_ms, close_at + kBusLagMs - inj.on_ms);
   row.recovered = fmt::format("{} ms (clear {} ms), {}", clr - inj.off_ms,
                               ms(sup().pressure_clear_ns), rec);
@@ -411,12 +418,16 @@ Row pressure_invalid() {
   EXPECT_EQ(r.state_at(det), SupervisorState::Fault);
   EXPECT_FALSE(r.raised_ms(FaultId::PressureStale, inj.on_ms).has_value()) << "frames kept coming";
   const int64_t close_at = inj.on_ms - 1 + ms_i(sup().pressure_close_sections_ns);
-  EXPECT_TRUE(r.all(det + kBusLagMs, inj.off_ms, stopped));
+  EXPECT_TRUE(r.all(det + kBusLagMs, close_at + kBusLagMs, stopped));
+  EXPECT_TRUE(r.all(close_at + kBusLagMs, inj.off_ms, stopped_or_unloading));
+  EXPECT_TRUE(r.first(close_at + kBusLagMs, inj.off_ms, unloading).has_value())
+      << "no (blind) unloading after the sections closed";
   EXPECT_TRUE(r.all(det + kBusLagMs, close_at + kBusLagMs, open));
   EXPECT_TRUE(r.all(close_at + kBusLagMs, inj.off_ms, closed));
   const int64_t clr = expect_cleared(r, FaultId::PressureInvalid, inj.off_ms, ms(sup().pressure_clear_ns));
   const std::string rec = expect_recovery(r, close_at, clr, "pressure_invalid");
-  row.reaction = fmt::format("fault; valve 0 V/off at +{} ms; sections closed at +{} ms",
+  row.reaction = fmt::format("fault; valve 0 V/off at +{} ms; sections closed and pump unloaded "
+                             "(blind relief) at +{} ms",
                              det + kBusLagMs - inj.on_ms, close_at + kBusLagMs - inj.on_ms);
   row.recovered = fmt::format("{} ms (clear {} ms), {}", clr - inj.off_ms,
                               ms(sup().pressure_clear_ns), rec);
@@ -522,7 +533,8 @@ Row speed_fault(const SpeedCase& c, double expected_ms, double deadline_ms) {
   // Held until a follow-on over-pressure (closed sections) asks for relief.
   const int64_t held_to =
       follow_on_over_pressure(r, stop_at, inj.off_ms).value_or(inj.off_ms - kBusLagMs) + kBusLagMs;
-  EXPECT_TRUE(r.all(stop_at + kBusLagMs, held_to, stopped)) << "motor not stopped after speed_hold";
+  EXPECT_TRUE(r.all(stop_at + kBusLagMs, held_to, stopped_or_unloading))
+      << "motor not stopped (or unloading) after speed_hold";
   // Speed frames good again from off_ms (on the 100 ms grid): cleared speed_clear later.
   const int64_t clr = expect_cleared(r, c.fault, inj.off_ms, ms(sup().speed_clear_ns));
   const std::string rec = expect_recovery(r, stop_at, clr, c.name);
@@ -563,25 +575,27 @@ Row speed_wrong_source() {
 Row speed_below_minimum() {
   Row row{"speed_below_minimum (2 -> 0.2 m/s from 5.0 s; injected = filtered speed < min)", 5.0};
   ScenarioSpec spec;
-  spec.duration_s = 10.0;
-  spec.speed = {{0.0, 2.0}, {5.0, 2.0}, {5.5, 0.2}, {7.0, 0.2}, {7.5, 2.0}, {10.0, 2.0}};
+  // A gentle pick-up (0.9 m/s²) so the 0.3–0.4 m/s hysteresis band spans several telemetry
+  // samples whatever the speed estimator's lead.
+  spec.duration_s = 12.0;
+  spec.speed = {{0.0, 2.0}, {5.0, 2.0}, {5.5, 0.2}, {7.0, 0.2}, {9.0, 2.0}, {12.0, 2.0}};
   const Run r = run("speed-min", spec, {});
   const double vmin = sup().speed_min_mps, vres = sup().speed_resume_mps;
   row.deadline_ms = 0;
-  const auto below = r.first_tel(kInjectMs, 10000, [&](const TelRow& t) { return t.speed_filt < vmin; });
+  const auto below = r.first_tel(kInjectMs, 12000, [&](const TelRow& t) { return t.speed_filt < vmin; });
   EXPECT_TRUE(below.has_value());
   if (!below) return row;
   row.injected_s = static_cast<double>(*below) / 1e3;  // the condition starts here
   const int64_t det = expect_detected(r, FaultId::SpeedBelowMinimum, *below, 0, row);
   EXPECT_EQ(r.state_at(det), SupervisorState::Holding) << r.events_text();
-  const auto resume = r.first_tel(det, 10000, [&](const TelRow& t) { return t.speed_filt >= vres; });
+  const auto resume = r.first_tel(det, 12000, [&](const TelRow& t) { return t.speed_filt >= vres; });
   EXPECT_TRUE(resume.has_value());
   if (!resume) return row;
   // Between speed_min and speed_resume on the way up: still holding.
-  const auto above_min = r.first_tel(det, 10000, [&](const TelRow& t) { return t.speed_filt >= vmin; });
+  const auto above_min = r.first_tel(det, 12000, [&](const TelRow& t) { return t.speed_filt >= vmin; });
   EXPECT_TRUE(above_min && *above_min < *resume);
   EXPECT_TRUE(r.all(det + kBusLagMs, *resume + kBusLagMs, closed));
-  EXPECT_TRUE(r.all(det + kBusLagMs, *resume + kBusLagMs, [](const Sample& s) { return !s.motor_enabled; }))
+  EXPECT_TRUE(r.all(det + kBusLagMs, *resume + kBusLagMs, stopped_or_unloading))
       << "valve must be held while holding (or driven toward relief only)";
   const int64_t clr = expect_cleared(r, FaultId::SpeedBelowMinimum, *resume, 0);
   expect_spraying_again(r, clr, "speed_below_minimum");
@@ -603,7 +617,7 @@ Row valve_heartbeat() {
   EXPECT_TRUE(r.all(det + kBusLagMs, inj.off_ms, closed));
   const int64_t held_to =
       follow_on_over_pressure(r, det, inj.off_ms).value_or(inj.off_ms - kBusLagMs) + kBusLagMs;
-  EXPECT_TRUE(r.all(det + kBusLagMs, held_to, stopped));
+  EXPECT_TRUE(r.all(det + kBusLagMs, held_to, stopped_or_unloading));
   const int64_t clr = expect_cleared(r, FaultId::ValveHeartbeatLost, inj.off_ms,
                                      ms(sup().valve_heartbeat_clear_ns));
   const std::string rec = expect_recovery(r, det, clr, "valve_heartbeat_lost");

@@ -7,7 +7,8 @@ if(NOT TARGET spray_daemon)
 endif()
 
 spray_library(spray_rig_sim DIR ${CMAKE_CURRENT_SOURCE_DIR}
-  PUBLIC_LIBS spray_daemon)
+  PUBLIC_LIBS spray_daemon
+  TEST_LIBS tomlplusplus::tomlplusplus)
 
 add_executable(spray-rig-sim app/spray_rig_sim_main.cpp)
 spray_warnings(spray-rig-sim)

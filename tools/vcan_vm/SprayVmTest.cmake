@@ -4,9 +4,10 @@
 #   include(${PROJECT_SOURCE_DIR}/tools/vcan_vm/SprayVmTest.cmake)
 #   spray_vm_test(NAME hil_daemon_rig
 #                 PAYLOAD_TARGETS spray-rigd spray-rig-sim
-#                 PAYLOAD_FILES ${PROJECT_SOURCE_DIR}/config/rig_a.toml ${CMAKE_CURRENT_SOURCE_DIR}/hil.sh
+#                 PAYLOAD_FILES ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${CMAKE_CURRENT_SOURCE_DIR}/hil.sh
 #                 COMMAND sh ./hil.sh
-#                 TIMEOUT 180)
+#                 TIMEOUT 180
+#                 SMP 2)          # VM CPUs (default 1); ignored on the host
 # COMMAND runs in the payload dir (/payload in the VM): ./NAME is a copied file or target.
 # The first use also adds the fixture test vcan_vm_image (downloads and prepares the kernel
 # once per build dir; FIXTURES_SETUP, so its time shows separately).
@@ -21,7 +22,7 @@ add_test(NAME vcan_vm_image
 set_tests_properties(vcan_vm_image PROPERTIES FIXTURES_SETUP vcan_vm_image TIMEOUT 600 LABELS "vcan;VM")
 
 function(spray_vm_test)
-  cmake_parse_arguments(V "" "NAME;TIMEOUT" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS" ${ARGN})
+  cmake_parse_arguments(V "" "NAME;TIMEOUT;SMP" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS" ${ARGN})
   if(NOT V_NAME OR NOT V_COMMAND)
     message(FATAL_ERROR "spray_vm_test: NAME and COMMAND are required")
   endif()
@@ -36,6 +37,9 @@ function(spray_vm_test)
     list(APPEND file_args --file ${f})
   endforeach()
   math(EXPR vm_timeout "${V_TIMEOUT} - 10")
+  if(V_SMP)
+    list(APPEND file_args --smp ${V_SMP})
+  endif()
   add_test(NAME ${V_NAME}
            COMMAND bash ${SPRAY_VCAN_VM_DIR}/run-on-vcan.sh --name ${V_NAME}
                    --cache ${SPRAY_VCAN_VM_CACHE} --timeout ${vm_timeout} ${file_args} -- ${V_COMMAND})

@@ -8,6 +8,7 @@
 #   --name NAME     label for the log lines (default: basename of CMD)
 #   --cache DIR     VM image cache (default $VCAN_VM_CACHE or ./vcan_vm-cache)
 #   --timeout S     VM timeout (run-in-vm.sh, default 150)
+#   --smp N         VM CPUs (run-in-vm.sh, default 1)
 #   --prepare-only  only make sure the VM image exists (nothing to do when the host has vcan0)
 # Env: VCAN_FORCE_VM=1 uses the VM even when the host has vcan0.
 set -euo pipefail
@@ -20,6 +21,7 @@ while [ $# -gt 0 ]; do
     --name) name=$2; shift 2 ;;
     --cache) cache=$2; shift 2 ;;
     --timeout) vm_opts+=(--timeout "$2"); shift 2 ;;
+    --smp) vm_opts+=(--smp "$2"); shift 2 ;;
     --prepare-only) prepare_only=1; shift ;;
     --) shift; break ;;
     *) echo "run-on-vcan: unknown argument $1 (the command goes after --)" >&2; exit 2 ;;

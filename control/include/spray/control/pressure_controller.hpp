@@ -15,6 +15,7 @@ struct ControlInput {
   double p_raw_bar = 0.0;       // unfiltered measured pressure (observers may prefer it)
   double u_applied_prev = 0.0;  // command actually applied last cycle (after limits/supervisor),
                                 // for observers, back-calculation and bumpless transfer
+  int open_nozzles = -1;        // nozzles the open sections feed now; < 0 = unknown (nominal map)
 };
 
 // Diagnostics a law may fill; NaN means "not applicable to this law".

@@ -33,6 +33,10 @@ struct SlidingModeParams {
   // Observer fed from ControlInput::p_raw_bar instead of the filtered p_bar (no filter lag added
   // to the plant delay, but the pump ripple enters law 2's E-term directly).
   bool observer_uses_raw_pressure = false;
+  // Section-aware map (rigs.md balance): with ControlInput::open_nozzles known, x̂_d and the
+  // x(t−h) recovered from the measurement use p0 = the map's nominal pressure, so a section
+  // switch does not move the valve angle the law aims at. pump_flow_lpm = 0: the paper's map.
+  SectionBalanceParams sections{};
 };
 
 // Design conditions of 002 that the paper's own Table 1 numbers do not all meet (rigs.md):
@@ -61,6 +65,7 @@ class SlidingModeLaw : public PressureController {
 
   const DelayedStateObserver& observer() const noexcept { return observer_; }
   const ValveMap& map() const noexcept { return map_; }
+  const SectionBalance& balance() const noexcept { return balance_; }
   const SlidingModeParams& params() const noexcept { return p_; }
 
  protected:
@@ -72,6 +77,7 @@ class SlidingModeLaw : public PressureController {
   Variant variant_;
   SlidingModeParams p_;
   ValveMap map_;
+  SectionBalance balance_;
   DelayedStateObserver observer_;
   bool init_pending_ = true;
 };

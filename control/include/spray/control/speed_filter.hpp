@@ -1,48 +1,71 @@
 #pragma once
-// Ground speed used for the set point (000, end of Results): first-order low-pass on the wheel
-// speed, optionally replaced by the commanded (reference) speed while the tracking error stays in
-// a band, so soil irregularities do not make the pressure set point oscillate.
-// Sample-time aware: the discretisation is exact for a held input, so it may be updated on each
-// 100 ms speed frame (dt = frame interval) or every 1 ms cycle with the last frame held.
+// Ground speed used for the set point (000, end of Results). Two modes:
+// - LowPass: first-order low-pass on the wheel speed, optionally replaced by the commanded
+//   (reference) speed while the tracking error stays in a band, so soil irregularities do not make
+//   the pressure set point oscillate. Exact for a held input, so it may be updated on each 100 ms
+//   speed frame (dt = frame interval) or every 1 ms cycle with the last frame held.
+// - Kalman: constant-acceleration Kalman filter, state (v, a), white-jerk process noise. Predicted
+//   every call, corrected only on a fresh frame. A ramp is tracked with zero steady-state lag (the
+//   model contains it), and the soil noise is averaged over the filter's ~1 s memory.
+// Both add a preview lead·â so that the pressure loop (valve delay + travel) is on the rate of the
+// speed the vehicle will have by the time the pressure gets there.
 #include <limits>
 
 namespace spray::control {
+
+enum class SpeedFilterMode { LowPass, Kalman };
 
 struct SpeedFilterParams {
   double time_constant_s = 0.5;       // low-pass time constant; 0 = no filtering
   bool use_reference_in_band = false; // use the reference speed while |v_ref − v_filt| ≤ band
   double reference_band_mps = 0.15;   // tracking-error band for the reference substitution
-  // Preview: speed_mps = filtered + lead_s·â, â the low-passed slope of the filtered speed.
-  // On a ramp the low-pass lags by τ and the pressure loop by the valve's delay; a lead of
-  // about their sum keeps the rate on target while the vehicle speeds up or slows down.
+  // Preview: speed_mps = filtered + lead_s·â. LowPass: â is the low-passed slope of the filtered
+  // speed; Kalman: â is the filter's acceleration state.
   double lead_s = 0.0;                // 0 = no preview (the estimate is the filtered speed)
-  double accel_time_constant_s = 0.3; // low-pass on the slope â; 0 = unfiltered slope
+  double accel_time_constant_s = 0.3; // LowPass: low-pass on the slope â; 0 = unfiltered slope
+  SpeedFilterMode mode = SpeedFilterMode::LowPass;
+  // Kalman mode.
+  double jerk_psd = 0.03;            // q, m²/s⁵: white-jerk spectral density (how fast a may change)
+  double measurement_noise_mps = 0.05;  // σ of a frame: soil noise ±0.1 m/s uniform → 0.1/√3·…≈0.05
+  double initial_accel_sigma_mps2 = 1.0;  // σ of a at the first frame
+  // Lead while â < 0 (slowing down: the pressure falls, which on Rig A is the slow valve
+  // direction); NaN = lead_s. Used in both modes.
+  double lead_decel_s = std::numeric_limits<double>::quiet_NaN();
+  // |â| below this is treated as noise and not previewed (soft dead zone: â − sign(â)·band), so
+  // the lead acts on ramps (0.4–0.9 m/s²) and not on soil-noise slopes. Used in both modes.
+  double accel_deadband_mps2 = 0.0;
 };
 
 struct SpeedEstimate {
   double speed_mps = 0.0;      // speed to compute the set point from
-  double filtered_mps = 0.0;   // low-passed wheel speed
+  double filtered_mps = 0.0;   // low-passed (LowPass) or estimated (Kalman) wheel speed
   bool using_reference = false;
   bool measurement_valid = true;  // false: the last input was not finite and was ignored
-  double accel_mps2 = 0.0;        // low-passed slope of filtered_mps (used by the lead)
+  double accel_mps2 = 0.0;        // slope estimate (used by the lead)
 };
 
 class SpeedFilter {
  public:
-  // Throws std::invalid_argument naming the parameter (time constant < 0, band < 0).
+  // Throws std::invalid_argument naming the parameter (negative or non-finite values).
   explicit SpeedFilter(const SpeedFilterParams& params);
 
   // measured_mps: wheel speed (negative taken as 0; non-finite ignored, estimate held).
   // reference_mps: commanded speed, NaN when none. dt_s: time since the previous update.
+  // fresh: measured_mps is a new frame (Kalman corrects only then; LowPass ignores it).
   SpeedEstimate update(double measured_mps, double dt_s,
-                       double reference_mps = std::numeric_limits<double>::quiet_NaN()) noexcept;
+                       double reference_mps = std::numeric_limits<double>::quiet_NaN(),
+                       bool fresh = true) noexcept;
   void reset(double speed_mps) noexcept;
   const SpeedEstimate& last() const noexcept { return last_; }
 
  private:
+  void kalman_step(double v, double dt_s, bool fresh) noexcept;
+  double preview(double filtered, double accel) const noexcept;
+
   SpeedFilterParams params_;
   bool initialised_ = false;
   SpeedEstimate last_{};
+  double p00_ = 0.0, p01_ = 0.0, p11_ = 0.0;  // Kalman covariance of (v, a)
 };
 
 }  // namespace spray::control

@@ -36,4 +36,34 @@ class ValveMap {
   double p_max_bar_;
 };
 
+// Sections and the hydraulic balance (rigs.md): a constant-flow pump Q_p feeds the return valve
+// and n open nozzles, Q_p = C_v(x)·√p + n·K_n·√p, K_n = q_ref/√p_ref. The paper's map gives
+// p0(x) at n0 nozzles, so C_v(x) = Q_p/√p0(x) − n0·K_n and, for n nozzles,
+// √p = Q_p/(Q_p/√p0 + (n − n0)·K_n). These convert between p with n nozzles and the nominal p0
+// the map is written for, so the map and its inverse hold whatever sections are open.
+struct SectionBalanceParams {
+  double pump_flow_lpm = 0.0;           // Q_p; 0 = balance off (the nominal map for every n)
+  int nominal_nozzles = 12;             // n0 at which the map holds
+  double k_n_lpm_per_sqrtpa = 1.2 / 547.722557505166;  // K_n = q_ref/√p_ref: ISO 03, 1.2 L/min at 3 bar
+};
+
+class SectionBalance {
+ public:
+  // Throws std::invalid_argument naming the parameter (Q_p < 0, n0 < 1 with Q_p > 0, K_n ≤ 0).
+  explicit SectionBalance(const SectionBalanceParams& p = {});
+  bool enabled() const noexcept { return p_.pump_flow_lpm > 0.0; }
+
+  // p0 such that the map's angle for p0 gives p_bar with n open nozzles:
+  // √p0 = Q_p/(Q_p/√p + (n0 − n)·K_n). n < 0 (unknown) or balance off: p_bar. p ≤ 0 → 0;
+  // a p the pump cannot reach with n nozzles (denominator ≤ 0) → +inf. NaN in → NaN out.
+  double nominal_pressure_bar(double p_bar, int open_nozzles) const noexcept;
+  // Inverse: the pressure with n nozzles at the angle where the map gives p0; +inf when nothing
+  // takes the pump flow (the check valve opens). n < 0 or balance off: p0_bar.
+  double pressure_bar(double p0_bar, int open_nozzles) const noexcept;
+  const SectionBalanceParams& params() const noexcept { return p_; }
+
+ private:
+  SectionBalanceParams p_;
+};
+
 }  // namespace spray::control

@@ -113,6 +113,7 @@ class ControlLoop {
   double p_raw_ = 0.0;
   double speed_mps_ = 0.0;
   bool have_speed_ = false;
+  int64_t speed_stamp_ns_ = -1;  // timestamp of the last speed frame fed to the filter
   double p_set_held_ = 0.0;
   double u_applied_prev_ = 0.0;      // in the law's unit (V, or aperture %)
   bool was_controlling_ = false;

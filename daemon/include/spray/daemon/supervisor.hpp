@@ -66,6 +66,11 @@ struct SupervisorConfig {
   // Start-up: input faults are not judged until pressure and valve heartbeat are fresh, or this
   // long after the first step, whichever comes first.
   int64_t startup_grace_ns = 1000 * kNsPerMs;
+  // Unloading: when the daemon closes every section while the law is not running, a
+  // constant-flow pump pushes the pressure to the check valve at once (rigs.md hydraulic
+  // balance). For this long after the closing it drives toward relief (blind if the pressure is
+  // unknown) and does not judge over-pressure, which it caused itself.
+  int64_t unload_ns = 2000 * kNsPerMs;
 };
 
 // Throws std::invalid_argument naming the field ("SupervisorConfig.hard_limit_bar must be ...").
@@ -177,6 +182,9 @@ class Supervisor {
   bool speed_lost_ = false;
   int64_t speed_lost_since_ = 0;
   bool section_escalated_ = false;
+  uint32_t prev_sections_cmd_ = 0;
+  bool unloading_ = false;
+  int64_t unload_since_ = 0;
   std::array<SupervisorEvent, kEventCapacity> events_{};
   std::size_t event_head_ = 0;  // oldest
   std::size_t event_count_ = 0;
