@@ -12,7 +12,10 @@ target_link_libraries(hil_check PRIVATE spray_drivers nlohmann_json::nlohmann_js
 include(${PROJECT_SOURCE_DIR}/tools/vcan_vm/SprayVmTest.cmake)
 set(hil_files ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${PROJECT_SOURCE_DIR}/config/rig-a.dbc
               ${CMAKE_CURRENT_SOURCE_DIR}/hil.sh ${CMAKE_CURRENT_SOURCE_DIR}/field-pass-short.toml)
-# The field pass compressed to 12 s: the VM runs in real time and CI has ~30 s for it.
+# The field pass shortened to 12 s (the VM runs in real time and CI has ~30 s for it), both loops
+# at 250 Hz (in-process the figures are those of 1 kHz: dose error +1.70 % vs +1.72 %), 2 emulated
+# CPUs: at 1 kHz on one the two loops starve each other. hil_check judges the dose error only when
+# the loops kept time (tools/vcan_vm/README.md, "HIL").
 spray_vm_test(NAME hil_daemon_rig_on_vcan
               PAYLOAD_TARGETS spray-rigd spray-rig-sim hil_check
               PAYLOAD_FILES ${hil_files}

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   double scenario_s = 0, tolerance_pct = 3.0, loop_hz = 1000.0;
   int injected_rejects = 0, injected_errors = 0;
   bool link_cycle = false, strict = false;
-  double max_late_pct = 5.0;
+  double max_late_pct = 2.0;
   CLI::App app{"hil_check: assertions on a spray-rigd + spray-rig-sim run on vcan"};
   app.add_option("--dir", dir, "directory with sim.json, daemon.json, daemon.log, candump.log");
   app.add_option("--dbc", dbc_path, "the DBC both ran with");
