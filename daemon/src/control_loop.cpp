@@ -216,6 +216,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     if (!was_controlling_) law.reset(u_applied_prev_);  // bumpless (re)start
     out = law.step({dt_s_, p_set, p_filt, p_raw_, u_applied_prev_,
                     open_nozzles(sections, cfg_.nozzles_per_section)});
+    trace_gains(out.diag);
     if (cfg_.actuator == ActuatorKind::TimeProportioning) {
       const auto tp = tp_.shape(out.u, dt_s_);
       volts = tp.voltage_v;
@@ -287,6 +288,26 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   const bool changed = d.active_faults != last_status_faults_ ||
                        d.state != last_status_state_ || command_changed_;
   if (now >= next_status_ns_ || changed) publish_status(now);
+}
+
+void ControlLoop::trace_gains(const control::ControlDiagnostics& d) noexcept {
+  if (!std::isfinite(d.kp) || !std::isfinite(d.ti_s) || !std::isfinite(d.td_s)) return;
+  GainTrace& g = gains_;
+  if (g.samples == 0) {
+    g.kp_min = g.kp_max = d.kp;
+    g.ti_min_s = g.ti_max_s = d.ti_s;
+    g.td_min_s = g.td_max_s = d.td_s;
+  } else if (d.kp != gains_prev_.kp || d.ti_s != gains_prev_.ti_s || d.td_s != gains_prev_.td_s) {
+    ++g.changes;
+  }
+  ++g.samples;
+  g.kp_min = std::min(g.kp_min, d.kp);
+  g.kp_max = std::max(g.kp_max, d.kp);
+  g.ti_min_s = std::min(g.ti_min_s, d.ti_s);
+  g.ti_max_s = std::max(g.ti_max_s, d.ti_s);
+  g.td_min_s = std::min(g.td_min_s, d.td_s);
+  g.td_max_s = std::max(g.td_max_s, d.td_s);
+  gains_prev_ = d;
 }
 
 void ControlLoop::push_telemetry() noexcept {

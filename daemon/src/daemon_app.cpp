@@ -280,8 +280,18 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   d.max_rss_kib = max_rss_kib();
   d.telemetry_dropped = loop.telemetry_dropped();
   std::optional<sim::MetricsReport> metrics;
-  if (simulation != nullptr) metrics = simulation->world().metrics().report();
+  if (simulation != nullptr) {
+    metrics = simulation->world().metrics().report();
+    // Step figures belong to set-point steps; under rate control the set point follows the
+    // speed continuously and every wiggle would count as a "step".
+    if (!scenario || scenario->set_point != sim::SetPointSource::Pressure) metrics->steps.clear();
+  }
   nlohmann::json report = make_run_report(d, result, metrics);
+  if (const GainTrace& g = loop.gain_trace(); g.samples > 0)
+    report["controller_gains"] = {{"samples", g.samples}, {"changes", g.changes},
+                                  {"kp_min", g.kp_min}, {"kp_max", g.kp_max},
+                                  {"ti_min_s", g.ti_min_s}, {"ti_max_s", g.ti_max_s},
+                                  {"td_min_s", g.td_min_s}, {"td_max_s", g.td_max_s}};
   report["supervisor"] = {{"transitions", supervisor.transitions()}};
   for (std::size_t i = 0; i < kFaultCount; ++i)
     report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =

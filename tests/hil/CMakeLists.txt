@@ -29,6 +29,14 @@ if(SPRAY_HIL_FULL_FIELD_PASS)
   spray_vm_test(NAME hil_field_pass_full_on_vcan
                 PAYLOAD_TARGETS spray-rigd spray-rig-sim hil_check
                 PAYLOAD_FILES ${hil_files} ${PROJECT_SOURCE_DIR}/config/scenarios/field-pass.toml
-                COMMAND sh ./hil.sh ./field-pass.toml 40
-                TIMEOUT 180)
+                COMMAND env HIL_RATE_HZ=250 sh ./hil.sh ./field-pass.toml 40
+                TIMEOUT 180
+                SMP 2)
+endif()
+
+# The VM keeps time only when nothing else runs: the HIL runs alone, so the dose check is judged
+# wherever the machine allows it.
+set_tests_properties(hil_daemon_rig_on_vcan PROPERTIES RUN_SERIAL TRUE)
+if(SPRAY_HIL_FULL_FIELD_PASS)
+  set_tests_properties(hil_field_pass_full_on_vcan PROPERTIES RUN_SERIAL TRUE)
 endif()

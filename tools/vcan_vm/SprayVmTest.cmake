@@ -13,7 +13,9 @@
 # once per build dir; FIXTURES_SETUP, so its time shows separately).
 include_guard(GLOBAL)
 
-set(SPRAY_VCAN_VM_DIR ${CMAKE_CURRENT_LIST_DIR})
+# INTERNAL cache: include_guard(GLOBAL) skips this file in every later directory that includes it,
+# and a plain variable would exist only in the first one.
+set(SPRAY_VCAN_VM_DIR ${CMAKE_CURRENT_LIST_DIR} CACHE INTERNAL "tools/vcan_vm")
 set(SPRAY_VCAN_VM_CACHE ${CMAKE_BINARY_DIR}/vcan_vm CACHE PATH
     "Cache for the vcan test VM's kernel and initramfs (reused between runs)")
 

@@ -64,6 +64,14 @@ struct CycleResult {
   control::ControlDiagnostics diag{};
 };
 
+// Range of the active law's gains (ControlDiagnostics kp/ti/td) over the cycles it ran, and the
+// number of cycles that changed one: shows that a fuzzy or scheduled law really retuned itself.
+struct GainTrace {
+  uint64_t samples = 0;   // cycles with finite gains
+  uint64_t changes = 0;   // of those, cycles whose kp, ti or td differs from the previous one
+  double kp_min = 0, kp_max = 0, ti_min_s = 0, ti_max_s = 0, td_min_s = 0, td_max_s = 0;
+};
+
 class ControlLoop {
  public:
   ControlLoop(const ControlLoopConfig& config, ControllerBank& laws, Supervisor& supervisor,
@@ -88,11 +96,13 @@ class ControlLoop {
   const Supervisor& supervisor() const noexcept { return supervisor_; }
   const ControllerBank& laws() const noexcept { return laws_; }
   uint64_t telemetry_dropped() const noexcept { return telemetry_dropped_; }
+  const GainTrace& gain_trace() const noexcept { return gains_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
  private:
   void push_telemetry() noexcept;
+  void trace_gains(const control::ControlDiagnostics& d) noexcept;
   void fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept;
   uint32_t valid_sections_mask() const noexcept;
 
@@ -126,6 +136,8 @@ class ControlLoop {
   bool command_changed_ = false;
   uint64_t telemetry_dropped_ = 0;
   bool backpressure_ = false;
+  GainTrace gains_{};
+  control::ControlDiagnostics gains_prev_{};
   // loop statistics mirrored into the Status topic
   uint64_t cycles_ = 0, overruns_ = 0, skipped_ = 0, heap_allocations_ = 0;
   double lat_p50_us_ = 0, lat_p99_us_ = 0, lat_max_us_ = 0;
