@@ -37,7 +37,8 @@ double Pid::step(double r, double y, double dt, double u_track) noexcept {
   if (!std::isfinite(r) || !std::isfinite(y) || !std::isfinite(dt) || dt <= 0.0) return terms_.u;
 
   // Back-calculation for the previous output: pull the integrator toward what was applied.
-  if (have_prev_ && !pending_reset_ && integral_enabled() && params_.anti_windup == AntiWindup::BackCalculation) {
+  if (have_prev_ && !pending_reset_ && !hold_integral_ && integral_enabled() &&
+      params_.anti_windup == AntiWindup::BackCalculation) {
     const double applied = std::isfinite(u_track) ? u_track : terms_.u;
     integral_ += std::min(dt / tracking_time(), 1.0) * (applied - terms_.unsaturated);
   }
@@ -59,7 +60,7 @@ double Pid::step(double r, double y, double dt, double u_track) noexcept {
   const double u = clamp_u(v);
   terms_ = PidTerms{p, integral_, d, v, u, u != v};
 
-  if (integral_enabled()) {
+  if (integral_enabled() && !hold_integral_) {
     const double increment = params_.kp * dt / params_.ti_s * (r - y);  // 000 eq. (2), integral term
     const bool pushes_out = (v > params_.u_max && increment > 0.0) || (v < params_.u_min && increment < 0.0);
     if (params_.anti_windup != AntiWindup::ConditionalIntegration || !pushes_out) integral_ += increment;

@@ -393,6 +393,10 @@ void read_controllers(const ConfigView& root, RigConfig& c) {
     q.anti_windup = anti_windup(*t, q.anti_windup);
     q.tracking_time_s = t->get_or<double>("tracking_time_s", q.tracking_time_s, {0, 100});
     q.track_applied_command = t->get_or<bool>("track_applied_command", q.track_applied_command);
+    // Optional static-map feedforward (absent = off): both arrays or neither.
+    q.feedforward.aperture_pct = t->get_array_or<double>("feedforward_aperture_pct", {}, {0, 100});
+    q.feedforward.pressure_bar = t->get_array_or<double>("feedforward_pressure_bar", {}, Range::non_negative());
+    checked(*t, "feedforward_pressure_bar", [&] { control::StaticMapFeedforward probe(q.feedforward); return 0; });
     checked(*t, "", [&] { control::GainScheduledController probe(q); return 0; });
   }
   if (auto t = v.optional_table("fuzzy_pid")) {

@@ -13,7 +13,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 duration=10
-daemon=${SPRAY_RIGD:-/work/build-lead/daemon/spray-rigd}
+daemon=${SPRAY_RIGD:-$(cd "$(dirname "$0")/../.." && pwd)/build/daemon/spray-rigd}
 config=$root/config/rig-a.toml
 out=""
 concurrent=0

@@ -19,11 +19,10 @@ import csv
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from spray_reports import ROOT, add_rigd_argument, check_rigd, run_rigd
 CONFIG = "config/rig-a.toml"
 RATE_CHANGE = "config/scenarios/rate-change.toml"
 ZN_SCENARIO = "tests/closed_loop_fuzzy/zn-p-only.toml"
@@ -34,19 +33,7 @@ PAPER = {"pid": (9.060, 2.990), "fuzzy": (7.280, 2.880), "improvement": (25.00, 
 
 
 def run(rigd, scenario, controller, sets=(), seed=None, csv_path=None):
-    with tempfile.TemporaryDirectory() as d:
-        report = os.path.join(d, "r.json")
-        cmd = [rigd, "--config", CONFIG, "--sim", "--scenario", scenario, "--report", report,
-               "--quiet", "--controller", controller]
-        for s in list(sets) + ([f"sim.seed={seed}"] if seed is not None else []):
-            cmd += ["--set", s]
-        if csv_path:
-            cmd += ["--telemetry-csv", csv_path]
-        p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-        if p.returncode != 0:
-            sys.exit(f"spray-rigd failed ({' '.join(cmd)}):\n{p.stderr}")
-        with open(report) as f:
-            return json.load(f)
+    return run_rigd(rigd, CONFIG, scenario, controller, sets, seed, csv_path)
 
 
 def oscillation(csv_path, t0, t1):
@@ -115,13 +102,12 @@ def rate_change(rigd, controller, sets, seeds):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--rigd", default=os.environ.get("SPRAY_RIGD", "/work/build-lead/daemon/spray-rigd"))
+    add_rigd_argument(ap)
     ap.add_argument("--seeds", default="1,2,3,4,5", help="sim.seed values to average over")
     ap.add_argument("--skip-kcr", action="store_true", help="skip the Kcr/Tcr experiment")
     ap.add_argument("--json", help="also write the figures here")
     a = ap.parse_args()
-    if not os.access(a.rigd, os.X_OK):
-        sys.exit(f"spray-rigd not found or not executable: {a.rigd} (use --rigd)")
+    check_rigd(a.rigd)
     try:
         seeds = [int(s) for s in a.seeds.split(",") if s.strip()]
     except ValueError:
@@ -178,7 +164,10 @@ def main():
                "does not beat")
     print(f"\nThe fuzzy PID {verdict} the PID on both figures here "
           f"(IAE {fz_i:+.1f} %, L2 {fz_l:+.1f} % as 001 computes it; paper: +25 %, +4 %). "
-          f"Its PID core alone (stage gains 0): IAE {core['iae']:.3f}, L2 {core['l2']:.4f}.")
+          f"Its PID core alone (stage gains 0): IAE {core['iae']:.3f}, L2 {core['l2']:.4f}, so the "
+          f"scheduling itself is worth IAE {impr(core['iae'], fuzzy['iae']):+.1f} %; the fuzzy PID "
+          f"has the lower IAE in {sum(f < p for f, p in zip(fuzzy['iae_seeds'], pid['iae_seeds']))}"
+          f" of {len(seeds)} seeds.")
     print("  per-seed IAE: " + "; ".join(
         f"{label}: " + ", ".join(f"{v:.2f}" for v in r["iae_seeds"]) for label, r in rows))
     out["rows"] = {label: r for label, r in rows}

@@ -10,12 +10,8 @@ on-rate distance, wall time and realtime factor: printed, not asserted).
 """
 import argparse
 import json
-import os
-import subprocess
-import sys
-import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from spray_reports import add_rigd_argument, check_rigd, fmt, run_rigd
 RUNS = [  # (label, config, controller)
     ("paper smc1", "config/rig-a-paper.toml", "smc1"),
     ("paper smc2", "config/rig-a-paper.toml", "smc2"),
@@ -25,35 +21,14 @@ STEP = "config/scenarios/step-rig-a.toml"
 FIELD = "config/scenarios/field-pass.toml"
 
 
-def run(rigd, config, scenario, controller, sets=()):
-    with tempfile.TemporaryDirectory() as d:
-        report = os.path.join(d, "r.json")
-        cmd = [rigd, "--config", config, "--sim", "--scenario", scenario, "--report", report,
-               "--quiet"]
-        if controller:
-            cmd += ["--controller", controller]
-        for s in sets:
-            cmd += ["--set", s]
-        p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-        if p.returncode != 0:
-            sys.exit(f"spray-rigd failed ({' '.join(cmd)}):\n{p.stderr}")
-        with open(report) as f:
-            return json.load(f)
-
-
-def fmt(v, spec):
-    return "never" if v is None else format(v, spec)
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--rigd", default=os.environ.get("SPRAY_RIGD", "/work/build-lead/daemon/spray-rigd"))
+    add_rigd_argument(ap)
     ap.add_argument("--json", help="also write all reports here")
     a = ap.parse_args()
-    if not os.access(a.rigd, os.X_OK):
-        sys.exit(f"spray-rigd not found or not executable: {a.rigd} (use --rigd)")
+    check_rigd(a.rigd)
 
-    reports = {label: run(a.rigd, cfg, STEP, ctl) for label, cfg, ctl in RUNS}
+    reports = {label: run_rigd(a.rigd, cfg, STEP, ctl) for label, cfg, ctl in RUNS}
     labels = [r[0] for r in RUNS]
     w = 24
     print("Rig A step scenario 2-4-3-5-2 bar (simulated time, true pressure; benchmarks.md)")
@@ -74,7 +49,7 @@ def main():
     print("overcome the dead zone (002 §4), the valve stops in a band of x̂ around x̂_d, and both")
     print("paper laws keep an offset of a few per cent (rigs.md) - reproduced above, not hidden.")
 
-    field = run(a.rigd, "config/rig-a.toml", FIELD, None)
+    field = run_rigd(a.rigd, "config/rig-a.toml", FIELD, None)
     c = field["control"]
     print("\nField pass, tuned default (200 L/ha, 40 s of simulated time)")
     print(f"  dose error {c['dose_error_pct']:+.2f} % (target within ±2 %), on-rate distance "

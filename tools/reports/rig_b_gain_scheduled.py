@@ -12,12 +12,8 @@ PI with the published tau (tau_scale = 1, see the calibration note in config/rig
 """
 import argparse
 import json
-import os
-import subprocess
-import sys
-import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from spray_reports import add_rigd_argument, check_rigd, fmt, run_rigd
 CONFIG = "config/rig-b.toml"
 STEP = "config/scenarios/step-rig-b.toml"
 PAPER_SSE_PCT = 1.0  # 000 Fig. 9 / Results: "steady-state errors lower than 1 %"
@@ -26,30 +22,15 @@ OTHERS = ["pi", "pi-split", "pid", "fuzzy-pid"]
 
 
 def run(rigd, controller, sets=()):
-    with tempfile.TemporaryDirectory() as d:
-        report = os.path.join(d, "r.json")
-        cmd = [rigd, "--config", CONFIG, "--sim", "--scenario", STEP, "--report", report,
-               "--quiet", "--controller", controller]
-        for s in sets:
-            cmd += ["--set", s]
-        p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-        if p.returncode != 0:
-            sys.exit(f"spray-rigd failed ({' '.join(cmd)}):\n{p.stderr}")
-        with open(report) as f:
-            return json.load(f)
-
-
-def fmt(v, spec):
-    return "never" if v is None else format(v, spec)
+    return run_rigd(rigd, CONFIG, STEP, controller, sets)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--rigd", default=os.environ.get("SPRAY_RIGD", "/work/build-lead/daemon/spray-rigd"))
+    add_rigd_argument(ap)
     ap.add_argument("--json", help="also write all reports here")
     a = ap.parse_args()
-    if not os.access(a.rigd, os.X_OK):
-        sys.exit(f"spray-rigd not found or not executable: {a.rigd} (use --rigd)")
+    check_rigd(a.rigd)
 
     gs = run(a.rigd, "gain-scheduled")
     c = gs["control"]

@@ -12,6 +12,7 @@
 #include "spray/control/pid.hpp"
 #include "spray/control/pressure_controller.hpp"
 #include "spray/control/split_pi.hpp"
+#include "spray/control/static_map_feedforward.hpp"
 
 namespace spray::control {
 
@@ -60,6 +61,10 @@ struct GainScheduledControllerParams {
   AntiWindup anti_windup = AntiWindup::BackCalculation;
   double tracking_time_s = 0.0;
   bool track_applied_command = false;
+  // Optional static-map feedforward (off when empty): u = u_ff(p_set) + PI(e), the PI trims.
+  // With track_applied_command, the PI's integrator holds while the valve is still travelling
+  // (applied ≠ commanded): the feedforward owns the bulk move, the integrator the correction.
+  StaticMapFeedforwardParams feedforward{};
 };
 
 class PiController final : public PressureController {
@@ -117,14 +122,25 @@ class GainScheduledController final : public PressureController {
   OutputKind output_kind() const override { return kind_; }
   const SplitPi& split() const noexcept { return split_; }
   const GainSchedule& schedule() const noexcept { return schedule_; }
+  const StaticMapFeedforward& feedforward() const noexcept { return ff_; }
+  double feedforward_u() const noexcept { return ff_u_; }  // last u_ff (NaN before / when off)
 
  private:
   void schedule_gains(double p_set_bar) noexcept;
+  ControlOutput step_feedforward(const ControlInput& in) noexcept;
 
   OutputKind kind_;
   bool track_;
   GainSchedule schedule_;
+  StaticMapFeedforward ff_;
   SplitPi split_;
+  double u_min_, u_max_;
+  double switch_deadband_bar_;
+  double p_set_prev_ = kNaN;
+  double ff_u_ = kNaN;     // u_ff of the last output
+  double u_ = kNaN;        // last total output
+  bool pending_reset_ = false;
+  double reset_u0_ = 0.0;
 };
 
 }  // namespace spray::control

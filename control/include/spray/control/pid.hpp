@@ -69,6 +69,9 @@ class Pid {
   bool retune(double kp, double ti_s, double td_s) noexcept;
   // Returns false (and changes nothing) unless u_min < u_max, both finite.
   bool set_limits(double u_min, double u_max) noexcept;
+  // While on, the integrator holds (no integration, no back-calculation): a feedforward that
+  // owns a transient keeps the PI's correction (GainScheduledController).
+  void hold_integral(bool on) noexcept { hold_integral_ = on; }
 
   double kp() const noexcept { return params_.kp; }
   double ti_s() const noexcept { return params_.ti_s; }
@@ -90,6 +93,7 @@ class Pid {
   double r_prev_ = 0.0, y_prev_ = 0.0;
   bool have_prev_ = false;       // a step has run since construction/reset
   bool pending_reset_ = false;   // next step sets the integrator for output = reset_u0_
+  bool hold_integral_ = false;
   double reset_u0_ = 0.0;
   PidTerms terms_{};
 };

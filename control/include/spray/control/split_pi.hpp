@@ -34,6 +34,11 @@ class SplitPi {
   void reset(double u0, int direction) noexcept;
   // Gain change of one direction's controller (bumpless, see Pid::retune).
   bool retune(int direction, double kp, double ti_s, double td_s) noexcept;
+  // Hold both integrators (see Pid::hold_integral).
+  void hold_integral(bool on) noexcept {
+    opening_.hold_integral(on);
+    closing_.hold_integral(on);
+  }
 
   int direction() const noexcept { return direction_; }
   bool ramping() const noexcept { return ramping_; }

@@ -1,0 +1,8 @@
+# Fuzzy gain-scheduled PID against PID on the simulated Rig A (paper 001 Table 3), in-process
+# through run_daemon (simulated time). Reuses the closed-loop run helper of closed_loop_rig_a.
+if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_daemon)
+  return()
+endif()
+
+spray_unit_test(fuzzy_vs_pid_test SOURCES fuzzy_vs_pid_test.cpp LIBS spray_daemon spray_alloc_counter)
+target_compile_definitions(fuzzy_vs_pid_test PRIVATE SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
