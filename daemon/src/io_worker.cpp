@@ -86,9 +86,9 @@ bool IoWorker::drain_once() {
   std::array<char, kTelemetryCsvRowMax> row{};
   while (ch_.telemetry.try_dequeue(t)) {
     any = true;
+    // The CSV, the console and the log count time from the first sample (0 s).
+    if (t0_ns_ < 0) t0_ns_ = t.t_ns;
     if (csv_ != nullptr) {
-      // The CSV's time axis starts at the first sample (0 s), as the plot expects.
-      if (t0_ns_ < 0) t0_ns_ = t.t_ns;
       TelemetrySample rel = t;
       rel.t_ns -= t0_ns_;
       const std::size_t n = format_telemetry_csv_row(rel, row);
@@ -113,7 +113,7 @@ bool IoWorker::drain_once() {
       std::lock_guard<std::mutex> lock(status_mutex_);
       if (event_log_.size() < 100000) event_log_.push_back(e);
     }
-    const double ts = static_cast<double>(e.t_ns) * 1e-9;
+    const double ts = static_cast<double>(e.t_ns - (t0_ns_ < 0 ? e.t_ns : t0_ns_)) * 1e-9;
     switch (e.kind) {
       case SupervisorEvent::Kind::StateChange:
         spdlog::info("supervisor t={:.3f}s: {} -> {} (cause: {}; active: {})", ts,

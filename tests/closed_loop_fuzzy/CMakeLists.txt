@@ -4,5 +4,4 @@ if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_daemon)
   return()
 endif()
 
-spray_unit_test(fuzzy_vs_pid_test SOURCES fuzzy_vs_pid_test.cpp LIBS spray_daemon spray_alloc_counter)
-target_compile_definitions(fuzzy_vs_pid_test PRIVATE SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+spray_closed_loop_test(fuzzy_vs_pid_test SOURCES fuzzy_vs_pid_test.cpp)

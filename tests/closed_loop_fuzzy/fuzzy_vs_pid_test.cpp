@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "../closed_loop_rig_a/closed_loop_run.hpp"
+#include "closed_loop_run.hpp"
 #include "spray/daemon/config_document.hpp"
 #include "spray/daemon/rig_config.hpp"
 

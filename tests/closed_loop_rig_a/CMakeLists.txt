@@ -5,6 +5,5 @@ if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_daemon)
 endif()
 
 foreach(t rig_a_default rig_a_stability)
-  spray_unit_test(${t}_test SOURCES ${t}_test.cpp LIBS spray_daemon spray_alloc_counter)
-  target_compile_definitions(${t}_test PRIVATE SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  spray_closed_loop_test(${t}_test SOURCES ${t}_test.cpp)
 endforeach()

@@ -5,6 +5,4 @@ if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_daemon)
   return()
 endif()
 
-spray_unit_test(rig_b_closed_loop_test SOURCES rig_b_closed_loop_test.cpp
-                LIBS spray_daemon spray_alloc_counter)
-target_compile_definitions(rig_b_closed_loop_test PRIVATE SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+spray_closed_loop_test(rig_b_closed_loop_test SOURCES rig_b_closed_loop_test.cpp)

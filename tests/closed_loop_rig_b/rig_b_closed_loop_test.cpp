@@ -6,6 +6,8 @@
 //  - the other laws that output an aperture configure and run; the volt laws are refused.
 #include <gtest/gtest.h>
 
+#include "closed_loop_run.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -23,13 +25,11 @@
 namespace {
 
 using spray::daemon::SupervisorEvent;
+using spray::test::source_path;
 
 const std::string kConfig = "config/rig-b.toml";
 const std::string kScenario = "config/scenarios/step-rig-b.toml";
 
-std::string source_path(const std::string& rel) {
-  return (std::filesystem::path(SPRAY_TEST_SOURCE_DIR) / rel).string();
-}
 
 spray::daemon::RigConfig load_config(const std::vector<std::string>& sets = {}) {
   auto doc = spray::daemon::ConfigDocument::load_file(source_path(kConfig));
@@ -37,19 +37,9 @@ spray::daemon::RigConfig load_config(const std::vector<std::string>& sets = {}) 
   return spray::daemon::load_rig_config(doc);
 }
 
-spray::daemon::DaemonOutcome run(const std::string& controller,
-                                 const std::vector<std::string>& sets = {}) {
-  std::atomic<bool> stop{false};
-  spray::daemon::DaemonOptions o;
-  o.config = source_path(kConfig);
-  o.scenario = source_path(kScenario);
-  o.sim = true;
-  o.controller = controller;
-  o.sets = sets;
-  o.stop = &stop;
-  o.quiet = true;
-  o.print_summary = false;
-  return spray::daemon::run_daemon(o);
+spray::test::ClosedLoopRun run(const std::string& controller,
+                               const std::vector<std::string>& sets = {}) {
+  return spray::test::run_closed_loop(kConfig, kScenario, controller, sets);
 }
 
 int faults_raised(const std::vector<SupervisorEvent>& events) {
@@ -138,7 +128,6 @@ TEST(RigBCalibration, TauScaleReproducesTable2Experiment) {
 
 TEST(RigBClosedLoop, GainScheduledTable3SettlesEveryStep) {
   const auto out = run("gain-scheduled");
-  ASSERT_EQ(out.exit_code, 0);
   EXPECT_EQ(out.report["controller"], "gain-scheduled");
   EXPECT_EQ(faults_raised(out.events), 0);
   const auto& steps = out.report["control"]["steps"];
@@ -206,7 +195,6 @@ TEST(RigBClosedLoop, LastStepIsTravelLimited) {
 TEST(RigBClosedLoop, OtherApertureLawsConfigureAndRun) {
   for (const std::string c : {"pi", "pi-split", "pid", "fuzzy-pid"}) {
     const auto out = run(c);
-    ASSERT_EQ(out.exit_code, 0) << c;
     EXPECT_EQ(out.report["controller"], c);
     EXPECT_EQ(faults_raised(out.events), 0) << c;
     const auto& ctl = out.report["control"];
