@@ -3,6 +3,8 @@
 // is rig-a.toml (with its DBC beside it) with one edit, written into a temp dir.
 #include <gtest/gtest.h>
 
+#include "source_tree.hpp"
+
 #include <fmt/format.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -24,17 +26,8 @@ using namespace std::chrono_literals;
 
 constexpr int kConfigErrorExit = 2;  // spray_rigd_main.cpp: configuration / settings errors
 
-fs::path source_dir() {
-  if (const char* s = std::getenv("SPRAY_SOURCE_DIR")) return s;
-  return SPRAY_TEST_SOURCE_DIR;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using spray::test::slurp;
+using spray::test::source_dir;
 
 struct Result {
   int exit_code = -1;

@@ -17,4 +17,5 @@ if(TARGET spray-rigd)
   target_compile_definitions(spray_sigterm_test PRIVATE
     SPRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SPRAY_RIGD_BIN="$<TARGET_FILE:spray-rigd>")
   add_dependencies(spray_sigterm_test spray-rigd)
+  target_include_directories(spray_sigterm_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()

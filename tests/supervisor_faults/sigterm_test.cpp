@@ -4,6 +4,8 @@
 // sections were open.
 #include <gtest/gtest.h>
 
+#include "source_tree.hpp"
+
 #include <fmt/format.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -28,17 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-fs::path source_dir() {
-  if (const char* s = std::getenv("SPRAY_SOURCE_DIR")) return s;
-  return SPRAY_TEST_SOURCE_DIR;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using spray::test::slurp;
+using spray::test::source_dir;
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
   const pid_t pid = ::fork();
