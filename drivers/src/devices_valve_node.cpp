@@ -20,6 +20,18 @@ uint8_t byte_of(const SignalRef& s, const CanFrame& f) noexcept {
 }
 bool out_of_range(const SignalRef& s, double v) noexcept { return s.has_range && (v < s.minimum || v > s.maximum); }
 
+// The checks a voltage field gets on either side of the link: frame length, a finite value,
+// the DBC range. Accepted leaves the physical value in `value`.
+DecodeResult decode_voltage(const MessageRef& m, const SignalRef& s, const CanFrame& f,
+                            double& value) noexcept {
+  if (f.dlc != m.dlc) return DecodeResult::WrongDlc;
+  const Decoded d = decode(s, f);
+  if (d.status == CodecStatus::NotFinite) return DecodeResult::NotFinite;
+  if (out_of_range(s, d.value)) return DecodeResult::OutOfRange;
+  value = d.value;
+  return DecodeResult::Accepted;
+}
+
 }  // namespace
 
 ValveNode::ValveNode(const DbcDatabase& db, const ValveNodeConfig& c)
@@ -65,27 +77,19 @@ CodecStatus ValveNode::encode_command(double output, bool enable, CanFrame& out)
 DecodeResult ValveNode::on_frame(const CanFrame& frame) noexcept {
   DecodeResult r = DecodeResult::NotMine;
   if (status_msg_.matches(frame)) {
-    if (frame.dlc != status_msg_.dlc) {
-      r = DecodeResult::WrongDlc;
-    } else {
-      const Decoded d = decode(output_, frame);
-      if (d.status == CodecStatus::NotFinite) {
-        r = DecodeResult::NotFinite;
-      } else if (out_of_range(output_, d.value)) {
-        r = DecodeResult::OutOfRange;
-      } else {
-        ValveStatus s;
-        s.output = d.value;
-        s.enabled = flag(enabled_, frame);
-        s.fault = flag(fault_, frame);
-        s.stopped_by_timeout = flag(timeout_, frame);
-        s.fault_code = byte_of(fault_code_, frame);
-        s.alive_counter = byte_of(status_alive_, frame);
-        s.timestamp_ns = frame.timestamp_ns;
-        latest_ = s;
-        fresh_.mark(frame.timestamp_ns);
-        r = DecodeResult::Accepted;
-      }
+    double output = 0.0;
+    r = decode_voltage(status_msg_, output_, frame, output);
+    if (r == DecodeResult::Accepted) {
+      ValveStatus s;
+      s.output = output;
+      s.enabled = flag(enabled_, frame);
+      s.fault = flag(fault_, frame);
+      s.stopped_by_timeout = flag(timeout_, frame);
+      s.fault_code = byte_of(fault_code_, frame);
+      s.alive_counter = byte_of(status_alive_, frame);
+      s.timestamp_ns = frame.timestamp_ns;
+      latest_ = s;
+      fresh_.mark(frame.timestamp_ns);
     }
   } else if (heartbeat_.enabled() && heartbeat_.message().matches(frame)) {
     r = heartbeat_.on_frame(frame);
@@ -114,28 +118,20 @@ ValveNodeEmulator::ValveNodeEmulator(const DbcDatabase& db, const ValveNodeConfi
 DecodeResult ValveNodeEmulator::on_frame(const CanFrame& frame) noexcept {
   DecodeResult r = DecodeResult::NotMine;
   if (command_msg_.matches(frame)) {
-    if (frame.dlc != command_msg_.dlc) {
-      r = DecodeResult::WrongDlc;
-    } else {
-      const Decoded d = decode(command_, frame);
-      if (d.status == CodecStatus::NotFinite) {
-        r = DecodeResult::NotFinite;
-      } else if (out_of_range(command_, d.value)) {
-        r = DecodeResult::OutOfRange;
-      } else {
-        ValveCommand c;
-        c.output = d.value;
-        c.enable = flag(enable_, frame);
-        c.alive_counter = byte_of(alive_sig_, frame);
-        c.timestamp_ns = frame.timestamp_ns;
-        if (alive_sig_.valid() && last_command_) {
-          const uint64_t mask = (uint64_t{1} << alive_sig_.field.length) - 1;
-          if (c.alive_counter != ((last_command_->alive_counter + 1U) & mask)) ++alive_errors_;
-        }
-        last_command_ = c;
-        fresh_.mark(frame.timestamp_ns);
-        r = DecodeResult::Accepted;
+    double output = 0.0;
+    r = decode_voltage(command_msg_, command_, frame, output);
+    if (r == DecodeResult::Accepted) {
+      ValveCommand c;
+      c.output = output;
+      c.enable = flag(enable_, frame);
+      c.alive_counter = byte_of(alive_sig_, frame);
+      c.timestamp_ns = frame.timestamp_ns;
+      if (alive_sig_.valid() && last_command_) {
+        const uint64_t mask = (uint64_t{1} << alive_sig_.field.length) - 1;
+        if (c.alive_counter != ((last_command_->alive_counter + 1U) & mask)) ++alive_errors_;
       }
+      last_command_ = c;
+      fresh_.mark(frame.timestamp_ns);
     }
   }
   counters_.count(r);
