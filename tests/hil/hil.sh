@@ -19,6 +19,13 @@ scenario=${1:-./field-pass-short.toml}
 dur=${2:-12}
 can=${HIL_CAN:-vcan0}
 rate=${HIL_RATE_HZ:+--set loop.rate_hz=$HIL_RATE_HZ}
+# The supervisor's pressure deadlines are "5 missed periods" (5 ms at 1 kHz): keep them 5 periods
+# at a slower loop, as an integrator configuring a 250 Hz rig would.
+daemon_rate=$rate
+if [ -n "${HIL_RATE_HZ:-}" ]; then
+  stale_ms=$(( 5000 / HIL_RATE_HZ ))
+  daemon_rate="$rate --set supervisor.pressure_stale_ms=$stale_ms --set supervisor.pressure_invalid_ms=$stale_ms"
+fi
 out=${HIL_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/hil.XXXXXX")}
 mkdir -p "$out"
 name=$(sed -n 's/^name *= *"\(.*\)"/\1/p' "$scenario" | head -1)
@@ -37,7 +44,7 @@ dump=$!
   > "$out/sim.log" 2>&1 &
 rig=$!
 sleep 0.3
-./spray-rigd --config ./rig-a.toml $rate --can "$can" --time real --scenario "$scenario" \
+./spray-rigd --config ./rig-a.toml $daemon_rate --can "$can" --time real --scenario "$scenario" \
   --duration "$(awk -v d="$dur" 'BEGIN { print d + 2.5 }')" --report "$out/daemon.json" \
   --status-period 0 > "$out/daemon.log" 2>&1 &
 daemon=$!
