@@ -19,5 +19,5 @@ if(SPRAY_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR}/config/rig-a.dbc
                    ${PROJECT_SOURCE_DIR}/config/rig-b.dbc
                    ${CMAKE_CURRENT_SOURCE_DIR}/codec_cross_check.dbc)
-  set_tests_properties(dbc_canmatrix_cross_check PROPERTIES TIMEOUT 120 LABELS "canmatrix")
+  set_tests_properties(dbc_canmatrix_cross_check PROPERTIES TIMEOUT 300 LABELS "canmatrix")
 endif()

@@ -142,6 +142,8 @@ def check_file(path, tool, frames_per_group, rng, report):
                 expected = sp.raw_of(values[sp.sig.name])
                 got = float(decoded[sp.sig.name].raw_value)
                 report["values_a"] += 1
+                key = (path, frame.name, sp.sig.name, "A")
+                report["per_signal"][key] = report["per_signal"].get(key, 0) + 1
                 if abs(got - expected) > half_bit(sp.sig, expected) * (1 + 1e-9) + 1e-9 * (not sp.sig.is_float):
                     report["mismatches"] += 1
                     if report["mismatches"] <= 10:
@@ -152,6 +154,8 @@ def check_file(path, tool, frames_per_group, rng, report):
             for sp in spaces:
                 expected = float(values[sp.sig.name])
                 report["values_b"] += 1
+                key = (path, frame.name, sp.sig.name, "B")
+                report["per_signal"][key] = report["per_signal"].get(key, 0) + 1
                 if sp.sig.name not in got_phys:
                     report["mismatches"] += 1
                     print("B missing %s.%s in %r" % (frame.name, sp.sig.name, reply))
@@ -168,20 +172,25 @@ def check_file(path, tool, frames_per_group, rng, report):
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--tool", required=True, help="path of dbc_codec_tool")
-    ap.add_argument("--frames-per-group", type=int, default=300)
+    ap.add_argument("--frames-per-group", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=20240611)
-    ap.add_argument("--min-values", type=int, default=10000, help="per direction, over all files")
+    ap.add_argument("--min-values", type=int, default=10000,
+                    help="per signal and per direction, on every signal of every file")
     ap.add_argument("dbc", nargs="+")
     args = ap.parse_args()
 
     rng = random.Random(args.seed)
-    report = {"values_a": 0, "values_b": 0, "mismatches": 0, "errors": 0}
+    report = {"values_a": 0, "values_b": 0, "mismatches": 0, "errors": 0, "per_signal": {}}
     for path in args.dbc:
         check_file(path, args.tool, args.frames_per_group, rng, report)
     print("values C++->canmatrix: %d, canmatrix->C++: %d, mismatches: %d, errors: %d"
           % (report["values_a"], report["values_b"], report["mismatches"], report["errors"]))
-    if report["values_a"] < args.min_values or report["values_b"] < args.min_values:
-        print("too few values drawn (need %d per direction)" % args.min_values)
+    per = report["per_signal"]
+    fewest = min(per.items(), key=lambda kv: kv[1]) if per else (("-", "-", "-", "-"), 0)
+    print("signals checked: %d (both directions), fewest values on one signal: %d (%s.%s, %s)"
+          % (len(per) // 2, fewest[1], fewest[0][1], fewest[0][2], fewest[0][3]))
+    if fewest[1] < args.min_values:
+        print("too few values drawn (need %d per signal and direction)" % args.min_values)
         return 1
     return 0 if report["mismatches"] == 0 and report["errors"] == 0 else 1
 
