@@ -21,7 +21,8 @@ spray_vm_test(NAME hil_daemon_rig_on_vcan
               PAYLOAD_FILES ${hil_files}
               COMMAND env HIL_RATE_HZ=250 sh ./hil.sh ./field-pass-short.toml 12
               TIMEOUT 120
-              SMP 2)
+              SMP 2
+              RUN_SERIAL)  # the VM keeps time only when nothing else runs
 
 # The whole 40 s field pass (about 50 s of VM): off in CI, -DSPRAY_HIL_FULL_FIELD_PASS=ON.
 option(SPRAY_HIL_FULL_FIELD_PASS "Also run the 40 s field pass as a HIL test on vcan" OFF)
@@ -31,12 +32,6 @@ if(SPRAY_HIL_FULL_FIELD_PASS)
                 PAYLOAD_FILES ${hil_files} ${PROJECT_SOURCE_DIR}/config/scenarios/field-pass.toml
                 COMMAND env HIL_RATE_HZ=250 sh ./hil.sh ./field-pass.toml 40
                 TIMEOUT 180
-                SMP 2)
-endif()
-
-# The VM keeps time only when nothing else runs: the HIL runs alone, so the dose check is judged
-# wherever the machine allows it.
-set_tests_properties(hil_daemon_rig_on_vcan PROPERTIES RUN_SERIAL TRUE)
-if(SPRAY_HIL_FULL_FIELD_PASS)
-  set_tests_properties(hil_field_pass_full_on_vcan PROPERTIES RUN_SERIAL TRUE)
+                SMP 2
+                RUN_SERIAL)
 endif()

@@ -19,12 +19,22 @@ set(SPRAY_VCAN_VM_DIR ${CMAKE_CURRENT_LIST_DIR} CACHE INTERNAL "tools/vcan_vm")
 set(SPRAY_VCAN_VM_CACHE ${CMAKE_BINARY_DIR}/vcan_vm CACHE PATH
     "Cache for the vcan test VM's kernel and initramfs (reused between runs)")
 
+# Where the vcan tests run is decided once, here, and named in every test: the ctest line then
+# says "…in_qemu_vm" on a host without AF_CAN (run-on-vcan.sh makes the same check at run time).
+execute_process(COMMAND sh -c "test -e /sys/class/net/vcan0" RESULT_VARIABLE spray_no_host_vcan)
+if(spray_no_host_vcan EQUAL 0)
+  set(SPRAY_VCAN_WHERE "on_host" CACHE INTERNAL "where the vcan tests run")
+else()
+  set(SPRAY_VCAN_WHERE "in_qemu_vm" CACHE INTERNAL "where the vcan tests run")
+endif()
+
 add_test(NAME vcan_vm_image
          COMMAND bash ${SPRAY_VCAN_VM_DIR}/run-on-vcan.sh --prepare-only --cache ${SPRAY_VCAN_VM_CACHE})
 set_tests_properties(vcan_vm_image PROPERTIES FIXTURES_SETUP vcan_vm_image TIMEOUT 600 LABELS "vcan;VM")
 
 function(spray_vm_test)
-  cmake_parse_arguments(V "" "NAME;TIMEOUT;SMP" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS" ${ARGN})
+  cmake_parse_arguments(V "RUN_SERIAL" "NAME;TIMEOUT;SMP" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS"
+                        ${ARGN})
   if(NOT V_NAME OR NOT V_COMMAND)
     message(FATAL_ERROR "spray_vm_test: NAME and COMMAND are required")
   endif()
@@ -42,11 +52,15 @@ function(spray_vm_test)
   if(V_SMP)
     list(APPEND file_args --smp ${V_SMP})
   endif()
-  add_test(NAME ${V_NAME}
+  set(test_name ${V_NAME}.${SPRAY_VCAN_WHERE})
+  add_test(NAME ${test_name}
            COMMAND bash ${SPRAY_VCAN_VM_DIR}/run-on-vcan.sh --name ${V_NAME}
                    --cache ${SPRAY_VCAN_VM_CACHE} --timeout ${vm_timeout} ${file_args} -- ${V_COMMAND})
   # One vcan user at a time: on a host with vcan0 the tests would share the interface, and in
   # the VM case it keeps two emulated CPUs from competing on a 2-core CI machine.
-  set_tests_properties(${V_NAME} PROPERTIES TIMEOUT ${V_TIMEOUT} FIXTURES_REQUIRED vcan_vm_image
+  set_tests_properties(${test_name} PROPERTIES TIMEOUT ${V_TIMEOUT} FIXTURES_REQUIRED vcan_vm_image
                        RESOURCE_LOCK vcan0 LABELS "vcan;VM;${V_LABELS}")
+  if(V_RUN_SERIAL)
+    set_tests_properties(${test_name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
 endfunction()
