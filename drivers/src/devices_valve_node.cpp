@@ -34,40 +34,46 @@ DecodeResult decode_voltage(const MessageRef& m, const SignalRef& s, const CanFr
 
 }  // namespace
 
+ValveNodeLayout ValveNodeLayout::resolve(const DbcDatabase& db, const ValveNodeConfig& c) {
+  ValveNodeLayout l;
+  l.command_msg = node_message(db, c.command_message, c.node_id);
+  l.command = resolve_signal(db, c.command_message, c.command_signal);
+  l.enable = resolve_signal(db, c.command_message, c.enable_signal);
+  l.alive = optional_signal(db, c.command_message, c.alive_counter_signal);
+  l.status_msg = node_message(db, c.status_message, c.node_id);
+  l.output = resolve_signal(db, c.status_message, c.output_signal);
+  l.enabled = resolve_signal(db, c.status_message, c.enabled_signal);
+  l.fault = resolve_signal(db, c.status_message, c.fault_signal);
+  l.timeout = optional_signal(db, c.status_message, c.timeout_signal);
+  l.fault_code = optional_signal(db, c.status_message, c.fault_code_signal);
+  l.status_alive = optional_signal(db, c.status_message, c.status_alive_counter_signal);
+  return l;
+}
+
 ValveNode::ValveNode(const DbcDatabase& db, const ValveNodeConfig& c)
-    : command_msg_(node_message(db, c.command_message, c.node_id)),
-      command_(resolve_signal(db, c.command_message, c.command_signal)),
-      enable_(resolve_signal(db, c.command_message, c.enable_signal)),
-      alive_sig_(optional_signal(db, c.command_message, c.alive_counter_signal)),
-      status_msg_(node_message(db, c.status_message, c.node_id)),
-      output_(resolve_signal(db, c.status_message, c.output_signal)),
-      enabled_(resolve_signal(db, c.status_message, c.enabled_signal)),
-      fault_(resolve_signal(db, c.status_message, c.fault_signal)),
-      timeout_(optional_signal(db, c.status_message, c.timeout_signal)),
-      fault_code_(optional_signal(db, c.status_message, c.fault_code_signal)),
-      status_alive_(optional_signal(db, c.status_message, c.status_alive_counter_signal)),
+    : l_(ValveNodeLayout::resolve(db, c)),
       stale_after_ns_(ms_to_ns(c.status_stale_after_ms)),
       heartbeat_(db, c.heartbeat, c.node_id) {
   if (c.status_stale_after_ms <= 0) throw std::invalid_argument("valve_node.status_stale_after_ms must be > 0");
-  if (alive_sig_.valid()) {
-    if (alive_sig_.field.length > 8) throw std::invalid_argument("valve_node.alive_counter_signal must be <= 8 bits");
-    alive_mask_ = (uint64_t{1} << alive_sig_.field.length) - 1;
+  if (l_.alive.valid()) {
+    if (l_.alive.field.length > 8) throw std::invalid_argument("valve_node.alive_counter_signal must be <= 8 bits");
+    alive_mask_ = (uint64_t{1} << l_.alive.field.length) - 1;
   }
 }
 
 CodecStatus ValveNode::encode_command(double output, bool enable, CanFrame& out) noexcept {
-  CanFrame f = command_msg_.make_frame();
+  CanFrame f = l_.command_msg.make_frame();
   CodecStatus st = CodecStatus::Ok;
   if (!std::isfinite(output)) {
     st = CodecStatus::NotFinite;
     output = 0.0;
     enable = false;  // safe result: motor stopped
   }
-  const CodecStatus vs = encode(command_, output, f);
+  const CodecStatus vs = encode(l_.command, output, f);
   if (st == CodecStatus::Ok) st = vs;
-  (void)encode_bits(enable_, enable ? 1 : 0, f);
-  if (alive_sig_.valid()) {
-    (void)encode_bits(alive_sig_, alive_, f);
+  (void)encode_bits(l_.enable, enable ? 1 : 0, f);
+  if (l_.alive.valid()) {
+    (void)encode_bits(l_.alive, alive_, f);
     alive_ = static_cast<uint8_t>((alive_ + 1U) & alive_mask_);
   }
   out = f;
@@ -76,17 +82,17 @@ CodecStatus ValveNode::encode_command(double output, bool enable, CanFrame& out)
 
 DecodeResult ValveNode::on_frame(const CanFrame& frame) noexcept {
   DecodeResult r = DecodeResult::NotMine;
-  if (status_msg_.matches(frame)) {
+  if (l_.status_msg.matches(frame)) {
     double output = 0.0;
-    r = decode_voltage(status_msg_, output_, frame, output);
+    r = decode_voltage(l_.status_msg, l_.output, frame, output);
     if (r == DecodeResult::Accepted) {
       ValveStatus s;
       s.output = output;
-      s.enabled = flag(enabled_, frame);
-      s.fault = flag(fault_, frame);
-      s.stopped_by_timeout = flag(timeout_, frame);
-      s.fault_code = byte_of(fault_code_, frame);
-      s.alive_counter = byte_of(status_alive_, frame);
+      s.enabled = flag(l_.enabled, frame);
+      s.fault = flag(l_.fault, frame);
+      s.stopped_by_timeout = flag(l_.timeout, frame);
+      s.fault_code = byte_of(l_.fault_code, frame);
+      s.alive_counter = byte_of(l_.status_alive, frame);
       s.timestamp_ns = frame.timestamp_ns;
       latest_ = s;
       fresh_.mark(frame.timestamp_ns);
@@ -99,17 +105,7 @@ DecodeResult ValveNode::on_frame(const CanFrame& frame) noexcept {
 }
 
 ValveNodeEmulator::ValveNodeEmulator(const DbcDatabase& db, const ValveNodeConfig& c)
-    : command_msg_(node_message(db, c.command_message, c.node_id)),
-      command_(resolve_signal(db, c.command_message, c.command_signal)),
-      enable_(resolve_signal(db, c.command_message, c.enable_signal)),
-      alive_sig_(optional_signal(db, c.command_message, c.alive_counter_signal)),
-      status_msg_(node_message(db, c.status_message, c.node_id)),
-      output_(resolve_signal(db, c.status_message, c.output_signal)),
-      enabled_(resolve_signal(db, c.status_message, c.enabled_signal)),
-      fault_(resolve_signal(db, c.status_message, c.fault_signal)),
-      timeout_(optional_signal(db, c.status_message, c.timeout_signal)),
-      fault_code_(optional_signal(db, c.status_message, c.fault_code_signal)),
-      status_alive_(optional_signal(db, c.status_message, c.status_alive_counter_signal)),
+    : l_(ValveNodeLayout::resolve(db, c)),
       timeout_ns_(ms_to_ns(c.command_timeout_ms)),
       heartbeat_(db, c.heartbeat, c.node_id) {
   if (c.command_timeout_ms <= 0) throw std::invalid_argument("valve_node.command_timeout_ms must be > 0");
@@ -117,17 +113,17 @@ ValveNodeEmulator::ValveNodeEmulator(const DbcDatabase& db, const ValveNodeConfi
 
 DecodeResult ValveNodeEmulator::on_frame(const CanFrame& frame) noexcept {
   DecodeResult r = DecodeResult::NotMine;
-  if (command_msg_.matches(frame)) {
+  if (l_.command_msg.matches(frame)) {
     double output = 0.0;
-    r = decode_voltage(command_msg_, command_, frame, output);
+    r = decode_voltage(l_.command_msg, l_.command, frame, output);
     if (r == DecodeResult::Accepted) {
       ValveCommand c;
       c.output = output;
-      c.enable = flag(enable_, frame);
-      c.alive_counter = byte_of(alive_sig_, frame);
+      c.enable = flag(l_.enable, frame);
+      c.alive_counter = byte_of(l_.alive, frame);
       c.timestamp_ns = frame.timestamp_ns;
-      if (alive_sig_.valid() && last_command_) {
-        const uint64_t mask = (uint64_t{1} << alive_sig_.field.length) - 1;
+      if (l_.alive.valid() && last_command_) {
+        const uint64_t mask = (uint64_t{1} << l_.alive.field.length) - 1;
         if (c.alive_counter != ((last_command_->alive_counter + 1U) & mask)) ++alive_errors_;
       }
       last_command_ = c;
@@ -139,14 +135,14 @@ DecodeResult ValveNodeEmulator::on_frame(const CanFrame& frame) noexcept {
 }
 
 CodecStatus ValveNodeEmulator::encode_status(const ValveStatus& s, CanFrame& out) const noexcept {
-  CanFrame f = status_msg_.make_frame();
-  const CodecStatus st = encode(output_, s.output, f);
+  CanFrame f = l_.status_msg.make_frame();
+  const CodecStatus st = encode(l_.output, s.output, f);
   if (st != CodecStatus::Ok && st != CodecStatus::Clamped) return st;
-  (void)encode_bits(enabled_, s.enabled ? 1 : 0, f);
-  (void)encode_bits(fault_, s.fault ? 1 : 0, f);
-  if (timeout_.valid()) (void)encode_bits(timeout_, s.stopped_by_timeout ? 1 : 0, f);
-  if (fault_code_.valid()) (void)encode_bits(fault_code_, s.fault_code, f);
-  if (status_alive_.valid()) (void)encode_bits(status_alive_, s.alive_counter, f);
+  (void)encode_bits(l_.enabled, s.enabled ? 1 : 0, f);
+  (void)encode_bits(l_.fault, s.fault ? 1 : 0, f);
+  if (l_.timeout.valid()) (void)encode_bits(l_.timeout, s.stopped_by_timeout ? 1 : 0, f);
+  if (l_.fault_code.valid()) (void)encode_bits(l_.fault_code, s.fault_code, f);
+  if (l_.status_alive.valid()) (void)encode_bits(l_.status_alive, s.alive_counter, f);
   out = f;
   return st;
 }

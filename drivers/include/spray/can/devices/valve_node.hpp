@@ -49,6 +49,17 @@ struct ValveStatus {
   int64_t timestamp_ns = 0;
 };
 
+// The valve node's messages and signals, resolved once from the DBC. Both ends of the link (the
+// controller's ValveNode and the simulator's ValveNodeEmulator) use the same layout.
+struct ValveNodeLayout {
+  MessageRef command_msg;
+  SignalRef command, enable, alive;
+  MessageRef status_msg;
+  SignalRef output, enabled, fault, timeout, fault_code, status_alive;
+  // Throws std::invalid_argument when the DBC lacks a configured message or signal.
+  static ValveNodeLayout resolve(const DbcDatabase& db, const ValveNodeConfig& c);
+};
+
 class ValveNode {
  public:
   ValveNode(const DbcDatabase& db, const ValveNodeConfig& config);
@@ -66,10 +77,7 @@ class ValveNode {
   uint8_t alive_counter() const noexcept { return alive_; }
 
  private:
-  MessageRef command_msg_;
-  SignalRef command_, enable_, alive_sig_;
-  MessageRef status_msg_;
-  SignalRef output_, enabled_, fault_, timeout_, fault_code_, status_alive_;
+  ValveNodeLayout l_;
   uint8_t alive_ = 0;
   uint64_t alive_mask_ = 0;
   int64_t stale_after_ns_;
@@ -96,10 +104,7 @@ class ValveNodeEmulator {
   const DecodeCounters& counters() const noexcept { return counters_; }
 
  private:
-  MessageRef command_msg_;
-  SignalRef command_, enable_, alive_sig_;
-  MessageRef status_msg_;
-  SignalRef output_, enabled_, fault_, timeout_, fault_code_, status_alive_;
+  ValveNodeLayout l_;
   int64_t timeout_ns_;
   std::optional<ValveCommand> last_command_;
   uint64_t alive_errors_ = 0;
