@@ -40,8 +40,12 @@ const RigInputs& RigIo::poll(int64_t now_ns) noexcept {
       }
       const can::DecodeResult v = speed_.on_frame(f);
       if (v != can::DecodeResult::NotMine) {
-        speed_frame_.mark(now_ns);
-        speed_last_ok_ = v == can::DecodeResult::Accepted;
+        // A speed PGN from another source address is not this rig's speed: if nothing else
+        // comes, the speed goes stale rather than being judged by a stranger's frames.
+        if (v != can::DecodeResult::WrongSource) {
+          speed_frame_.mark(now_ns);
+          speed_last_ok_ = v == can::DecodeResult::Accepted;
+        }
         continue;
       }
       if (valve_.on_frame(f) != can::DecodeResult::NotMine) continue;

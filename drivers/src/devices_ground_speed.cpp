@@ -91,7 +91,14 @@ DecodeResult GroundSpeed::on_frame(const CanFrame& frame) noexcept {
 }
 
 DecodeResult GroundSpeed::decode_source(Source& s, const CanFrame& frame) noexcept {
+  // A stranger's frame says nothing about our source; the source's own bad frame withdraws it.
   if (!s.any_source && j1939::source_address(frame.id) != s.source_address) return DecodeResult::WrongSource;
+  const DecodeResult r = decode_sample(s, frame);
+  s.rejected = r != DecodeResult::Accepted;
+  return r;
+}
+
+DecodeResult GroundSpeed::decode_sample(Source& s, const CanFrame& frame) const noexcept {
   if (frame.dlc != s.dlc) return DecodeResult::WrongDlc;
   const Decoded speed = decode(s.speed, frame);
   if (speed.status == CodecStatus::MuxMismatch) return DecodeResult::MuxMismatch;
@@ -120,9 +127,13 @@ DecodeResult GroundSpeed::decode_source(Source& s, const CanFrame& frame) noexce
   return DecodeResult::Accepted;
 }
 
+bool GroundSpeed::serves(const Source& s, int64_t now_ns) const noexcept {
+  return !s.rejected && !s.fresh.is_stale(now_ns, stale_after_ns_);
+}
+
 std::optional<GroundSpeedSample> GroundSpeed::latest(int64_t now_ns) const noexcept {
   for (std::size_t i = 0; i < source_count_; ++i) {
-    if (!sources_[i].fresh.is_stale(now_ns, stale_after_ns_)) return sources_[i].latest;
+    if (serves(sources_[i], now_ns)) return sources_[i].latest;
   }
   return std::nullopt;
 }
@@ -136,7 +147,7 @@ std::optional<GroundSpeedSample> GroundSpeed::latest_from(SpeedSource source) co
 
 int64_t GroundSpeed::age_ns(int64_t now_ns) const noexcept {
   for (std::size_t i = 0; i < source_count_; ++i) {
-    if (!sources_[i].fresh.is_stale(now_ns, stale_after_ns_)) return sources_[i].fresh.age_ns(now_ns);
+    if (serves(sources_[i], now_ns)) return sources_[i].fresh.age_ns(now_ns);
   }
   return kNeverNs;
 }

@@ -141,6 +141,26 @@ TEST_F(GroundSpeedTest, HighestPriorityFreshSourceWins) {
   EXPECT_EQ(rx.age_ns(1501 * kMs), kNeverNs);
 }
 
+TEST_F(GroundSpeedTest, ASourceThatTurnsInvalidIsWithdrawnAtOnce) {
+  GroundSpeed rx(db, config);  // machine-selected, ground-based, wheel-based
+  ASSERT_EQ(rx.on_frame(speed_frame(kWheel, 2000, 1, 1000 * kMs)), DecodeResult::Accepted);
+  ASSERT_EQ(rx.on_frame(speed_frame(kSelected, 3000, 1, 1000 * kMs)), DecodeResult::Accepted);
+  // The tractor now says "not available": its last good value (10 ms old) is not served.
+  ASSERT_EQ(rx.on_frame(speed_frame(kSelected, 0xFFFF, 1, 1010 * kMs)), DecodeResult::NotAvailable);
+  ASSERT_TRUE(rx.latest(1010 * kMs).has_value());
+  EXPECT_EQ(rx.latest(1010 * kMs)->source, SpeedSource::WheelBased);
+  EXPECT_EQ(rx.latest_from(SpeedSource::MachineSelected)->speed_mps, 3.0) << "kept for diagnostics";
+  // A stranger's frame of the same PGN neither withdraws nor restores a source.
+  EXPECT_EQ(rx.on_frame(speed_frame(j1939::with_source_address(kWheel, 0x22), 0xFE00, 1, 1020 * kMs)),
+            DecodeResult::WrongSource);
+  EXPECT_EQ(rx.latest(1020 * kMs)->source, SpeedSource::WheelBased);
+  ASSERT_EQ(rx.on_frame(speed_frame(kWheel, 0xFE00, 1, 1030 * kMs)), DecodeResult::ErrorIndicator);
+  EXPECT_FALSE(rx.latest(1030 * kMs).has_value()) << "every source invalid";
+  // Valid again: served again from that frame on.
+  ASSERT_EQ(rx.on_frame(speed_frame(kSelected, 3100, 1, 1100 * kMs)), DecodeResult::Accepted);
+  EXPECT_DOUBLE_EQ(rx.latest(1100 * kMs)->speed_mps, 3.1);
+}
+
 TEST_F(GroundSpeedTest, PriorityOrderIsConfigurable) {
   std::swap(config.sources[0], config.sources[2]);  // wheel first
   GroundSpeed rx(db, config);

@@ -552,22 +552,20 @@ Row speed_stale() {
                      ms(sup().speed_stale_ns) - kSpeedPeriodMs, ms(sup().speed_stale_ns));
 }
 
-// Invalid frames keep coming, but the speed receiver still serves the last good value until it
-// is can.speed.stale_after_ms old: the supervisor's deadline starts only then.
-double speed_invalid_expected_ms() {
-  return rig_a().io.speed.stale_after_ms - kSpeedPeriodMs + ms(sup().speed_invalid_ns);
-}
-
+// Invalid frames keep coming from the tractor's address: the speed receiver withdraws the source
+// at the first one, so the supervisor's speed_invalid deadline runs from the injection.
 Row speed_not_available() {
   return speed_fault({"speed_invalid (0xFFFF not available)", "speed-na", FaultId::SpeedInvalid,
                       [](SimWorld& w, bool a) { w.nodes().faults().speed_not_available = a; }},
-                     speed_invalid_expected_ms(), ms(sup().speed_invalid_ns));
+                     ms(sup().speed_invalid_ns), ms(sup().speed_invalid_ns));
 }
 
+// The speed now comes from another source address (the AgOpenGPS task-controller bug): those
+// frames are not this rig's speed, so it goes stale exactly as if the tractor were silent.
 Row speed_wrong_source() {
-  return speed_fault({"speed_invalid (wrong source address 0x22)", "speed-sa", FaultId::SpeedInvalid,
+  return speed_fault({"speed_stale (speed from wrong source address 0x22)", "speed-sa", FaultId::SpeedStale,
                       [](SimWorld& w, bool a) { w.nodes().faults().speed_source_address = a ? 0x22 : -1; }},
-                     speed_invalid_expected_ms(), ms(sup().speed_invalid_ns));
+                     ms(sup().speed_stale_ns) - kSpeedPeriodMs, ms(sup().speed_stale_ns));
 }
 
 // Slowing to 0.2 m/s: Holding (sections off, valve held) as soon as the filtered speed is under

@@ -58,7 +58,9 @@ class GroundSpeed {
   GroundSpeed(const DbcDatabase& db, const GroundSpeedConfig& config);
 
   DecodeResult on_frame(const CanFrame& frame) noexcept;
-  // The highest-priority source that is fresh at now_ns, or nothing.
+  // The highest-priority source that is fresh at now_ns and whose last frame was valid, or
+  // nothing: a source that now sends "not available" or an error is not served from its last
+  // good value (a frame from another source address does not count either way).
   std::optional<GroundSpeedSample> latest(int64_t now_ns) const noexcept;
   // The last accepted sample of one source, however old.
   std::optional<GroundSpeedSample> latest_from(SpeedSource source) const noexcept;
@@ -77,8 +79,11 @@ class GroundSpeed {
     SignalRef direction;  // invalid if none
     std::optional<GroundSpeedSample> latest;
     Freshness fresh;
+    bool rejected = false;  // its last frame (from its own address) was not a valid speed
   };
   DecodeResult decode_source(Source& s, const CanFrame& frame) noexcept;
+  DecodeResult decode_sample(Source& s, const CanFrame& frame) const noexcept;
+  bool serves(const Source& s, int64_t now_ns) const noexcept;
 
   std::array<Source, kMaxSources> sources_{};
   std::size_t source_count_ = 0;
