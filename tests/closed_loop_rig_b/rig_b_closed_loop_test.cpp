@@ -2,7 +2,8 @@
 //  - the gain-scheduled PI with 000 Table 3's gains settles every step of step-rig-b;
 //  - the [sim.rig_b] tau_scale reproduces 000 Table 2's open-loop experiment (the calibration
 //    argued in config/rig-b.toml);
-//  - the last step (14 → 7 bar) is travel-limited: no controller gets far below 2 %;
+//  - the last step (14 → 7 bar) is travel-limited: the fastest fall the valve allows leaves more
+//    than 2 % over the last 2 s, and Table 3's PI lands near that floor;
 //  - the other laws that output an aperture configure and run; the volt laws are refused.
 #include <gtest/gtest.h>
 
@@ -147,49 +148,150 @@ TEST(RigBClosedLoop, GainScheduledTable3SettlesEveryStep) {
     // 14 → 7 bar needs ≈ 7.6 s of travel (32 → 70 %), so the last 2 s of its 10 s still hold the
     // tail of the transient: see LastStepIsTravelLimited for the bound any controller meets.
     const bool travel_limited = i == 4;
-    EXPECT_LE(sse, travel_limited ? 5.0 : 2.0) << "step " << i << " to " << to << " bar";
+    EXPECT_LE(sse, travel_limited ? 4.0 : 2.0) << "step " << i << " to " << to << " bar";
   }
 }
 
-TEST(RigBClosedLoop, LastStepIsTravelLimited) {
-  // An oracle that knows the plant: open at full rate (from the best start, 14 bar on the
-  // opening branch: no hysteresis to cross) up to a_turn, then go to a_final and hold. The best
-  // of all (a_turn, a_final) is the floor of the 14 → 7 bar step's steady-state error.
-  const auto cfg = load_config();
-  const auto& params = cfg.sim.rig_b;
+// Steady-state error of the 14 -> 7 bar step (benchmarks.md: mean |p - p_set| / p_set over the
+// last 2 s of its 10 s) for a valve that starts at rest at 14 bar on one hysteresis branch and is
+// driven by `policy(aperture)` (volts). The true pressure, noise-free.
+template <typename Policy>
+double last_step_sse_pct(const spray::sim::RigBParams& params, bool start_on_opening_branch, Policy policy,
+                         double* crosses_7_bar_s = nullptr) {
+  spray::sim::RigBPlant plant(params);
+  plant.reset_to_pressure(14.0, start_on_opening_branch);
   constexpr double dt = 1e-3, p_set = 7.0;
+  double sum = 0.0;
+  int n = 0;
+  if (crosses_7_bar_s != nullptr) *crosses_7_bar_s = std::nan("");
+  for (int k = 0; k < 10000; ++k) {
+    plant.step(policy(plant.aperture_pct()), dt);
+    const double t = (k + 1) * dt, p = plant.true_pressure_bar();
+    if (crosses_7_bar_s != nullptr && std::isnan(*crosses_7_bar_s) && p <= p_set) *crosses_7_bar_s = t;
+    if (t >= 8.0) {
+      sum += std::fabs(p - p_set) / p_set;
+      ++n;
+    }
+  }
+  return 100.0 * sum / n;
+}
+
+// The best of a family of time-optimal (bang-bang) policies: open at full rate up to a_turn,
+// then go to a_final and hold.
+double best_bang_bang_sse_pct(const spray::sim::RigBParams& params, bool start_on_opening_branch, int* turn,
+                              int* final_pct) {
   double best = 1e9;
-  int best_turn = 0, best_final = 0;
-  for (int a_final = 67; a_final <= 74; ++a_final) {
+  for (int a_final = 66; a_final <= 76; ++a_final) {
     for (int a_turn = a_final; a_turn <= 90; ++a_turn) {
-      spray::sim::RigBPlant plant(params);
-      plant.reset_to_pressure(14.0, /*opening=*/true);
       bool turned = false;
-      double sum = 0.0;
-      int n = 0;
-      for (int k = 0; k < 10000; ++k) {
-        const double a = plant.aperture_pct();
+      const double sse = last_step_sse_pct(params, start_on_opening_branch, [&](double a) {
         if (a >= a_turn) turned = true;
         const double target = turned ? a_final : 100.0;
-        const double u = std::fabs(target - a) < 0.5 ? 0.0 : (target > a ? params.u_max_v : -params.u_max_v);
-        plant.step(u, dt);
-        if ((k + 1) * dt >= 8.0) {
-          sum += std::fabs(plant.true_pressure_bar() - p_set) / p_set;
-          ++n;
-        }
-      }
-      const double sse = 100.0 * sum / n;
+        return std::fabs(target - a) < 0.5 ? 0.0 : (target > a ? params.u_max_v : -params.u_max_v);
+      });
       if (sse < best) {
         best = sse;
-        best_turn = a_turn;
-        best_final = a_final;
+        *turn = a_turn;
+        *final_pct = a_final;
       }
     }
   }
-  std::printf("  14 -> 7 bar in 10 s: best steady-state error of any controller %.2f %% "
-              "(open to %d %%, back to %d %%)\n", best, best_turn, best_final);
-  EXPECT_GT(best, 1.0);  // the 2 % target is at the plant's physical floor for this step
-  EXPECT_LT(best, 3.0);
+  return best;
+}
+
+// A bound that does not rely on where the valve's dynamics change: whatever the valve does, its
+// static pressure never falls below that of the valve held open from t = 0 (the play operator
+// only lowers it while opening, along the opening branch, which falls with the aperture); and
+// the true pressure never falls faster than that target seen through the shortest dead time
+// and the shortest lag anywhere in Table 2 (a first-order lag is monotone in its input and its
+// time constant while the target is below it).
+double strict_bound_pct(const spray::sim::RigBParams& params, bool start_on_opening_branch) {
+  spray::sim::RigBPlant plant(params);
+  plant.reset_to_pressure(14.0, start_on_opening_branch);
+  double t_r = 1e9, tau = 1e9;
+  for (const auto* rows : {&plant.valve_map().opening_rows(), &plant.valve_map().closing_rows()}) {
+    for (const auto& r : *rows) {
+      t_r = std::min(t_r, r.delay_s);
+      tau = std::min(tau, r.tau_s);
+    }
+  }
+  tau *= params.tau_scale;
+  constexpr double dt = 1e-3;
+  constexpr int kSteps = 10000;
+  std::vector<double> target(kSteps + 1);
+  target[0] = plant.static_pressure_bar();
+  for (int k = 0; k < kSteps; ++k) {
+    plant.step(params.u_max_v, dt);
+    target[k + 1] = plant.static_pressure_bar();
+  }
+  const int delay = static_cast<int>(std::lround(t_r / dt));
+  double q = target[0], shortfall = 0.0;
+  int n = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    q += (1.0 - std::exp(-dt / tau)) * (target[std::max(0, k + 1 - delay)] - q);
+    if ((k + 1) * dt >= 8.0) {
+      shortfall += std::max(q - 7.0, 0.0) / 7.0;
+      ++n;
+    }
+  }
+  return 100.0 * shortfall / n;
+}
+
+TEST(RigBClosedLoop, LastStepIsTravelLimited) {
+  // 14 -> 7 bar needs 32 -> 70 % of aperture: 7.5 s of the step's 10 s at 5 %/s, and then the
+  // plant's 0.5 s dead time and ~0.9 s lag. The step before (9 -> 14 bar) closes the valve, so a
+  // controller that does not overshoot it leaves the valve on the CLOSING branch at 14 bar, and
+  // reopening first crosses the hysteresis band (1.6 % of travel, 0.3 s) before the pressure moves.
+  // The fastest the pressure can fall is the valve held open from t = 0 (aperture is the most
+  // open reachable at every instant, and along the opening branch the static pressure only falls
+  // with it); its shortfall over the last 2 s bounds the steady-state error. 000 Table 3's PI
+  // must land near that floor, and the floor is above the 2 % target.
+  const auto cfg = load_config();
+  const auto& params = cfg.sim.rig_b;
+  const auto full_open = [&](double) { return params.u_max_v; };
+  struct Start {
+    const char* name;
+    bool opening_branch;
+  };
+  double floor_closing = 0.0;
+  std::printf("  14 -> 7 bar in 10 s, from the valve at rest at 14 bar:\n");
+  for (const Start st : {Start{"closing branch (the scenario)", false}, Start{"opening branch", true}}) {
+    double crosses = 0.0;
+    // Lower bound: only the shortfall above 7 bar counts while the fastest fall is still above it.
+    spray::sim::RigBPlant plant(params);
+    plant.reset_to_pressure(14.0, st.opening_branch);
+    double shortfall = 0.0;
+    int n = 0;
+    for (int k = 0; k < 10000; ++k) {
+      plant.step(params.u_max_v, 1e-3);
+      if ((k + 1) * 1e-3 >= 8.0) {
+        shortfall += std::max(plant.true_pressure_bar() - 7.0, 0.0) / 7.0;
+        ++n;
+      }
+    }
+    const double bound = 100.0 * shortfall / n;
+    const double strict = strict_bound_pct(params, st.opening_branch);
+    (void)last_step_sse_pct(params, st.opening_branch, full_open, &crosses);
+    int turn = 0, fin = 0;
+    const double bang = best_bang_bang_sse_pct(params, st.opening_branch, &turn, &fin);
+    std::printf("    %-30s fastest fall reaches 7 bar at %.2f s: SSE >= %.2f %%; best bang-bang "
+                "(open to %d %%, back to %d %%) %.2f %%;\n"
+                "    %-30s strict bound with Table 2's most favourable t_r and tau anywhere: %.2f %%\n",
+                st.name, crosses, bound, turn, fin, bang, "", strict);
+    EXPECT_LE(bound, bang + 1e-9);
+    EXPECT_LE(strict, bound + 1e-9);
+    if (!st.opening_branch) {
+      floor_closing = bound;
+      EXPECT_GT(bound, 2.0) << "the 2 % target would be within the plant's reach";
+      EXPECT_GT(crosses, 9.0);
+    }
+  }
+  // Table 3's gain-scheduled PI on the scenario: within 0.6 % of the floor of its entry state.
+  const auto out = run("gain-scheduled");
+  const double sse = out.report["control"]["steps"][4]["steady_state_error_pct"];
+  std::printf("  gain-scheduled PI (000 Table 3) on step-rig-b: %.2f %%\n", sse);
+  EXPECT_GE(sse, floor_closing);
+  EXPECT_LE(sse, floor_closing + 0.6);
 }
 
 TEST(RigBClosedLoop, OtherApertureLawsConfigureAndRun) {

@@ -46,10 +46,12 @@ def main():
               f"{fmt(s['settling_s'], '.3f'):>11}{s['overshoot_pct']:>13.1f}{sse:>8.2f}"
               f"{'< ' + format(PAPER_SSE_PCT, '.0f'):>13}  {verdict}{note}")
     print(f"IAE {c['iae_bar_s']:.2f} bar·s, L2 {c['l2_bar']:.3f} bar")
-    print("\n14 -> 7 bar is travel-limited: 32 -> 70 % of aperture at 5 %/s is 7.6 s of the 10 s, so")
-    print("the last 2 s still hold the transient's tail. The best any controller can do on the")
-    print("simulated plant (an oracle that knows the map) is ~1.75 % (tests/closed_loop_rig_b,")
-    print("LastStepIsTravelLimited); the paper's < 1 % is for the resolution limit cycle at rest.")
+    print("\n14 -> 7 bar is travel-limited: 32 -> 70 % of aperture at 5 %/s is 7.5 s of the 10 s, so")
+    print("the last 2 s still hold the transient's tail. From the valve at rest on the closing branch")
+    print("at 14 bar (where 9 -> 14 bar leaves it), even the valve held open from the first instant")
+    print("reaches 7 bar only 9.41 s into the step: SSE >= 3.24 %, the best bang-bang policy 3.43 %")
+    print("(tests/closed_loop_rig_b, LastStepIsTravelLimited, prints them). The 2 % target is below")
+    print("that floor; the paper's < 1 % is the resolution limit cycle at rest.")
 
     print("\nOther laws on the same valve (config/rig-b.toml), SSE % per step:")
     reports = {"gain-scheduled": gs}
