@@ -12,6 +12,12 @@ endif()
 
 option(SPRAY_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(SPRAY_BUILD_TESTS "Build the test suite" ON)
+# e.g. -DSPRAY_SANITIZE=address,undefined (tools/sanitize.sh): every target, tests included.
+set(SPRAY_SANITIZE "" CACHE STRING "Sanitizers for -fsanitize= (empty: none)")
+if(SPRAY_SANITIZE)
+  add_compile_options(-fsanitize=${SPRAY_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${SPRAY_SANITIZE})
+endif()
 # Components to configure; lets one part be built while another is being written.
 set(SPRAY_COMPONENTS "control;sim;drivers;daemon;tools;tests" CACHE STRING "Subdirectories to build")
 
@@ -50,6 +56,8 @@ function(spray_unit_test name)
                        PROPERTIES ENVIRONMENT "SPRAY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
+# The allocation counter is a leaf every component's tests may use (daemon/alloc/CMakeLists.txt).
+add_subdirectory(daemon/alloc)
 foreach(component control sim drivers daemon tools tests)
   if(component IN_LIST SPRAY_COMPONENTS AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})

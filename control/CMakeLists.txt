@@ -3,4 +3,4 @@
 spray_library(spray_control DIR ${CMAKE_CURRENT_SOURCE_DIR}
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS PkgConfig::FUZZYLITE
-  TEST_LIBS PkgConfig::FUZZYLITE)
+  TEST_LIBS PkgConfig::FUZZYLITE spray_alloc_counter)

@@ -1,9 +1,9 @@
 # The daemon: configuration, real-time loop, supervisor, wiring of control + drivers + sim.
 add_subdirectory(dds)
-add_subdirectory(alloc)
 
 spray_library(spray_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}
-  PUBLIC_LIBS spray_control spray_sim spray_sim_nodes spray_drivers spray_dds tomlplusplus::tomlplusplus
+  PUBLIC_LIBS spray_control spray_sim spray_sim_nodes spray_drivers spray_dds spray_alloc
+              tomlplusplus::tomlplusplus
               CLI11::CLI11 nlohmann_json::nlohmann_json
               spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::LIBSYSTEMD
   TEST_LIBS spray_alloc_counter)

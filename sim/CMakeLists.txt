@@ -5,5 +5,5 @@
 spray_library(spray_sim DIR ${CMAKE_CURRENT_SOURCE_DIR}
   PUBLIC_LIBS spray_control
   PRIVATE_LIBS tomlplusplus::tomlplusplus
-  TEST_LIBS tomlplusplus::tomlplusplus)
+  TEST_LIBS tomlplusplus::tomlplusplus spray_alloc_counter)
 add_subdirectory(can_nodes)

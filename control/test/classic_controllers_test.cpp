@@ -3,27 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <deque>
 #include <memory>
-#include <new>
 
+#include "spray/alloc/heap_allocation_counter.hpp"
 #include "spray/control/actuator_shaping.hpp"
-
-// Counts heap allocations so that a test can assert step() makes none.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace spray::control;
 
@@ -100,13 +86,18 @@ TEST(ClassicControllers, PidAndPiAreAllocationFree) {
   GainScheduledController gs(GainScheduledControllerParams{.schedule = paper000_table3(ScheduleLookup::Interpolated)});
   std::array<PressureController*, 4> laws{&pi, &pid, &split, &gs};
   for (auto* law : laws) law->reset(50.0);
-  const long before = g_allocations.load();
+  using spray::alloc::HeapAllocationCounter;
+  ASSERT_TRUE(HeapAllocationCounter::hooks_linked());
+  HeapAllocationCounter::track_this_thread();
+  const uint64_t before = HeapAllocationCounter::this_thread_allocations();
   double sink = 0.0;
   for (int k = 0; k < 5000; ++k) {
     const ControlInput in{.dt_s = kDt, .p_set_bar = 6.0 + 8.0 * ((k / 1000) % 2), .p_bar = 6.0 + 0.001 * (k % 1500)};
     for (auto* law : laws) sink += law->step(in).u;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  const uint64_t during = HeapAllocationCounter::this_thread_allocations() - before;
+  HeapAllocationCounter::untrack_this_thread();
+  EXPECT_EQ(during, 0u);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

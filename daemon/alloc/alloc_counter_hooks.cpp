@@ -17,9 +17,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "spray/daemon/heap_allocation_counter.hpp"
+#include "spray/alloc/heap_allocation_counter.hpp"
 
-using spray::daemon::HeapAllocationCounter;
+using spray::alloc::HeapAllocationCounter;
 
 extern "C" const int spray_alloc_counter_hooks_linked = 1;
 

@@ -1,8 +1,10 @@
 #include "spray/daemon/loop_runner.hpp"
 
-#include "spray/daemon/heap_allocation_counter.hpp"
+#include "spray/alloc/heap_allocation_counter.hpp"
 
 namespace spray::daemon {
+
+using alloc::HeapAllocationCounter;
 
 RunResult run_control_loop(Clock& clock, ControlLoop& loop, CycleHooks* hooks,
                            const RunnerConfig& config, std::atomic<bool>& stop) {

@@ -81,7 +81,24 @@ void apply_affinity(const RtSettings& s, RtReport& report) {
                                  sysconf(_SC_NPROCESSORS_ONLN), sysconf(_SC_NPROCESSORS_ONLN) - 1));
 }
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizerShadowMemory = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitizerShadowMemory = true;
+#else
+constexpr bool kSanitizerShadowMemory = false;
+#endif
+#else
+constexpr bool kSanitizerShadowMemory = false;
+#endif
+
 void apply_memory_lock(const RtSettings& s, RtReport& report) {
+  if (!memory_lock_possible_in_this_build()) {
+    degrade_or_throw(s, report, "sanitizer build: mlockall would lock the sanitizer's shadow memory",
+                     "with pageable memory");
+    return;
+  }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     report.memory_locked = true;
     return;
@@ -193,5 +210,7 @@ RtReport apply_realtime_setup(const RtSettings& s) {
   if (s.prefault_heap_bytes > 0) prefault_heap(s.prefault_heap_bytes, page, report);
   return report;
 }
+
+bool memory_lock_possible_in_this_build() noexcept { return !kSanitizerShadowMemory; }
 
 }  // namespace spray::daemon

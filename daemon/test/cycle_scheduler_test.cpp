@@ -1,5 +1,5 @@
 #include "spray/daemon/cycle_scheduler.hpp"
-#include "spray/daemon/heap_allocation_counter.hpp"
+#include "spray/alloc/heap_allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 using spray::daemon::Clock;
 using spray::daemon::CycleScheduler;
-using spray::daemon::HeapAllocationCounter;
+using spray::alloc::HeapAllocationCounter;
 using spray::daemon::MonotonicClock;
 using spray::daemon::OverrunPolicy;
 using spray::daemon::SimulatedClock;

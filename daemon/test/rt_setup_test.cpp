@@ -116,6 +116,7 @@ TEST(RtSetup, DisabledChangesNothing) {
 }
 
 TEST(RtSetup, AsRootAchievesFifoLockedMemoryAndPinning) {
+  if (!spray::daemon::memory_lock_possible_in_this_build()) GTEST_SKIP() << "sanitizer build: no mlockall, no mallopt";
   if (geteuid() != 0) GTEST_SKIP() << "needs root (CAP_SYS_NICE)";
   const auto r = run_in_child([](std::string& text) {
     RtSettings s = small_settings();
@@ -166,6 +167,7 @@ TEST(RtSetup, WithoutPermissionThrowsWithAClearMessage) {
 }
 
 TEST(RtSetup, WithoutPermissionDegradesWhenAllowedAndSaysSo) {
+  if (!spray::daemon::memory_lock_possible_in_this_build()) GTEST_SKIP() << "sanitizer build: no mlockall, no mallopt";
   if (geteuid() != 0) GTEST_SKIP() << "needs root to drop to nobody";
   const auto r = run_in_child([](std::string& text) {
     if (const int rc = become_nobody(0, 0); rc != 0) return rc;
@@ -184,6 +186,7 @@ TEST(RtSetup, WithoutPermissionDegradesWhenAllowedAndSaysSo) {
 }
 
 TEST(RtSetup, RtprioRlimitAloneIsEnoughWithoutCapabilities) {
+  if (!spray::daemon::memory_lock_possible_in_this_build()) GTEST_SKIP() << "sanitizer build: no mlockall, no mallopt";
   // What the systemd unit relies on: LimitRTPRIO=/LimitMEMLOCK= instead of CAP_SYS_NICE.
   if (geteuid() != 0) GTEST_SKIP() << "needs root to drop to nobody";
   const auto r = run_in_child([](std::string& text) {

@@ -12,22 +12,9 @@
 #include <stdexcept>
 #include <string>
 
-using namespace spray::can;
+#include "spray/alloc/heap_allocation_counter.hpp"
 
-// Counts heap allocations made by the calling thread (the writer thread's own are ignored).
-namespace {
-thread_local bool g_counting = false;
-thread_local int g_allocations = 0;
-}  // namespace
-// The replacements pair malloc/free themselves; GCC's check cannot see that across inlining.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using namespace spray::can;
 
 namespace {
 
@@ -223,10 +210,15 @@ TEST(LogRecorder, PushNeverAllocatesAndFullQueueDrops) {
   CanFrame f;
   f.dlc = 1;
   int accepted = 0;
-  g_counting = true;
+  // Only this thread's allocations count: the writer thread's own are not tracked.
+  using spray::alloc::HeapAllocationCounter;
+  ASSERT_TRUE(HeapAllocationCounter::hooks_linked());
+  HeapAllocationCounter::track_this_thread();
+  const uint64_t before = HeapAllocationCounter::this_thread_allocations();
   for (int i = 0; i < 100; ++i) accepted += rec.push(f) ? 1 : 0;
-  g_counting = false;
-  EXPECT_EQ(g_allocations, 0);
+  const uint64_t pushed = HeapAllocationCounter::this_thread_allocations() - before;
+  HeapAllocationCounter::untrack_this_thread();
+  EXPECT_EQ(pushed, 0u);
   EXPECT_GE(accepted, 16);   // at least the requested capacity
   EXPECT_LT(accepted, 100);  // and bounded: the rest were dropped, not queued on the heap
   EXPECT_EQ(rec.dropped(), static_cast<uint64_t>(100 - accepted));

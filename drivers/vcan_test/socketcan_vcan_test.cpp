@@ -23,31 +23,25 @@
 #include <thread>
 #include <vector>
 
+#include "spray/alloc/heap_allocation_counter.hpp"
 #include "spray/can/candump_log.hpp"
 #include "spray/can/socketcan_bus.hpp"
 
 using namespace spray::can;
 
-// Counts heap allocations on the calling thread while g_counting is set (RT contract checks).
 namespace {
-thread_local bool g_counting = false;
-thread_local int g_allocations = 0;
-}  // namespace
-// The replacements pair malloc/free themselves; GCC's check cannot see that across inlining.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using spray::alloc::HeapAllocationCounter;
 
-namespace {
+// Counts the calling thread's heap allocations while alive (RT contract checks).
 struct CountAllocations {
-  CountAllocations() { g_allocations = 0; g_counting = true; }
-  ~CountAllocations() { g_counting = false; }
-  int count() const { return g_allocations; }
+  CountAllocations() : start(HeapAllocationCounter::this_thread_allocations()) {
+    HeapAllocationCounter::track_this_thread();
+  }
+  ~CountAllocations() { HeapAllocationCounter::untrack_this_thread(); }
+  static void pause() { HeapAllocationCounter::untrack_this_thread(); }
+  static void resume() { HeapAllocationCounter::track_this_thread(); }
+  int count() const { return static_cast<int>(HeapAllocationCounter::this_thread_allocations() - start); }
+  uint64_t start;
 };
 
 std::string vcan_if() {
@@ -230,10 +224,10 @@ TEST_F(Vcan, BurstOf500DrainsWithoutLossWithTheEnlargedRcvbuf) {
     for (int idle = 0; got.size() < 500 && idle < 200;) {
       const std::size_t n = rx.receive(batch);
       if (n == 0) {
-        g_counting = false;
+        CountAllocations::pause();
         pollfd p{rx.fd(), POLLIN, 0};
         idle += ::poll(&p, 1, 10) <= 0 ? 1 : 0;
-        g_counting = true;
+        CountAllocations::resume();
       }
       for (std::size_t k = 0; k < n; ++k) got.push_back(batch[k]);  // reserved: no allocation
     }

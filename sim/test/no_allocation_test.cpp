@@ -1,27 +1,14 @@
 // The real-time rule, checked: the per-cycle calls of the sim never touch the heap.
-// This binary replaces global operator new to count allocations.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <new>
+#include <cstdint>
 
+#include "spray/alloc/heap_allocation_counter.hpp"
 #include "spray/sim/metrics_recorder.hpp"
 #include "spray/sim/rig_a_plant.hpp"
 #include "spray/sim/rig_b_plant.hpp"
 #include "spray/sim/scenario_player.hpp"
 #include "spray/sim/vehicle.hpp"
-
-namespace {
-long g_allocations = 0;
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace spray::sim {
 namespace {
@@ -41,7 +28,10 @@ TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
   const ScenarioPlayer player(s);
   MetricsRecorder rec(10.0, 1e-3);
 
-  const long before = g_allocations;
+  using spray::alloc::HeapAllocationCounter;
+  ASSERT_TRUE(HeapAllocationCounter::hooks_linked());
+  HeapAllocationCounter::track_this_thread();
+  const uint64_t before = HeapAllocationCounter::this_thread_allocations();
   for (int i = 1; i <= 10000; ++i) {
     const double t = i * 1e-3;
     const auto sample = player.at(t);
@@ -60,11 +50,12 @@ TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
     m.target_rate_l_per_ha = 200.0;
     rec.record(m);
   }
-  EXPECT_EQ(g_allocations - before, 0);
+  EXPECT_EQ(HeapAllocationCounter::this_thread_allocations() - before, 0u);
   // The counter does count: a report allocates.
-  const long mark = g_allocations;
+  const uint64_t mark = HeapAllocationCounter::this_thread_allocations();
   const auto report = rec.report();
-  EXPECT_GT(g_allocations, mark);
+  EXPECT_GT(HeapAllocationCounter::this_thread_allocations(), mark);
+  HeapAllocationCounter::untrack_this_thread();
   EXPECT_EQ(report.samples, 10000U);
 }
 

@@ -1,6 +1,7 @@
 #include "spray/dds/sample_conversion.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 #include "spray/daemon/fault_ids.hpp"
 
@@ -117,8 +118,12 @@ void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Comman
 }
 
 void from_dds(const spray_rig_Command& in, OperatorCommand& out) noexcept {
-  out.kind = static_cast<OperatorCommand::Kind>(static_cast<uint8_t>(in.kind));
-  if (static_cast<unsigned>(in.kind) > 255u) out.kind = static_cast<OperatorCommand::Kind>(255);
+  // A peer with a newer IDL may send a kind this enum does not list: loading it as the C enum
+  // would be undefined behaviour in C++ (its range is 0..7), so read the wire's int32 as such.
+  int32_t kind = 0;
+  static_assert(sizeof kind == sizeof in.kind);
+  std::memcpy(&kind, &in.kind, sizeof kind);
+  out.kind = static_cast<OperatorCommand::Kind>(kind >= 0 && kind <= 255 ? kind : 255);
   out.sequence = in.sequence_no;
   out.value = in.value;
   out.sections_mask = in.sections_mask;

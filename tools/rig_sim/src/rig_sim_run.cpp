@@ -13,7 +13,7 @@
 #include "spray/daemon/clock.hpp"
 #include "spray/daemon/config_document.hpp"
 #include "spray/daemon/cycle_scheduler.hpp"
-#include "spray/daemon/heap_allocation_counter.hpp"
+#include "spray/alloc/heap_allocation_counter.hpp"
 #include "spray/daemon/process_stats.hpp"
 #include "spray/daemon/rig_config.hpp"
 #include "spray/daemon/rt_setup.hpp"
@@ -108,8 +108,8 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
                                       : INT64_MAX;
   sched.start(t0);
   const daemon::CpuSample cpu0 = daemon::sample_process_cpu();
-  daemon::HeapAllocationCounter::track_this_thread();
-  const uint64_t allocs0 = daemon::HeapAllocationCounter::loop_allocations();
+  alloc::HeapAllocationCounter::track_this_thread();
+  const uint64_t allocs0 = alloc::HeapAllocationCounter::loop_allocations();
   int64_t last = t0;
   while (!stop.load(std::memory_order_relaxed)) {
     const daemon::CycleTick tick = sched.wait_next();
@@ -118,8 +118,8 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
     last = tick.deadline_ns;
     sched.end_cycle();
   }
-  const uint64_t allocs = daemon::HeapAllocationCounter::loop_allocations() - allocs0;
-  daemon::HeapAllocationCounter::untrack_this_thread();
+  const uint64_t allocs = alloc::HeapAllocationCounter::loop_allocations() - allocs0;
+  alloc::HeapAllocationCounter::untrack_this_thread();
   const daemon::CpuSample cpu1 = daemon::sample_process_cpu();
 
   const sim::MetricsReport m = core.world().metrics().report();

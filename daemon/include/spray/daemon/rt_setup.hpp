@@ -46,4 +46,9 @@ void validate_rt_settings(const RtSettings& settings);
 // Validates, then applies to the calling thread. Throws RtSetupError (see allow_non_rt).
 RtReport apply_realtime_setup(const RtSettings& settings);
 
+// False in an ASan/TSan build (-DSPRAY_SANITIZE): mlockall would lock the sanitizer's terabytes
+// of shadow memory, so memory locking is refused like a missing permission, and the sanitizer's
+// allocator ignores mallopt.
+bool memory_lock_possible_in_this_build() noexcept;
+
 }  // namespace spray::daemon

@@ -1,4 +1,4 @@
-#include "spray/daemon/heap_allocation_counter.hpp"
+#include "spray/alloc/heap_allocation_counter.hpp"
 
 #include <atomic>
 
@@ -7,7 +7,7 @@
 extern "C" [[gnu::weak]] const int spray_alloc_counter_hooks_linked;
 extern "C" [[gnu::weak]] const int spray_alloc_counter_malloc_hooked;
 
-namespace spray::daemon {
+namespace spray::alloc {
 
 namespace {
 // Trivially constant-initialised thread_locals in the executable: access is a plain TLS load,
@@ -57,4 +57,4 @@ void HeapAllocationCounter::on_deallocation() noexcept {
   g_deallocations.fetch_add(1, std::memory_order_relaxed);
 }
 
-}  // namespace spray::daemon
+}  // namespace spray::alloc

@@ -1,12 +1,13 @@
 #pragma once
 // Counts heap allocations made by threads that opted in (the real-time loop), to prove the
-// "no allocation after init" rule at run time. The counting hooks (replacement global operator
+// "no allocation after init" rule at run time. A leaf: it depends on nothing of the project, so
+// the control, sim and driver tests use it as well as the daemon. The counting hooks (replacement global operator
 // new/delete and glibc malloc/calloc/realloc/free) live in the OBJECT library spray_alloc_counter
 // (daemon/alloc/), which must be linked into the executable; without it hooks_linked() is false
 // and every count stays 0. All functions here are lock-free, allocation-free and noexcept.
 #include <cstdint>
 
-namespace spray::daemon {
+namespace spray::alloc {
 
 class HeapAllocationCounter {
  public:
@@ -33,4 +34,4 @@ class HeapAllocationCounter {
   static void on_deallocation() noexcept;
 };
 
-}  // namespace spray::daemon
+}  // namespace spray::alloc

@@ -1,5 +1,5 @@
 // Needs spray_alloc_counter linked into this test binary (daemon/alloc/).
-#include "spray/daemon/heap_allocation_counter.hpp"
+#include "spray/alloc/heap_allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-using spray::daemon::HeapAllocationCounter;
+using spray::alloc::HeapAllocationCounter;
 
 namespace {
 // Keep the compiler from eliding a new/delete pair.
