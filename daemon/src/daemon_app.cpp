@@ -61,16 +61,6 @@ class ScenarioOperatorHooks final : public CycleHooks {
 
 
 // Kernel receive filters: every message of the DBC that another node sends.
-std::vector<can::CanFilter> receive_filters(const can::DbcDatabase& db, const std::string& own) {
-  std::vector<can::CanFilter> f;
-  for (const auto& m : db.messages) {
-    if (m.transmitter == own) continue;
-    f.push_back(m.extended ? can::CanFilter::ext_ignoring_source(m.id)
-                           : can::CanFilter::exact_std(m.id));
-  }
-  return f;
-}
-
 std::vector<can::MessageRef> own_messages(const can::DbcDatabase& db, const std::string& own) {
   std::vector<can::MessageRef> out;
   for (const auto& m : db.messages)
@@ -176,7 +166,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   } else {
     can::SocketCanConfig sc{};
     sc.interface = o.can.empty() ? cfg.can_interface : o.can;
-    sc.filters = receive_filters(db, o.own_node);
+    sc.filters = can::receive_filters(db, o.own_node);
     sc.rcvbuf_bytes = cfg.can_receive_buffer_kib * 1024;
     bus_owner = std::make_unique<can::SocketCanBus>(sc);
     bus = bus_owner.get();

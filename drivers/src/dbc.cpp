@@ -44,4 +44,13 @@ DbcError::DbcError(std::string file, int line, const std::string& message)
       line_(line),
       message_(message) {}
 
+std::vector<CanFilter> receive_filters(const DbcDatabase& db, std::string_view own_node) {
+  std::vector<CanFilter> f;
+  for (const auto& m : db.messages) {
+    if (m.transmitter == own_node) continue;
+    f.push_back(m.extended ? CanFilter::ext_ignoring_source(m.id) : CanFilter::exact_std(m.id));
+  }
+  return f;
+}
+
 }  // namespace spray::can

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "rig_dbc_test_support.hpp"
+
 namespace spray::can {
 namespace {
 
@@ -248,3 +250,18 @@ TEST(DbcParserErrors, UnreadableFile) {
 
 }  // namespace
 }  // namespace spray::can
+
+TEST(DbcReceiveFilters, EveryMessageAnotherNodeSendsAndNoneOfOurs) {
+  const auto db = spray::can::test::load_rig_dbc("rig-a.dbc");
+  const auto filters = spray::can::receive_filters(db, "SprayRigD");
+  auto passes = [&](uint32_t id, bool ext) {
+    return spray::can::passes_filters(filters, spray::can::CanFrame{id, ext, false, 0, {}, 0});
+  };
+  EXPECT_TRUE(passes(400, false));             // PressureTransducerTPDO1
+  EXPECT_TRUE(passes(416, false));             // ValveStatus
+  EXPECT_TRUE(passes(0x0CFE4822, true));       // wheel speed, any source address
+  EXPECT_FALSE(passes(544, false));            // ValveCommand: our own
+  EXPECT_FALSE(passes(560, false));            // SectionCommand: our own
+  EXPECT_FALSE(passes(0x123, false));          // not in the DBC
+  EXPECT_EQ(spray::can::receive_filters(db, "TractorECU").size() + 3, db.messages.size());
+}

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "spray/can/can_filter.hpp"
+
 namespace spray::can {
 
 enum class ByteOrder : uint8_t {
@@ -98,6 +100,10 @@ struct DbcDatabase {
   const DbcMessage* find_message(std::string_view message_name) const;
   const DbcMessage* find_message(uint32_t id, bool extended) const;
 };
+
+// Receive filters for the node `own_node` of the database: every message another node sends (a
+// J1939 PGN from any source address; the source is checked by the device that decodes it).
+std::vector<CanFilter> receive_filters(const DbcDatabase& db, std::string_view own_node);
 
 // A DBC file is malformed. what() is "file:line: message".
 class DbcError : public std::runtime_error {
