@@ -449,6 +449,23 @@ ConfigDocument ConfigDocument::parse(std::string_view text, const std::string& s
   } catch (const toml::parse_error& e) {
     throw ConfigError(config_detail::position(*doc.state_, e.source()), std::string(e.description()));
   }
+  // Every key of the format is a bare key. A quoted one such as "controller.active" or "x[" would
+  // collide with the dotted paths the document is read by (found by fuzz_rig_config).
+  auto check_keys = [&](auto&& self, const toml::node& n, const std::string& prefix) -> void {
+    if (const toml::table* t = n.as_table()) {
+      for (auto&& [k, v] : *t) {
+        const std::string p = config_detail::join(prefix, k.str());
+        if (!config_detail::is_valid_key_segment(k.str())) {
+          throw ConfigError(config_detail::position(*doc.state_, k.source()), p,
+                            "invalid key: keys are bare words (letters, digits, '_', '-')");
+        }
+        self(self, v, p);
+      }
+    } else if (const toml::array* a = n.as_array()) {
+      for (std::size_t i = 0; i < a->size(); ++i) self(self, (*a)[i], fmt::format("{}[{}]", prefix, i));
+    }
+  };
+  check_keys(check_keys, doc.state_->root, "");
   return doc;
 }
 

@@ -109,6 +109,22 @@ TEST_F(ConfigDocumentTest, ConfigErrorIsAnInvalidArgumentWithLocationAndKey) {
   }
 }
 
+TEST_F(ConfigDocumentTest, QuotedKeysThatCollideWithDottedPathsAreRefused) {
+  // Found by fuzz_rig_config: "controller.active" would be silently ignored, "x[" threw a
+  // plain std::invalid_argument without a position.
+  for (const char* text : {"[controller]\n\"a.b\" = 5\n", "\"x[\" = 1\n", "\"\" = 1\n"}) {
+    try {
+      (void)ConfigDocument::parse(text, "mem.toml");
+      ADD_FAILURE() << text;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.location().rfind("mem.toml:", 0), 0u) << e.what();
+      EXPECT_NE(std::string(e.what()).find("invalid key"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(error_of([] { (void)ConfigDocument::parse("[controller]\n\"a.b\" = 5\n", "mem.toml"); }),
+            "mem.toml:2:1: controller.a.b: invalid key: keys are bare words (letters, digits, '_', '-')");
+}
+
 TEST_F(ConfigDocumentTest, UnknownKeyIsAnErrorAtTheKeyWithSuggestion) {
   const auto path = write("rig.toml", "[controller.smc2]\nE = 7\n  EE = 8\n");
   const auto doc = ConfigDocument::load_file(path);

@@ -38,7 +38,8 @@ bool parse_hex_u32(std::string_view s, uint32_t& out) {
 }
 
 bool parse_digits(std::string_view s, int64_t& out) {
-  if (s.empty()) return false;
+  // Digits only: from_chars alone would take a sign ("(2.-5)", found by fuzz_candump_log).
+  if (s.empty() || s.find_first_not_of("0123456789") != std::string_view::npos) return false;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
   return r.ec == std::errc{} && r.ptr == s.data() + s.size();
 }

@@ -85,6 +85,8 @@ TEST(CandumpLog, MalformedLinesNameLineAndProblem) {
       {"(1.000000) can0", "missing frame"},
       {"1.000000 can0 123#00", "timestamp"},
       {"(1,5) can0 123#00", "bad timestamp"},
+      {"(2.-5) can0 123#00", "bad timestamp"},  // a sign in the fraction (fuzz_candump_log)
+      {"(-1.000000) can0 123#00", "bad timestamp"},
       {"(1.000000) can0 1234#00", "3 (standard) or 8 (extended) hex digits"},
       {"(1.000000) can0 800#00", "exceeds 7FF"},
       {"(1.000000) can0 5FFFFFFF#00", "exceeds 1FFFFFFF"},
