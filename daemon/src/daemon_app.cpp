@@ -106,6 +106,11 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                           : control::OutputKind::MotorVoltage,
                       cfg.fuzzy_preload);
   if (o.check_config) {
+    // Build what start-up builds from the config alone (the device codecs, the command limits),
+    // so that a message or signal missing from the DBC fails here and not at start.
+    can::VirtualCanBus check_hub;
+    RigIo check_io(db, cfg.io, check_hub.endpoint("check"));
+    if (cfg.dds.enabled) CommandValidator check_validator(command_limits(cfg, bank));
     std::printf("%s: OK (%s, rig %s, controller %s, dbc %s with %zu messages)\n",
                 cfg.source.c_str(), cfg.identity.c_str(), cfg.rig_name.c_str(),
                 cfg.controllers.active.c_str(), cfg.dbc_path.c_str(), db.messages.size());

@@ -253,6 +253,15 @@ TEST_F(ConfigErrors, SetValuesAreCheckedLikeTheFile) {
   }
 }
 
+TEST_F(ConfigErrors, CheckConfigBuildsTheDeviceCodecsAsStartUpDoes) {
+  // A message the DBC lacks used to pass --check-config and fail only at start (found by
+  // tests/fuzz, fuzz_rig_config with SPRAY_FUZZ_STRICT_START).
+  const fs::path p = write("rig-a.toml", base_);
+  const Result r = rigd({"--config", p.string(), "--check-config", "--set", "can.pressure.message=Nope"});
+  EXPECT_EQ(r.exit_code, kConfigErrorExit) << r.err;
+  EXPECT_NE(r.err.find("has no message 'Nope'"), std::string::npos) << r.err;
+}
+
 TEST_F(ConfigErrors, MalformedScenarioSyntax) {
   const fs::path cfg = write("rig-a.toml", base_);
   const fs::path scn = write("bad-syntax.toml", "[scenario]\nname = \"x\"\nduration_s = \n");

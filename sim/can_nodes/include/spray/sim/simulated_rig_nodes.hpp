@@ -84,7 +84,6 @@ class SimulatedRigNodes {
   double motor_v_ = 0.0;
   bool motor_enabled_ = false;
   bool timed_out_ = true;
-  uint8_t last_alive_ = 0;
   uint32_t section_cmd_ = 0;
   bool started_ = false;
   int64_t next_pressure_ns_ = 0, next_speed_ns_ = 0, next_heartbeat_ns_ = 0,
