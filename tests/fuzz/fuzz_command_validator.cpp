@@ -28,6 +28,7 @@
 #include "fuzz_support.hpp"
 #include "spray/daemon/config_document.hpp"
 #include "spray/daemon/controller_bank.hpp"
+#include "spray/daemon/daemon_app.hpp"
 #include "spray/daemon/rig_config.hpp"
 #include "spray/dds/command_validator.hpp"
 #include "spray/dds/sample_conversion.hpp"
@@ -40,7 +41,7 @@ using Kind = OperatorCommand::Kind;
 constexpr const char* kHarness = "fuzz_command_validator";
 constexpr std::size_t kRecord = 45;
 
-// daemon_app.cpp's command_limits() for a shipped configuration.
+// The daemon's command_limits() for a shipped configuration.
 CommandLimits shipped_limits(const std::string& file) {
   const auto doc = ConfigDocument::load_file(spray::fuzz::source_dir() + "/config/" + file);
   const RigConfig c = load_rig_config(doc);
@@ -48,15 +49,7 @@ CommandLimits shipped_limits(const std::string& file) {
                             c.loop.actuator == ActuatorKind::TimeProportioning ? spray::control::OutputKind::AperturePercent
                                                                                : spray::control::OutputKind::MotorVoltage,
                             false);
-  CommandLimits l{};
-  l.target_rate_min_lpha = c.loop.limits.min_rate_lpha;
-  l.target_rate_max_lpha = c.loop.limits.max_rate_lpha;
-  l.nozzle_pressure_min_bar = c.loop.limits.min_manual_bar;
-  l.nozzle_pressure_max_bar = c.loop.limits.max_manual_bar;
-  l.pressure_hard_limit_bar = c.supervisor.hard_limit_bar;
-  l.section_count = static_cast<unsigned>(c.loop.nozzles_per_section.size());
-  l.controllers = bank.available_names();
-  return l;
+  return command_limits(c, bank);
 }
 
 const std::array<CommandValidator, 2>& shipped() {

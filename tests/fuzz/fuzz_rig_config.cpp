@@ -45,6 +45,7 @@
 #include "spray/can/devices/valve_node.hpp"
 #include "spray/daemon/config_document.hpp"
 #include "spray/daemon/controller_bank.hpp"
+#include "spray/daemon/daemon_app.hpp"
 #include "spray/daemon/rig_config.hpp"
 #include "spray/dds/command_validator.hpp"
 
@@ -100,15 +101,7 @@ void start_up(const daemon::RigConfig& cfg, const can::DbcDatabase& db, const da
   can::SectionValves sv(db, cfg.io.sections);
   if (cfg.io.send_status) can::RigStatusCodec st(db, cfg.io.status);
   if (cfg.dds.enabled) {
-    daemon::CommandLimits l{};
-    l.target_rate_min_lpha = cfg.loop.limits.min_rate_lpha;
-    l.target_rate_max_lpha = cfg.loop.limits.max_rate_lpha;
-    l.nozzle_pressure_min_bar = cfg.loop.limits.min_manual_bar;
-    l.nozzle_pressure_max_bar = cfg.loop.limits.max_manual_bar;
-    l.pressure_hard_limit_bar = cfg.supervisor.hard_limit_bar;
-    l.section_count = static_cast<unsigned>(cfg.loop.nozzles_per_section.size());
-    l.controllers = bank.available_names();
-    daemon::CommandValidator validator(l);
+    daemon::CommandValidator validator(daemon::command_limits(cfg, bank));
   }
 }
 

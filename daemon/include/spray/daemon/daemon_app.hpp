@@ -49,4 +49,11 @@ struct DaemonOutcome {
 // std::runtime_error (bus, files) before the loop starts.
 DaemonOutcome run_daemon(const DaemonOptions& options);
 
+struct RigConfig;
+class ControllerBank;
+struct CommandLimits;
+// The limits every DDS operator command is checked against: the [operator] and supervisor
+// limits, the section count and the laws the bank built.
+CommandLimits command_limits(const RigConfig& config, const ControllerBank& bank);
+
 }  // namespace spray::daemon
