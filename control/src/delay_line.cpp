@@ -44,4 +44,19 @@ double DelayLine::at(double h_s) const noexcept {
   return a + frac * (sample(i0 + 1) - a);
 }
 
+DelayLine::Range DelayLine::range(double h_from, double h_to) const noexcept {
+  h_from = std::clamp(std::isfinite(h_from) ? h_from : 0.0, 0.0, h_max_s_);
+  h_to = std::clamp(std::isfinite(h_to) ? h_to : 0.0, 0.0, h_max_s_);
+  if (h_to < h_from) std::swap(h_from, h_to);
+  Range r{at(h_from), at(h_from)};
+  const auto widen = [&](double v) {
+    r.lo = std::min(r.lo, v);
+    r.hi = std::max(r.hi, v);
+  };
+  widen(at(h_to));
+  const auto k_end = static_cast<std::size_t>(std::floor(h_to / dt_s_));
+  for (auto k = static_cast<std::size_t>(std::ceil(h_from / dt_s_)); k <= k_end; ++k) widen(sample(k));
+  return r;
+}
+
 }  // namespace spray::control

@@ -1,5 +1,6 @@
 #include "spray/control/delayed_state_observer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -26,12 +27,15 @@ DelayedStateObserverParams validated(const DelayedStateObserverParams& p) {
   require(in_range(p.h_hat_s), "h_hat_s must lie in [0, h_max_s]");
   require(in_range(p.h_hat_open_s), "h_hat_open_s must lie in [0, h_max_s]");
   require(in_range(p.h_hat_close_s), "h_hat_close_s must lie in [0, h_max_s]");
+  require(std::isfinite(p.delay_uncertainty_frac) && p.delay_uncertainty_frac >= 0.0 &&
+              p.delay_uncertainty_frac < 1.0,
+          "delay_uncertainty_frac must lie in [0, 1)");
   return p;
 }
 }  // namespace
 
 DelayedStateObserver::DelayedStateObserver(const DelayedStateObserverParams& p)
-    : p_(validated(p)), history_(p.dt_s, p.h_max_s) {
+    : p_(validated(p)), history_(p.dt_s, p.h_max_s * (1.0 + p.delay_uncertainty_frac)) {
   history_.reset(0.0);
 }
 
@@ -50,7 +54,11 @@ double DelayedStateObserver::h_hat_now_s() const noexcept {
 
 double DelayedStateObserver::correction(double x_meas_deg) const noexcept {
   if (!std::isfinite(x_meas_deg)) return 0.0;
-  return p_.e_per_s * (x_meas_deg - delayed_estimate_deg());
+  if (p_.delay_uncertainty_frac <= 0.0) return p_.e_per_s * (x_meas_deg - delayed_estimate_deg());
+  const double h = h_hat_now_s();
+  const DelayLine::Range span =
+      history_.range(h * (1.0 - p_.delay_uncertainty_frac), h * (1.0 + p_.delay_uncertainty_frac));
+  return p_.e_per_s * (x_meas_deg - std::clamp(x_meas_deg, span.lo, span.hi));
 }
 
 void DelayedStateObserver::update(double u_applied_v, double x_meas_deg, double dt_s) noexcept {

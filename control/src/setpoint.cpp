@@ -42,4 +42,13 @@ double SetpointCalculator::applied_rate_lpha(double p_bar, double speed_mps) con
   return rate_lpha_from_flow(nozzle_.flow_lpm(p_bar), speed_mps, params_.spacing_m);
 }
 
+SetpointCalculator::SpeedWindow SetpointCalculator::speed_window_mps(double rate) const noexcept {
+  if (!std::isfinite(rate) || !(rate > 0.0)) return {std::nan(""), std::nan("")};
+  // 000 eq. 1 solved for v: the rate a nozzle flow gives at 1 m/s, divided by the target.
+  const auto v_at = [&](double p) {
+    return rate_lpha_from_flow(nozzle_.flow_lpm(p), 1.0, params_.spacing_m) / rate;
+  };
+  return {v_at(params_.p_min_bar), v_at(params_.p_max_bar)};
+}
+
 }  // namespace spray::control

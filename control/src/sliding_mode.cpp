@@ -20,6 +20,19 @@ const SlidingModeParams& validated(const SlidingModeParams& p) {
   require(std::isfinite(p.u_max_v) && p.u_max_v > 0.0, "u_max_v must be > 0");
   require(std::isfinite(p.boundary_layer_deg) && p.boundary_layer_deg >= 0.0,
           "boundary_layer_deg must be >= 0");
+  require(std::isfinite(p.correction_lowpass_hz) && p.correction_lowpass_hz >= 0.0,
+          "correction_lowpass_hz must be >= 0");
+  require(std::isfinite(p.setpoint_rate_lowpass_hz) && p.setpoint_rate_lowpass_hz >= 0.0,
+          "setpoint_rate_lowpass_hz must be >= 0");
+  require(std::isfinite(p.rest_min_rate_deg_s) && p.rest_min_rate_deg_s >= 0.0,
+          "rest_min_rate_deg_s must be >= 0");
+  require(std::isfinite(p.rest_release_min_bar) && p.rest_release_min_bar >= 0.0,
+          "rest_release_min_bar must be >= 0");
+  require(std::isfinite(p.rest_enter_pct) && p.rest_enter_pct >= 0.0 && p.rest_enter_pct < 50.0,
+          "rest_enter_pct must be in [0, 50)");
+  require(std::isfinite(p.rest_release_pct) && p.rest_release_pct >= p.rest_enter_pct &&
+              p.rest_release_pct < 50.0,
+          "rest_release_pct must be in [rest_enter_pct, 50)");
   return p;
 }
 
@@ -66,7 +79,14 @@ SlidingModeDesignCheck check_sliding_mode_design(const SlidingModeParams& p) {
 SlidingModeLaw::SlidingModeLaw(Variant variant, const SlidingModeParams& p)
     : variant_(variant), p_(validated(p)), map_(p.map), balance_(p.sections), observer_(p.observer) {}
 
-void SlidingModeLaw::reset(double /*u0*/) { init_pending_ = true; }
+void SlidingModeLaw::reset(double /*u0*/) {
+  init_pending_ = true;
+  resting_ = false;
+  drive_sign_ = 0;
+  correction_init_ = false;
+  x_d_init_ = false;
+  x_d_rate_ = 0.0;
+}
 
 ControlOutput SlidingModeLaw::step(const ControlInput& in) {
   ControlOutput out;
@@ -75,7 +95,11 @@ ControlOutput SlidingModeLaw::step(const ControlInput& in) {
   // measurement is.
   const double x_meas = map_.angle_deg(balance_.nominal_pressure_bar(p_meas, in.open_nozzles));
   if (init_pending_) {
-    observer_.reset(std::isfinite(x_meas) ? x_meas : map_.x_zero_deg());
+    // From the filtered pressure: one raw sample carries the pump's ±0.4 bar ripple (±0.6° of
+    // x̂), which the law would then spend half a second correcting. The law (re)starts with the
+    // valve at rest, so the filter's lag costs nothing here.
+    const double x0 = map_.angle_deg(balance_.nominal_pressure_bar(in.p_bar, in.open_nozzles));
+    observer_.reset(std::isfinite(x0) ? x0 : (std::isfinite(x_meas) ? x_meas : map_.x_zero_deg()));
     init_pending_ = false;
   } else {
     observer_.update(in.u_applied_prev, x_meas, in.dt_s);
@@ -84,19 +108,69 @@ ControlOutput SlidingModeLaw::step(const ControlInput& in) {
   const double x_d =  // 002 §4, at the present nozzle count
       map_.angle_deg(balance_.nominal_pressure_bar(std::max(in.p_set_bar, 0.0), in.open_nozzles));
   const double s = x_hat - x_d;                                     // 002 eq. 5
-
-  double v = p_.u_d_v * switching(s, p_.boundary_layer_deg) + p_.a_per_s * s;  // 002 eq. 4
-  if (variant_ == Variant::kLaw2) v += observer_.correction(x_meas);            // 002 eq. 19
-  double u = -v / p_.observer.k_m_deg_per_vs;
-  if (p_.dead_zone_compensation && u != 0.0) u += std::copysign(p_.observer.c0_v, u);
-  u = std::clamp(u, -p_.u_max_v, p_.u_max_v);
-  out.u = std::isfinite(u) ? u : 0.0;  // safe result for a non-finite set point: motor stopped
-
   out.diag.observer_x_deg = x_hat;
   out.diag.observer_xd_deg = x_d;
   out.diag.measured_x_deg = x_meas;
   out.diag.sliding_surface = s;
   out.diag.direction = observer_.direction();
+
+  // Rate of the set point's angle, low-passed (it steps on every speed frame).
+  if (p_.setpoint_rate_lowpass_hz > 0.0 && std::isfinite(x_d) && in.dt_s > 0.0) {
+    // A jump of x̂_d (a set-point step) is not a ramp: the law's own terms handle it, and a
+    // rate estimate that decays after it would push the valve past the new set point.
+    constexpr double kStepDeg = 0.1;
+    if (x_d_init_ && std::fabs(x_d - x_d_prev_) > kStepDeg) {
+      x_d_rate_ = 0.0;
+    } else if (x_d_init_) {
+      const double k = 1.0 - std::exp(-2.0 * M_PI * p_.setpoint_rate_lowpass_hz * in.dt_s);
+      x_d_rate_ += k * ((x_d - x_d_prev_) / in.dt_s - x_d_rate_);
+    }
+    x_d_prev_ = x_d;
+    x_d_init_ = true;
+  }
+  const bool set_point_moving = std::fabs(x_d_rate_) > p_.rest_min_rate_deg_s;
+
+  if (p_.rest_release_pct > 0.0 && std::isfinite(s) && in.p_set_bar > 0.0) {
+    // The band in degrees at this set point and nozzle count: the map's angle for p_set less pct.
+    const auto band_deg = [&](double pct, double min_bar = 0.0) {
+      const double dp = std::max(in.p_set_bar * pct / 100.0, min_bar);
+      return x_d - map_.angle_deg(balance_.nominal_pressure_bar(std::max(in.p_set_bar - dp, 0.0),
+                                                                in.open_nozzles));
+    };
+    const int sign_s = s > 0.0 ? 1 : (s < 0.0 ? -1 : 0);
+    if (resting_) {
+      if (set_point_moving || std::fabs(s) > band_deg(p_.rest_release_pct, p_.rest_release_min_bar)) {
+        resting_ = false;
+        drive_sign_ = sign_s;
+      }
+    } else if (!set_point_moving &&
+               ((drive_sign_ != 0 && sign_s != drive_sign_) || std::fabs(s) <= band_deg(p_.rest_enter_pct))) {
+      resting_ = true;  // on the surface
+    } else if (drive_sign_ == 0) {
+      drive_sign_ = sign_s;
+    }
+    if (resting_) {
+      out.u = 0.0;
+      return out;
+    }
+  }
+
+  double v = p_.u_d_v * switching(s, p_.boundary_layer_deg) + p_.a_per_s * s;  // 002 eq. 4
+  if (variant_ == Variant::kLaw2) {
+    double corr = observer_.correction(x_meas);  // 002 eq. 19
+    if (p_.correction_lowpass_hz > 0.0 && std::isfinite(corr)) {
+      const double k = 1.0 - std::exp(-2.0 * M_PI * p_.correction_lowpass_hz * in.dt_s);
+      correction_filt_ = correction_init_ ? correction_filt_ + k * (corr - correction_filt_) : corr;
+      correction_init_ = true;
+      corr = correction_filt_;
+    }
+    v += corr;
+  }
+  v -= x_d_rate_;  // tracking: the plant is to move as x̂_d does (0 unless enabled)
+  double u = -v / p_.observer.k_m_deg_per_vs;
+  if (p_.dead_zone_compensation && u != 0.0) u += std::copysign(p_.observer.c0_v, u);
+  u = std::clamp(u, -p_.u_max_v, p_.u_max_v);
+  out.u = std::isfinite(u) ? u : 0.0;  // safe result for a non-finite set point: motor stopped
   return out;
 }
 

@@ -21,6 +21,7 @@ SpeedFilter::SpeedFilter(const SpeedFilterParams& params) : params_(params) {
   require_non_negative(params.jerk_psd, "jerk_psd");
   require_non_negative(params.initial_accel_sigma_mps2, "initial_accel_sigma_mps2");
   require_non_negative(params.accel_deadband_mps2, "accel_deadband_mps2");
+  require_non_negative(params.play_mps, "play_mps");
   if (!std::isnan(params.lead_decel_s)) require_non_negative(params.lead_decel_s, "lead_decel_s");
   if (!std::isfinite(params.measurement_noise_mps) || !(params.measurement_noise_mps > 0.0))
     throw std::invalid_argument("speed_filter.measurement_noise_mps must be finite and > 0");
@@ -97,8 +98,13 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
   last_.using_reference = params_.use_reference_in_band && std::isfinite(reference_mps) &&
                           reference_mps > 0.0 &&
                           std::fabs(reference_mps - last_.filtered_mps) <= params_.reference_band_mps;
-  last_.speed_mps = last_.using_reference ? reference_mps
-                                          : preview(last_.filtered_mps, last_.accel_mps2);
+  const double estimate =
+      last_.using_reference ? reference_mps : preview(last_.filtered_mps, last_.accel_mps2);
+  if (params_.play_mps > 0.0 && was_initialised)
+    held_mps_ = std::clamp(held_mps_, estimate - params_.play_mps, estimate + params_.play_mps);
+  else
+    held_mps_ = estimate;
+  last_.speed_mps = held_mps_;
   return last_;
 }
 

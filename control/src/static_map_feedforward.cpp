@@ -46,4 +46,16 @@ double StaticMapFeedforward::aperture_pct(double p) const noexcept {
   return a_[j - 1] + w * (a_[j] - a_[j - 1]);
 }
 
+double StaticMapFeedforward::pressure_bar(double a) const noexcept {
+  if (!enabled() || std::isnan(a)) return std::nan("");
+  // a_ is monotonic (sorted by pressure) but may fall: find the segment that holds a.
+  for (std::size_t j = 1; j < a_.size(); ++j) {
+    const double lo = std::min(a_[j - 1], a_[j]), hi = std::max(a_[j - 1], a_[j]);
+    if (a >= lo && a <= hi) return p_[j - 1] + (a - a_[j - 1]) / (a_[j] - a_[j - 1]) * (p_[j] - p_[j - 1]);
+  }
+  const bool a_rising = a_.back() > a_.front();
+  const bool below = a < std::min(a_.front(), a_.back());
+  return (below == a_rising) ? p_.front() : p_.back();
+}
+
 }  // namespace spray::control

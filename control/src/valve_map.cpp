@@ -52,7 +52,7 @@ SectionBalance::SectionBalance(const SectionBalanceParams& p) : p_(p) {
     throw std::invalid_argument("section_balance.k_n_lpm_per_sqrtpa must be finite and > 0");
 }
 
-double SectionBalance::nominal_pressure_bar(double p_bar, int open_nozzles) const noexcept {
+double SectionBalance::nominal_pressure_bar(double p_bar, double open_nozzles) const noexcept {
   if (!enabled() || open_nozzles < 0 || std::isnan(p_bar)) return p_bar;
   if (p_bar <= 0.0) return 0.0;
   const double q = p_.pump_flow_lpm;
@@ -62,7 +62,7 @@ double SectionBalance::nominal_pressure_bar(double p_bar, int open_nozzles) cons
   return s0 * s0 / kPaPerBar;
 }
 
-double SectionBalance::pressure_bar(double p0_bar, int open_nozzles) const noexcept {
+double SectionBalance::pressure_bar(double p0_bar, double open_nozzles) const noexcept {
   if (!enabled() || open_nozzles < 0 || std::isnan(p0_bar)) return p0_bar;
   if (p0_bar <= 0.0) return 0.0;
   const double q = p_.pump_flow_lpm;

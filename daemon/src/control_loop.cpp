@@ -37,6 +37,24 @@ int open_nozzles(uint32_t mask, const std::vector<int>& nozzles_per_section) noe
 
 }  // namespace
 
+std::unique_ptr<control::Actuator> make_actuator(const ControlLoopConfig& c) {
+  if (c.actuator == ActuatorKind::TimeProportioning)
+    return std::make_unique<control::TimeProportioningActuator>(c.time_proportioning);
+  return std::make_unique<control::MotorVoltageActuator>(c.motor, c.motion);
+}
+
+std::unique_ptr<control::SectionChangeCompensator> make_section_compensator(
+    const ControlLoopConfig& c) {
+  if (!c.compensation.enabled) return nullptr;
+  std::unique_ptr<control::ValvePositionModel> model;
+  if (c.compensation_uses_aperture_map)
+    model = std::make_unique<control::ApertureMapModel>(c.compensation_aperture_map,
+                                                        c.compensation_balance);
+  else
+    model = std::make_unique<control::AngleMapModel>(c.compensation_angle_map, c.compensation_balance);
+  return std::make_unique<control::SectionChangeCompensator>(c.compensation, std::move(model));
+}
+
 ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
                          Supervisor& supervisor, RigIo& io, LoopChannels& channels)
     : cfg_(config),
@@ -47,16 +65,14 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
       filter_(config.filters),
       speed_filter_(config.speed_filter),
       setpoint_(config.setpoint),
-      motor_(config.motor),
-      tp_(config.time_proportioning),
+      actuator_(make_actuator(config)),
+      compensator_(make_section_compensator(config)),
       dt_s_(1.0 / config.rate_hz),
       telemetry_period_ns_(static_cast<int64_t>(1e9 / std::max(config.telemetry_rate_hz, 1e-3))),
       status_period_ns_(static_cast<int64_t>(1e9 / std::max(config.status_rate_hz, 1e-3))) {
   op_.spray_on = config.spray_on_at_start;
   op_.target_rate_lpha = config.target_rate_lpha;
   op_.sections_mask = all_sections(config.nozzles_per_section);
-  if (cfg_.actuator == ActuatorKind::TimeProportioning)
-    u_applied_prev_ = config.time_proportioning.initial_aperture_pct;
   last_command_ = result(0, true, "no command yet");
 }
 
@@ -203,56 +219,44 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   if (d.hold_setpoint) p_set = p_set_held_;
   else p_set_held_ = p_set;
 
-  // 4. Law and actuator. The sections this cycle commands set the nozzle count the section-aware
-  // map uses (the section valves switch within a cycle of the command).
-  const uint32_t sections =
+  // 4. Sections, law and actuator: one demand to the actuator a cycle.
+  const uint32_t wanted =
       d.close_sections || !op_.spray_on ? 0u : (op_.sections_mask & valid_sections_mask());
+  const bool law_may_run = d.allow_control && have_pressure_;
+  schedule_sections(wanted, law_may_run, p_set, now);
+  control::CompensationStep comp{};
+  if (compensating_) {
+    comp = compensator_->step(static_cast<double>(now) * 1e-9);
+    if (comp.switch_sections) sections_cmd_ = sections_wanted_;
+    compensating_ = comp.active;
+  }
+  const bool resting = law_may_run && !comp.active && clamp_rest(sp, p_set, p_filt);
   control::PressureController& law = laws_.active();
   control::ControlOutput out{};
-  double volts = 0.0;
-  bool enable = false;
-  const bool control_now = d.allow_control && have_pressure_;
+  control::ActuatorDemand demand{};
+  const bool control_now = law_may_run && !comp.active && !resting;
   if (control_now) {
-    if (!was_controlling_) law.reset(u_applied_prev_);  // bumpless (re)start
-    out = law.step({dt_s_, p_set, p_filt, p_raw_, u_applied_prev_,
-                    open_nozzles(sections, cfg_.nozzles_per_section)});
+    if (!was_controlling_) law.reset(actuator_->applied());  // bumpless (re)start
+    // The sections commanded this cycle set the nozzle count the section-aware map uses.
+    out = law.step({dt_s_, p_set, p_filt, p_raw_, actuator_->applied(),
+                    open_nozzles(sections_cmd_, cfg_.nozzles_per_section)});
     trace_gains(out.diag);
-    if (cfg_.actuator == ActuatorKind::TimeProportioning) {
-      const auto tp = tp_.shape(out.u, dt_s_);
-      volts = tp.voltage_v;
-      u_applied_prev_ = tp.applied_pct;  // not the bare estimate: see TimeProportioningOutput
-    } else {
-      volts = motor_.shape(out.u, dt_s_);
-      u_applied_prev_ = volts;
-    }
-    enable = true;
-  } else if (d.drive_to_relief) {
-    volts = d.relief_voltage_v;
-    enable = true;
-    if (cfg_.actuator == ActuatorKind::TimeProportioning) {
-      const auto tp = tp_.shape(volts > 0 ? 100.0 : 0.0, dt_s_);
-      volts = tp.voltage_v;
-      u_applied_prev_ = tp.aperture_estimate_pct;
-    } else {
-      motor_.reset(volts);
-      u_applied_prev_ = volts;
-    }
-  } else {
-    // Motor stop: hold the valve where it is.
-    volts = 0.0;
-    enable = false;
-    if (cfg_.actuator == ActuatorKind::TimeProportioning) {
-      u_applied_prev_ = tp_.aperture_estimate_pct();
-      tp_.reset(u_applied_prev_);
-    } else {
-      motor_.reset(0.0);
-      u_applied_prev_ = 0.0;
-    }
-  }
+    demand.mode = control::ActuatorMode::Control;
+    demand.u = out.u;
+  } else if (comp.active) {
+    demand.mode = control::ActuatorMode::Feedforward;
+    demand.position_target = comp.position_target;
+  } else if (!law_may_run && d.drive_to_relief) {
+    demand.mode = control::ActuatorMode::Relief;
+    demand.relief_voltage_v = d.relief_voltage_v;
+  }  // else Hold: motor stop, the valve stays where it is
+  const control::ActuatorCommand act = actuator_->drive(demand, dt_s_);
+  const double volts = act.voltage_v;
+  const bool enable = act.enable;
   was_controlling_ = control_now;
 
   io_.send_valve(volts, enable);
-  io_.send_sections(sections, now);
+  io_.send_sections(sections_cmd_, now);
   can::RigStatus rs{};
   rs.set_point_bar = p_set;
   rs.measured_bar = p_filt;
@@ -268,11 +272,13 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   last_.p_set_bar = p_set;
   last_.speed_mps = speed_mps_;
   last_.speed_for_setpoint_mps = v_est;
-  last_.applied_rate_lpha = sections != 0u ? applied_rate : 0.0;
+  last_.applied_rate_lpha = sections_cmd_ != 0u ? applied_rate : 0.0;
   last_.valve_cmd_v = volts;
   last_.valve_enabled = enable;
   last_.controlling = control_now;
-  last_.sections_cmd_mask = sections;
+  last_.compensating = comp.active;
+  last_.clamp_resting = resting;
+  last_.sections_cmd_mask = sections_cmd_;
   last_.setpoint_status = sp.status;
   last_.diag = out.diag;
 
@@ -286,8 +292,44 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     push_telemetry();
   }
   const bool changed = d.active_faults != last_status_faults_ ||
-                       d.state != last_status_state_ || command_changed_;
+                       d.state != last_status_state_ || command_changed_ ||
+                       sp.status != last_status_setpoint_;
   if (now >= next_status_ns_ || changed) publish_status(now);
+}
+
+void ControlLoop::schedule_sections(uint32_t wanted, bool law_may_run, double p_set,
+                                    int64_t now) noexcept {
+  // No compensation from or to a closed boom, nor while the law may not run: the supervisor's
+  // own reactions (closing everything, unloading the pump) take the sections as they are.
+  if (!compensator_ || !law_may_run || wanted == 0u || sections_cmd_ == 0u) {
+    if (compensating_) compensator_->cancel();
+    compensating_ = false;
+    sections_cmd_ = sections_wanted_ = wanted;
+    return;
+  }
+  if (wanted == sections_wanted_) return;
+  sections_wanted_ = wanted;
+  // A new request, also in the middle of a move: plan from the sections commanded now and the
+  // valve's position estimate (a move under way continues from where it got to).
+  compensating_ = compensator_->begin(
+      static_cast<double>(now) * 1e-9, open_nozzles(sections_cmd_, cfg_.nozzles_per_section),
+      open_nozzles(wanted, cfg_.nozzles_per_section), p_set, actuator_->position_estimate(),
+      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage());
+  if (!compensating_) sections_cmd_ = wanted;
+}
+
+bool ControlLoop::clamp_rest(const control::SetpointResult& sp, double p_set,
+                             double p_filt) noexcept {
+  const bool clamped = !op_.manual && (sp.status == control::SetpointStatus::BelowWindow ||
+                                       sp.status == control::SetpointStatus::AboveWindow);
+  if (!clamped || cfg_.clamp_rest_band_pct <= 0.0 || !(p_set > 0.0)) {
+    clamp_resting_ = false;
+    return false;
+  }
+  const double err_pct = std::fabs(p_filt - p_set) / p_set * 100.0;
+  clamp_resting_ = clamp_resting_ ? err_pct <= 2.0 * cfg_.clamp_rest_band_pct
+                                  : err_pct <= cfg_.clamp_rest_band_pct;
+  return clamp_resting_;
 }
 
 void ControlLoop::trace_gains(const control::ControlDiagnostics& d) noexcept {
@@ -374,6 +416,10 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   s.manual_pressure = op_.manual;
   copy_name(s.controller, laws_.active().name());
   s.last_command = last_command_;
+  s.setpoint_status = static_cast<uint8_t>(last_.setpoint_status);
+  const auto window = setpoint_.speed_window_mps(op_.target_rate_lpha);
+  s.hold_speed_min_mps = window.min_mps;
+  s.hold_speed_max_mps = window.max_mps;
 }
 
 void ControlLoop::publish_status(int64_t now_ns) noexcept {
@@ -383,10 +429,14 @@ void ControlLoop::publish_status(int64_t now_ns) noexcept {
   next_status_ns_ = now_ns + status_period_ns_;
   last_status_faults_ = s.active_faults;
   last_status_state_ = static_cast<SupervisorState>(s.state);
+  last_status_setpoint_ = last_.setpoint_status;
   command_changed_ = false;
 }
 
 void ControlLoop::command_safe_stop(int64_t now_ns) noexcept {
+  if (compensating_) compensator_->cancel();
+  compensating_ = false;
+  sections_cmd_ = sections_wanted_ = 0u;
   io_.send_valve(0.0, false);
   io_.send_sections(0u, now_ns);
   last_.valve_cmd_v = 0.0;

@@ -79,11 +79,23 @@ void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt
   o.h_hat_open_s = v.get_or<double>("h_hat_up_s", o.h_hat_open_s, Range::closed(0, 2));
   o.h_hat_close_s = v.get_or<double>("h_hat_down_s", o.h_hat_close_s, Range::closed(0, 2));
   o.h_max_s = v.get_or<double>("h_max_s", o.h_max_s, {0, 2, true, false});
+  o.delay_uncertainty_frac =
+      v.get_or<double>("delay_uncertainty_frac", o.delay_uncertainty_frac, {0, 1, false, true});
   p.a_per_s = v.get_or<double>("a_per_s", p.a_per_s, Range::non_negative());
   p.u_d_v = v.get_or<double>("u_d_v", p.u_d_v, Range::non_negative());
   p.u_max_v = v.get_or<double>("u_max_v", p.u_max_v, Range::positive());
   p.boundary_layer_deg =
       v.get_or<double>("boundary_layer_deg", p.boundary_layer_deg, Range::non_negative());
+  p.correction_lowpass_hz =
+      v.get_or<double>("correction_lowpass_hz", p.correction_lowpass_hz, Range::closed(0, 500));
+  p.setpoint_rate_lowpass_hz =
+      v.get_or<double>("setpoint_rate_lowpass_hz", p.setpoint_rate_lowpass_hz, Range::closed(0, 500));
+  p.rest_min_rate_deg_s = v.get_or<double>("rest_min_rate_deg_s", p.rest_min_rate_deg_s, Range::closed(0, 100));
+  p.rest_enter_pct = v.get_or<double>("rest_enter_pct", p.rest_enter_pct, {0, 50, false, true});
+  p.rest_release_pct = v.get_or<double>("rest_release_pct", p.rest_release_pct, {0, 50, false, true});
+  p.rest_release_min_bar =
+      v.get_or<double>("rest_release_min_bar", p.rest_release_min_bar, Range::closed(0, 5));
+  if (p.rest_release_pct < p.rest_enter_pct) v.fail("rest_release_pct", "must be >= rest_enter_pct");
   p.dead_zone_compensation = v.get_or<bool>("dead_zone_compensation", p.dead_zone_compensation);
   p.observer_uses_raw_pressure =
       v.get_or<bool>("observer_uses_raw_pressure", p.observer_uses_raw_pressure);
@@ -230,6 +242,7 @@ void read_process(const ConfigView& root, RigConfig& c) {
   // set point and speed
   const ConfigView sp = root.table("setpoint");
   c.loop.setpoint.min_speed_mps = sp.get_or<double>("min_speed_mps", 0.1, Range::positive());
+  c.loop.clamp_rest_band_pct = sp.get_or<double>("clamp_rest_band_pct", 0.0, Range::closed(0, 50));
   c.loop.speed_filter.time_constant_s = sp.get_or<double>("speed_filter_tau_s", 0.5, {0, 10});
   c.loop.speed_filter.use_reference_in_band = sp.get_or<bool>("use_reference_in_band", false);
   c.loop.speed_filter.reference_band_mps = sp.get_or<double>("reference_band_mps", 0.15, {0, 5});
@@ -245,6 +258,7 @@ void read_process(const ConfigView& root, RigConfig& c) {
       sp.get_or<double>("speed_kalman_noise_mps", sf.measurement_noise_mps, {0, 10, true, false});
   sf.lead_decel_s = sp.get_or<double>("speed_lead_decel_s", sf.lead_s, {0, 2});
   sf.accel_deadband_mps2 = sp.get_or<double>("speed_accel_deadband_mps2", 0.0, {0, 10});
+  sf.play_mps = sp.get_or<double>("speed_play_mps", 0.0, {0, 1});
 
   // operator defaults and limits
   const ConfigView op = root.table("operator");
@@ -430,6 +444,58 @@ void read_controllers(const ConfigView& root, RigConfig& c) {
   if (cc.active == "fuzzy-pid") c.fuzzy_preload = true;
 }
 
+// [section_compensation]: shared by every law. Its valve model defaults to the identified one the
+// sliding-mode law 2 table carries (map, balance, K_m, c0, ĥ per direction: what spray-tune
+// writes), so a tuned rig needs no second copy; each key can be set here instead.
+void read_section_compensation(const ConfigView& root, RigConfig& c) {
+  auto& l = c.loop;
+  const control::SlidingModeParams& id = c.controllers.smc2;
+  auto& cp = l.compensation;
+  l.compensation_angle_map = id.map;
+  l.compensation_balance = id.sections;
+  l.motion.k_m_deg_per_vs = id.observer.k_m_deg_per_vs;
+  l.motion.c0_v = id.observer.c0_v;
+  cp.delay_raise_s = id.observer.follow_direction ? id.observer.h_hat_open_s : id.observer.h_hat_s;
+  cp.delay_lower_s = id.observer.follow_direction ? id.observer.h_hat_close_s : id.observer.h_hat_s;
+  l.compensation_uses_aperture_map = l.actuator == ActuatorKind::TimeProportioning;
+  l.compensation_aperture_map = c.controllers.gain_scheduled.feedforward;
+  const auto t = root.optional_table("section_compensation");
+  if (!t) {
+    cp.enabled = false;
+    return;
+  }
+  const ConfigView& v = *t;
+  cp.enabled = v.get_or<bool>("enabled", cp.enabled);
+  cp.max_lead_s = v.get_or<double>("max_lead_s", cp.max_lead_s, Range::closed(0, 2));
+  cp.ceiling_bar = v.get_or<double>("ceiling_bar", cp.ceiling_bar, Range::positive());
+  cp.section_switch_s = v.get_or<double>("section_switch_s", cp.section_switch_s, Range::closed(0, 5));
+  cp.delay_raise_s = v.get_or<double>("delay_raise_s", cp.delay_raise_s, Range::closed(0, 5));
+  cp.delay_lower_s = v.get_or<double>("delay_lower_s", cp.delay_lower_s, Range::closed(0, 5));
+  cp.handback_s = v.get_or<double>("handback_s", cp.handback_s, Range::closed(0, 2));
+  l.motion.k_m_deg_per_vs = v.get_or<double>("k_m_deg_per_vs", l.motion.k_m_deg_per_vs, Range::positive());
+  l.motion.c0_v = v.get_or<double>("c0_v", l.motion.c0_v, Range::non_negative());
+  l.motion.feedforward_voltage_v =
+      v.get_or<double>("feedforward_voltage_v", l.motion.feedforward_voltage_v, Range::positive());
+  auto& m = l.compensation_angle_map;
+  m.alpha_sqrtpa_per_deg = v.get_or<double>("map_alpha", m.alpha_sqrtpa_per_deg);
+  m.beta_sqrtpa = v.get_or<double>("map_beta", m.beta_sqrtpa);
+  m.gamma_deg = v.get_or<double>("map_gamma", m.gamma_deg);
+  auto& am = l.compensation_aperture_map;
+  am.aperture_pct = v.get_array_or<double>("map_aperture_pct", am.aperture_pct, {0, 100});
+  am.pressure_bar = v.get_array_or<double>("map_pressure_bar", am.pressure_bar, Range::non_negative());
+  auto& b = l.compensation_balance;
+  b.pump_flow_lpm = v.get_or<double>("pump_flow_lpm", b.pump_flow_lpm, {0, 1e4});
+  b.nominal_nozzles =
+      static_cast<int>(v.get_or<int64_t>("nominal_nozzles", b.nominal_nozzles, {1, 100000}));
+  if (cp.ceiling_bar >= c.supervisor.soft_limit_bar)
+    v.fail("ceiling_bar", "must be below supervisor.soft_limit_bar, or a planned move trips it");
+  checked(v, "", [&] {
+    (void)make_actuator(l);
+    (void)make_section_compensator(l);
+    return 0;
+  });
+}
+
 void read_dds(const ConfigView& root, RigConfig& c) {
   const ConfigView v = root.table("dds");
   auto& d = c.dds;
@@ -548,6 +614,7 @@ RigConfig load_rig_config(const ConfigDocument& doc) {
   read_process(root, c);
   read_controllers(root, c);
   c.supervisor = load_supervisor_config(root.table("supervisor"));
+  read_section_compensation(root, c);
   read_dds(root, c);
   read_sim(root, c);
   c.io.sections.section_count = static_cast<int>(c.loop.nozzles_per_section.size());

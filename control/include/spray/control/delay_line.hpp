@@ -18,6 +18,12 @@ class DelayLine {
   void push(double x) noexcept;
   // x(t − h_s); h_s is clamped to [0, h_max_s]; at(0) is the newest sample.
   double at(double h_s) const noexcept;
+  // Smallest and largest value over the look-back window [h_from, h_to] (clamped to
+  // [0, h_max_s]), the window's ends interpolated as at() does.
+  struct Range {
+    double lo, hi;
+  };
+  Range range(double h_from_s, double h_to_s) const noexcept;
 
   double sample_period_s() const noexcept { return dt_s_; }
   double h_max_s() const noexcept { return h_max_s_; }

@@ -24,6 +24,12 @@ struct DelayedStateObserverParams {
   double h_hat_open_s = 0.1;
   double h_hat_close_s = 0.2;
   double h_max_s = 0.2;     // sizes the history buffer; every ĥ must be ≤ h_max_s
+  // The real delay is known only within ±this fraction of ĥ (a rig is not its model). While the
+  // valve moves, x(t−h) is then anywhere in x̂ over [t − ĥ(1+δ), t − ĥ(1−δ)]; the correction
+  // acts only on the part of the mismatch outside that span. At rest the span is a point and the
+  // correction is 002's. Without it, a plant delay 25 % longer than ĥ reads as "x̂ ran ahead"
+  // right after every move and the E-term pushes the valve past the set point. 0 = 002 eq. 3.
+  double delay_uncertainty_frac = 0.0;
   double dt_s = 1e-3;       // nominal loop period: sample period of the history
 };
 

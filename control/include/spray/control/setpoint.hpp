@@ -40,6 +40,12 @@ class SetpointCalculator {
   SetpointResult compute(double target_rate_lpha, double speed_mps) const noexcept;
   // Rate actually applied at pressure p and speed v (inverse of compute); 0 when v ≤ 0.
   double applied_rate_lpha(double p_bar, double speed_mps) const noexcept;
+  // Ground speeds at which target_rate can be held inside the nozzle window: what the operator
+  // is told when the set point is clamped. NaN both for a rate that is not positive.
+  struct SpeedWindow {
+    double min_mps, max_mps;
+  };
+  SpeedWindow speed_window_mps(double target_rate_lpha) const noexcept;
 
   const NozzleModel& nozzle() const noexcept { return nozzle_; }
   const SetpointParams& params() const noexcept { return params_; }

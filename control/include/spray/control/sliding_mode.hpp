@@ -28,6 +28,31 @@ struct SlidingModeParams {
   double u_d_v = 4.0;              // u_d, 002 Table 1
   double u_max_v = 12.0;           // saturation ±u_max (rigs.md: 12 V rig)
   double boundary_layer_deg = 0.0; // φ; 0 = pure sign() as in the paper
+  // Rest band, so that the valve rests when nothing needs correcting. Once the law has reached
+  // the surface (s changed sign while driving, or |s| is within rest_enter_pct of p_set through
+  // the map) it commands 0 V: the motor stops inside its dead zone and the observer integrates
+  // nothing. It drives again once |s| stands for more than rest_release_pct of p_set. s is the
+  // delay-free observer error, so resting on it does not wait out the plant delay, and law 2's
+  // E-term keeps correcting x̂ from the measurement meanwhile: a real drift, a section change or
+  // a set-point move wakes the law. Percentages, not degrees, because the map's slope doubles
+  // between 2 and 6 bar. 0 = off (the paper: sign(s) switches every cycle on the surface).
+  double rest_enter_pct = 0.0;
+  double rest_release_pct = 0.0;
+  // ... but never less than this many bar: near the nozzle window's 1 bar floor 0.6 % is below
+  // what the transducer's noise moves x̂ by, and the law would wake on noise.
+  double rest_release_min_bar = 0.0;
+  // Law 2 only: first-order low-pass on the E-term as it enters u (the observer itself is still
+  // corrected by the unfiltered term). With the observer on the raw pressure, the transducer's
+  // white noise reaches u through E·(x − x̂) sample by sample: at E = 3 that alone drives the
+  // command by ≈ 160 V/s of total variation whenever the law drives. 0 = off (the paper).
+  double correction_lowpass_hz = 0.0;
+  // Tracking term: the paper's laws regulate to a constant x̂_d; with a moving set point (the
+  // ground speed ramps) s lags by what u_d·sign(s) + a·s needs to move the valve. Adding the
+  // set point's own rate, u += ẋ̂_d/K_m (low-passed at this frequency, since x̂_d steps on each
+  // 100 ms speed frame), makes s → 0 on a ramp too. While |ẋ̂_d| exceeds rest_min_rate_deg_s the
+  // law does not rest. 0 = off (the paper).
+  double setpoint_rate_lowpass_hz = 0.0;
+  double rest_min_rate_deg_s = 0.2;
   // Add c0·sign(u) so that f_d(u') = u wherever |u| ≥ c1 − c0 (exact inverse of 002 eq. 2).
   bool dead_zone_compensation = false;
   // Observer fed from ControlInput::p_raw_bar instead of the filtered p_bar (no filter lag added
@@ -80,6 +105,12 @@ class SlidingModeLaw : public PressureController {
   SectionBalance balance_;
   DelayedStateObserver observer_;
   bool init_pending_ = true;
+  bool resting_ = false;
+  int drive_sign_ = 0;
+  double correction_filt_ = 0.0;
+  bool correction_init_ = false;
+  double x_d_prev_ = 0.0, x_d_rate_ = 0.0;
+  bool x_d_init_ = false;  // sign of s while driving toward the surface (0: not yet)
 };
 
 // 002 eq. 4.

@@ -34,6 +34,12 @@ struct SpeedFilterParams {
   // |â| below this is treated as noise and not previewed (soft dead zone: â − sign(â)·band), so
   // the lead acts on ramps (0.4–0.9 m/s²) and not on soil-noise slopes. Used in both modes.
   double accel_deadband_mps2 = 0.0;
+  // Play (backlash) on the speed handed to the set point: it moves only once the estimate is
+  // more than play_mps away, and then follows it at that distance. Wheel slip on soil is
+  // measurement noise, not a speed change (the vehicle's true speed is steady): without the play
+  // the set point follows the filter's residual ±1–3 % and the valve never rests. On a ramp the
+  // play costs a lag of play/slope (≈ 30 ms at 0.9 m/s² for 0.03 m/s). 0 = off.
+  double play_mps = 0.0;
 };
 
 struct SpeedEstimate {
@@ -66,6 +72,7 @@ class SpeedFilter {
   bool initialised_ = false;
   SpeedEstimate last_{};
   double p00_ = 0.0, p01_ = 0.0, p11_ = 0.0;  // Kalman covariance of (v, a)
+  double held_mps_ = 0.0;  // output of the play operator
 };
 
 }  // namespace spray::control

@@ -25,6 +25,8 @@ class StaticMapFeedforward {
   // Inverse of the map by linear interpolation; pressures beyond the map give its end
   // apertures. NaN in (or disabled) → NaN.
   double aperture_pct(double p_bar) const noexcept;
+  // The map itself: pressure at an aperture, linear between rows, held at the end rows.
+  double pressure_bar(double aperture_pct) const noexcept;
 
  private:
   std::vector<double> a_, p_;  // sorted by increasing pressure

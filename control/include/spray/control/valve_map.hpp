@@ -56,10 +56,10 @@ class SectionBalance {
   // p0 such that the map's angle for p0 gives p_bar with n open nozzles:
   // √p0 = Q_p/(Q_p/√p + (n0 − n)·K_n). n < 0 (unknown) or balance off: p_bar. p ≤ 0 → 0;
   // a p the pump cannot reach with n nozzles (denominator ≤ 0) → +inf. NaN in → NaN out.
-  double nominal_pressure_bar(double p_bar, int open_nozzles) const noexcept;
+  double nominal_pressure_bar(double p_bar, double open_nozzles) const noexcept;
   // Inverse: the pressure with n nozzles at the angle where the map gives p0; +inf when nothing
   // takes the pump flow (the check valve opens). n < 0 or balance off: p0_bar.
-  double pressure_bar(double p0_bar, int open_nozzles) const noexcept;
+  double pressure_bar(double p0_bar, double open_nozzles) const noexcept;
   const SectionBalanceParams& params() const noexcept { return p_; }
 
  private:

@@ -4,10 +4,13 @@
 // run the active law, shape the output, command the valve and sections, hand telemetry on.
 // Called from the loop thread only. No allocation, no locks, no I/O, no DDS, no logging.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "spray/control/actuator.hpp"
 #include "spray/control/actuator_shaping.hpp"
 #include "spray/control/pressure_filters.hpp"
+#include "spray/control/section_change_compensator.hpp"
 #include "spray/control/setpoint.hpp"
 #include "spray/control/speed_filter.hpp"
 #include "spray/daemon/controller_bank.hpp"
@@ -33,6 +36,17 @@ struct ControlLoopConfig {
   ActuatorKind actuator = ActuatorKind::MotorVoltage;
   control::MotorVoltageShaperParams motor{};
   control::TimeProportioningParams time_proportioning{};
+  control::ValveMotion motion{};  // the identified valve, for feed-forward moves (Rig A)
+  // Section-change compensation ([section_compensation]) and the valve model it plans with:
+  // Rig A the angle map + balance, Rig B the aperture map (+ balance when it has one).
+  control::SectionCompensationParams compensation{};
+  bool compensation_uses_aperture_map = false;
+  control::ValveMapParams compensation_angle_map{};
+  control::StaticMapFeedforwardParams compensation_aperture_map{};
+  control::SectionBalanceParams compensation_balance{};
+  // While the set point is clamped at the nozzle window the valve rests once the pressure is
+  // within this band of it (% of p_set), and drives again beyond twice the band. 0 = off.
+  double clamp_rest_band_pct = 0.0;
   std::vector<int> nozzles_per_section{3, 3, 3, 3};
   double target_rate_lpha = 200.0;   // at start-up
   bool spray_on_at_start = true;
@@ -59,6 +73,8 @@ struct CycleResult {
   double valve_cmd_v = 0;
   bool valve_enabled = false;
   bool controlling = false;          // the law ran this cycle
+  bool compensating = false;         // a section-change move owned the valve this cycle
+  bool clamp_resting = false;        // set point clamped and the valve resting at it
   uint32_t sections_cmd_mask = 0;
   control::SetpointStatus setpoint_status = control::SetpointStatus::NoSpeed;
   control::ControlDiagnostics diag{};
@@ -71,6 +87,12 @@ struct GainTrace {
   uint64_t changes = 0;   // of those, cycles whose kp, ti or td differs from the previous one
   double kp_min = 0, kp_max = 0, ti_min_s = 0, ti_max_s = 0, td_min_s = 0, td_max_s = 0;
 };
+
+// Builds the actuator ControlLoopConfig::actuator names. Throws std::invalid_argument.
+std::unique_ptr<control::Actuator> make_actuator(const ControlLoopConfig& config);
+// Builds the section-change compensator, or nullptr when it is disabled. Throws.
+std::unique_ptr<control::SectionChangeCompensator> make_section_compensator(
+    const ControlLoopConfig& config);
 
 class ControlLoop {
  public:
@@ -105,6 +127,10 @@ class ControlLoop {
   void trace_gains(const control::ControlDiagnostics& d) noexcept;
   void fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept;
   uint32_t valid_sections_mask() const noexcept;
+  // Sets the section mask to command: the operator's, or the one before it while a
+  // section-change move holds it back. Starts or re-plans the compensation on a new request.
+  void schedule_sections(uint32_t wanted, bool law_may_run, double p_set, int64_t now) noexcept;
+  bool clamp_rest(const control::SetpointResult& sp, double p_set, double p_filt) noexcept;
 
   ControlLoopConfig cfg_;
   ControllerBank& laws_;
@@ -114,8 +140,8 @@ class ControlLoop {
   control::PressureFilterChain filter_;
   control::SpeedFilter speed_filter_;
   control::SetpointCalculator setpoint_;
-  control::MotorVoltageShaper motor_;
-  control::TimeProportioningShaper tp_;
+  std::unique_ptr<control::Actuator> actuator_;
+  std::unique_ptr<control::SectionChangeCompensator> compensator_;
   double dt_s_;
   OperatorState op_{};
   CycleResult last_{};
@@ -125,13 +151,17 @@ class ControlLoop {
   bool have_speed_ = false;
   int64_t speed_stamp_ns_ = -1;  // timestamp of the last speed frame fed to the filter
   double p_set_held_ = 0.0;
-  double u_applied_prev_ = 0.0;      // in the law's unit (V, or aperture %)
-  bool was_controlling_ = false;
+  bool was_controlling_ = false;     // the law ran last cycle (else it restarts bumplessly)
+  uint32_t sections_cmd_ = 0;        // what the section valves are commanded
+  uint32_t sections_wanted_ = 0;     // the latest request the compensation works toward
+  bool compensating_ = false;
+  bool clamp_resting_ = false;
   double p_true_bar_ = -1.0;
   int64_t telemetry_period_ns_, status_period_ns_;
   int64_t next_telemetry_ns_ = 0, next_status_ns_ = 0;
   uint32_t last_status_faults_ = 0;
   SupervisorState last_status_state_ = SupervisorState::Starting;
+  control::SetpointStatus last_status_setpoint_ = control::SetpointStatus::NoSpeed;
   CommandResult last_command_{};
   bool command_changed_ = false;
   uint64_t telemetry_dropped_ = 0;

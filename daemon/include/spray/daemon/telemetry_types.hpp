@@ -68,6 +68,10 @@ struct StatusSnapshot {
   bool spray_on = false, manual_pressure = false;
   ShortName controller{};
   CommandResult last_command{};
+  // Whether the target rate is held (control::SetpointStatus: 0 ok, 1 below the nozzle window,
+  // 2 above it, 3 no speed) and the ground-speed range in which it would be.
+  uint8_t setpoint_status = 0;
+  double hold_speed_min_mps = 0, hold_speed_max_mps = 0;
 };
 
 }  // namespace spray::daemon

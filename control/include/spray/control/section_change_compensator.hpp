@@ -1,0 +1,120 @@
+#pragma once
+// Section-change compensation, shared by every law. With a constant-flow pump, closing sections
+// at a fixed return-valve position sends the closed nozzles' flow through the rest (rigs.md
+// "Section valves and the pressure jump"): +21 % at 3 bar for one section of four, the check
+// valve at 5.9 bar. A reactive law sees the jump only after it happened and then waits out the
+// valve's 0.1–0.2 s delay. The daemon commands the section valves itself, so it knows each change
+// before the plant does. On a change it
+//   1. plans with the valve's map at both nozzle counts (ValvePositionModel): the position x_to
+//      that holds p_set with the new nozzles and, for instant section valves, the split x_mid at
+//      which the deviation just before and just after the switch are equal (the rigs.md floor),
+//      kept so that neither side exceeds the ceiling (near the top of the window the split leans
+//      away from the over-pressure limits);
+//   2. drives the valve toward x_to at once and holds the section command back by a bounded lead:
+//      the identified delay of that direction plus the travel to x_mid. Section valves that take
+//      section_switch_s to open or close are followed instead: the valve tracks the position
+//      that holds p_set at the ramping nozzle count, one delay ahead;
+//   3. ends once the move has reached the sensor, so the loop hands back to the law bumplessly.
+// Pure: no clock (times are passed in), no allocation after construction.
+#include <cstdint>
+#include <memory>
+
+#include "spray/control/static_map_feedforward.hpp"
+#include "spray/control/valve_map.hpp"
+
+namespace spray::control {
+
+// Valve position (Rig A: angle °, Rig B: aperture %) ↔ boom pressure with n nozzles open.
+class ValvePositionModel {
+ public:
+  virtual ~ValvePositionModel() = default;
+  virtual double position_for(double p_bar, double open_nozzles) const noexcept = 0;
+  virtual double pressure_at(double position, double open_nozzles) const noexcept = 0;
+};
+
+// Rig A: 002's map (eq. 1) at the nominal nozzle count, moved to n nozzles by the rigs.md balance.
+class AngleMapModel final : public ValvePositionModel {
+ public:
+  AngleMapModel(const ValveMapParams& map, const SectionBalanceParams& balance);  // throws
+  double position_for(double p_bar, double open_nozzles) const noexcept override;
+  double pressure_at(double x_deg, double open_nozzles) const noexcept override;
+
+ private:
+  ValveMap map_;
+  SectionBalance balance_;
+};
+
+// Rig B: the identified static aperture map (000 Table 2), with the same balance.
+class ApertureMapModel final : public ValvePositionModel {
+ public:
+  ApertureMapModel(StaticMapFeedforwardParams map, const SectionBalanceParams& balance);  // throws
+  double position_for(double p_bar, double open_nozzles) const noexcept override;
+  double pressure_at(double aperture_pct, double open_nozzles) const noexcept override;
+
+ private:
+  StaticMapFeedforward map_;
+  SectionBalance balance_;
+};
+
+struct SectionCompensationParams {
+  bool enabled = true;
+  double max_lead_s = 0.4;         // longest the section command may be held back for the valve
+  double ceiling_bar = 6.4;        // no planned pressure above this (below the supervisor's soft limit)
+  double section_switch_s = 0.0;   // the boom's section valves: command to fully open/closed
+  double delay_raise_s = 0.1;      // identified delay, valve moving to raise the pressure
+  double delay_lower_s = 0.2;      //   ... to lower it
+  double handback_s = 0.03;        // after the move reached the sensor, before the law resumes
+};
+
+// What a plan decided; kept for telemetry and tests.
+struct SectionChangePlan {
+  double t_request_s = 0.0;
+  double n_from = 0.0, n_to = 0.0;
+  double p_set_bar = 0.0;
+  double x_from = 0.0, x_mid = 0.0, x_to = 0.0;
+  double lead_s = 0.0;          // section command after the request
+  double handback_at_s = 0.0;   // the law resumes
+  // Pressure the model predicts at the switch on either side (instant section valves).
+  double p_before_switch_bar = 0.0, p_after_switch_bar = 0.0;
+};
+
+struct CompensationStep {
+  bool active = false;            // the compensator owns the valve this cycle
+  bool switch_sections = false;   // the new section mask is to be commanded (from now on)
+  double position_target = 0.0;   // where the valve is to be driven (Feedforward)
+};
+
+class SectionChangeCompensator {
+ public:
+  // Throws std::invalid_argument naming the parameter.
+  SectionChangeCompensator(const SectionCompensationParams& params,
+                           std::unique_ptr<ValvePositionModel> model);
+
+  // Plans a change requested at t_s from n_from to n_to open nozzles holding p_set (the law is
+  // holding it now), with the valve's position estimate x_now (any origin: moves are relative),
+  // moving at rate (position units/s), raise_sign = +1 if a growing position raises the
+  // pressure. Returns false (no plan: the sections switch at once and the law handles it) when
+  // disabled, on a non-finite input, when either side has no nozzle open, or when the map says
+  // the valve need not move.
+  bool begin(double t_s, double n_from, double n_to, double p_set_bar, double x_now,
+             double rate, int raise_sign) noexcept;
+  CompensationStep step(double t_s) noexcept;
+  void cancel() noexcept { active_ = false; }
+  bool active() const noexcept { return active_; }
+  const SectionChangePlan& plan() const noexcept { return plan_; }
+  const SectionCompensationParams& params() const noexcept { return p_; }
+  const ValvePositionModel& model() const noexcept { return *model_; }
+
+ private:
+  // Position that holds p_set with the nozzle count of the section ramp at τ after the command.
+  double ramp_target(double tau_s) const noexcept;
+
+  SectionCompensationParams p_;
+  std::unique_ptr<ValvePositionModel> model_;
+  SectionChangePlan plan_{};
+  double delay_s_ = 0.0;      // of the move's direction
+  double offset_ = 0.0;       // valve position − model position at the start
+  bool active_ = false;
+};
+
+}  // namespace spray::control

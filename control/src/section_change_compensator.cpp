@@ -1,0 +1,166 @@
+#include "spray/control/section_change_compensator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace spray::control {
+namespace {
+
+// Root of f on [a, b] by bisection (f continuous, signs differ at the ends); 48 halvings resolve
+// any valve position to far below a millidegree. Falls back to the end nearer a root.
+template <typename F>
+double bisect(F f, double a, double b) noexcept {
+  double fa = f(a);
+  const double fb = f(b);
+  if (!(fa * fb <= 0.0)) return std::fabs(fa) <= std::fabs(fb) ? a : b;
+  for (int i = 0; i < 48; ++i) {
+    const double m = 0.5 * (a + b);
+    const double fm = f(m);
+    if ((fm <= 0.0) == (fa <= 0.0)) {
+      a = m;
+      fa = fm;
+    } else {
+      b = m;
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+}  // namespace
+
+AngleMapModel::AngleMapModel(const ValveMapParams& map, const SectionBalanceParams& balance)
+    : map_(map), balance_(balance) {}
+
+double AngleMapModel::position_for(double p_bar, double n) const noexcept {
+  return map_.angle_deg(balance_.nominal_pressure_bar(std::max(p_bar, 0.0), n));
+}
+
+double AngleMapModel::pressure_at(double x_deg, double n) const noexcept {
+  return balance_.pressure_bar(map_.pressure_bar(x_deg), n);
+}
+
+ApertureMapModel::ApertureMapModel(StaticMapFeedforwardParams map, const SectionBalanceParams& balance)
+    : map_(std::move(map)), balance_(balance) {
+  if (!map_.enabled()) throw std::invalid_argument("section_compensation: the aperture map is empty");
+}
+
+double ApertureMapModel::position_for(double p_bar, double n) const noexcept {
+  return map_.aperture_pct(balance_.nominal_pressure_bar(std::max(p_bar, 0.0), n));
+}
+
+double ApertureMapModel::pressure_at(double aperture_pct, double n) const noexcept {
+  return balance_.pressure_bar(map_.pressure_bar(aperture_pct), n);
+}
+
+SectionChangeCompensator::SectionChangeCompensator(const SectionCompensationParams& p,
+                                                   std::unique_ptr<ValvePositionModel> model)
+    : p_(p), model_(std::move(model)) {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("section_compensation.") + what);
+  };
+  require(model_ != nullptr, "needs a valve model");
+  require(std::isfinite(p.max_lead_s) && p.max_lead_s >= 0.0 && p.max_lead_s <= 2.0,
+          "max_lead_s must be in [0, 2]");
+  require(std::isfinite(p.ceiling_bar) && p.ceiling_bar > 0.0, "ceiling_bar must be > 0");
+  require(std::isfinite(p.section_switch_s) && p.section_switch_s >= 0.0 && p.section_switch_s <= 5.0,
+          "section_switch_s must be in [0, 5]");
+  require(std::isfinite(p.delay_raise_s) && p.delay_raise_s >= 0.0, "delay_raise_s must be >= 0");
+  require(std::isfinite(p.delay_lower_s) && p.delay_lower_s >= 0.0, "delay_lower_s must be >= 0");
+  require(std::isfinite(p.handback_s) && p.handback_s >= 0.0, "handback_s must be >= 0");
+}
+
+bool SectionChangeCompensator::begin(double t, double n_from, double n_to, double p_set,
+                                     double x_now, double rate, int raise_sign) noexcept {
+  active_ = false;
+  if (!p_.enabled || !(n_from > 0.0) || !(n_to > 0.0) || n_from == n_to || !(p_set > 0.0) ||
+      !std::isfinite(t) || !std::isfinite(x_now) || !(rate > 0.0) || !std::isfinite(rate))
+    return false;
+  // The plan is made in the model's coordinates and applied as moves relative to where the valve
+  // is now: an offset between the map and the rig (wear, a rig that is not its model, Rig B's
+  // hysteresis) does not matter, only the map's slope between the two nozzle counts.
+  const ValvePositionModel& m = *model_;
+  const double xm_from = m.position_for(p_set, n_from);
+  const double xm_to = m.position_for(p_set, n_to);
+  const double dx = xm_to - xm_from;
+  if (!std::isfinite(dx) || std::fabs(dx) < 1e-6) return false;  // nothing for the valve to do
+  const int dir = dx > 0.0 ? 1 : -1;
+  delay_s_ = dir * raise_sign > 0 ? p_.delay_raise_s : p_.delay_lower_s;
+
+  SectionChangePlan& pl = plan_;
+  pl = SectionChangePlan{};
+  pl.t_request_s = t;
+  pl.n_from = n_from;
+  pl.n_to = n_to;
+  pl.p_set_bar = p_set;
+  offset_ = x_now - xm_from;
+  pl.x_from = x_now;
+  pl.x_to = x_now + dx;
+  pl.x_mid = x_now;
+  const double travel_s = std::fabs(dx) / rate;
+  const auto p_from = [&](double xm) { return m.pressure_at(xm, n_from); };
+  const auto p_to = [&](double xm) { return m.pressure_at(xm, n_to); };
+
+  if (p_.section_switch_s <= 0.0) {
+    // Instant section valves: the split with equal deviations either side of the switch,
+    // p_from(x) − p_set = p_set − p_to(x).
+    double xm_mid = bisect([&](double x) { return p_from(x) + p_to(x) - 2.0 * p_set; }, xm_from, xm_to);
+    // Neither side above the ceiling: slide the split toward the end that keeps it.
+    const double ceiling = std::max(p_.ceiling_bar, p_set);
+    const auto excess = [&](double x) { return std::max(p_from(x), p_to(x)) - ceiling; };
+    if (excess(xm_mid) > 0.0) {
+      const double safe_end = excess(xm_from) <= excess(xm_to) ? xm_from : xm_to;
+      xm_mid = excess(safe_end) <= 0.0 ? bisect(excess, xm_mid, safe_end) : safe_end;
+    }
+    pl.x_mid = offset_ + xm_mid;
+    pl.lead_s = std::min(p_.max_lead_s, delay_s_ + std::fabs(xm_mid - xm_from) / rate);
+  } else {
+    // Ramping section valves: the valve follows them one delay ahead. A ramp faster than the
+    // valve can follow starts the valve earlier by half the shortfall.
+    const double shortfall_s = std::max(0.0, travel_s - p_.section_switch_s);
+    pl.lead_s = std::min(p_.max_lead_s, delay_s_ + 0.5 * shortfall_s);
+  }
+  // Where the valve is as the sensor sees it (one delay late) at the switch.
+  const double seen_at_switch_s = std::clamp(pl.lead_s - delay_s_, 0.0, travel_s);
+  const double xm_switch = xm_from + dir * rate * seen_at_switch_s;
+  pl.p_before_switch_bar = p_from(xm_switch);
+  pl.p_after_switch_bar = p_to(xm_switch);
+  pl.handback_at_s =
+      t + std::max(pl.lead_s + p_.section_switch_s, delay_s_ + travel_s) + p_.handback_s;
+  active_ = true;
+  return true;
+}
+
+double SectionChangeCompensator::ramp_target(double tau_s) const noexcept {
+  const double f = p_.section_switch_s > 0.0 ? std::clamp(tau_s / p_.section_switch_s, 0.0, 1.0) : 1.0;
+  return offset_ + model_->position_for(plan_.p_set_bar, plan_.n_from + (plan_.n_to - plan_.n_from) * f);
+}
+
+CompensationStep SectionChangeCompensator::step(double t) noexcept {
+  CompensationStep s{};
+  if (!active_) return s;
+  const double tau = t - plan_.t_request_s;
+  s.switch_sections = tau >= plan_.lead_s;
+  if (t >= plan_.handback_at_s) {
+    active_ = false;
+    s.switch_sections = true;
+    return s;
+  }
+  s.active = true;
+  if (p_.section_switch_s <= 0.0) {
+    s.position_target = plan_.x_to;
+  } else {
+    // The valve's own schedule: from max(0, lead − delay) for the ramp's length (shorter when
+    // the lead was capped below the delay), so the sensor sees it as the nozzles ramp.
+    const double start = std::max(0.0, plan_.lead_s - delay_s_);
+    const double end = plan_.lead_s - delay_s_ + p_.section_switch_s;
+    s.position_target = end > start
+        ? ramp_target(p_.section_switch_s * std::clamp((tau - start) / (end - start), 0.0, 1.0))
+        : plan_.x_to;
+  }
+  return s;
+}
+
+}  // namespace spray::control
