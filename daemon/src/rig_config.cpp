@@ -521,6 +521,12 @@ void read_sim(const ConfigView& root, RigConfig& c) {
   boom.nozzle_q_ref_lpm = control::make_nozzle_model(c.loop.setpoint.nozzle_size).q_ref_lpm;
   boom.nozzle_p_ref_bar = 3.0;
   boom.nozzle_spacing_m = c.loop.setpoint.spacing_m;
+  // Section valves' switching time (rigs.md, 0 = instant), and the threshold the report's actuator
+  // figures count the motor as driven above: the daemon's dead zone c0 ([controller.smc2] c0_v)
+  // for a motor valve; every pulse of a time-proportioning valve.
+  boom.section_switch_s = v.get_or<double>("section_switch_s", 0.0, {0, 10});
+  s.actuator_driven_threshold_v =
+      c.loop.actuator == ActuatorKind::MotorVoltage ? c.controllers.smc2.observer.c0_v : 0.0;
   s.rig_a.boom = boom;
   s.rig_b.boom = boom;
   if (auto t = v.optional_table("rig_a")) read_rig_a(*t, s.rig_a);

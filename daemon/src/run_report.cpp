@@ -1,6 +1,7 @@
 #include "spray/daemon/run_report.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -10,6 +11,10 @@ namespace {
 
 nlohmann::json opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
 }  // namespace
@@ -37,7 +42,35 @@ nlohmann::json control_json(const sim::MetricsReport& m) {
                      {"to_bar", s.to_bar},
                      {"settling_s", opt(s.settling_time_s)},
                      {"overshoot_pct", s.overshoot_pct},
-                     {"steady_state_error_pct", s.steady_state_error_pct}});
+                     {"steady_state_error_pct", s.steady_state_error_pct},
+                     {"reversals_per_s_last_2s", finite_or_null(s.reversals_per_s_last_2s)}});
+  }
+  // Section changes against the operator's request (benchmarks.md "section change").
+  nlohmann::json sections = nlohmann::json::array();
+  for (const auto& c : m.sections) {
+    sections.push_back({{"t_s", c.t_s},
+                        {"from_mask", c.from_mask},
+                        {"to_mask", c.to_mask},
+                        {"speed_mps", c.speed_mps},
+                        {"peak_deviation_pct", c.peak_deviation_pct},
+                        {"recovery_s", opt(c.recovery_s)},
+                        {"switch_offset_m", opt(c.switch_offset_m)},
+                        {"switch_delay_s", opt(c.switch_delay_s)}});
+  }
+  // Actuator activity at the loop rate (benchmarks.md): reversals per second of spraying, total
+  // variation and valve travel per second of the run; the travel is named by its unit (Rig A:
+  // angle, Rig B: aperture).
+  const auto& a = m.actuator;
+  nlohmann::json actuator = nullptr;
+  if (a.recorded) {
+    actuator = {{"duration_s", a.duration_s},
+                {"spraying_s", a.spraying_s},
+                {"reversals", a.reversals},
+                {"reversals_per_s", a.reversals_per_s},
+                {"total_variation_v_per_s", a.total_variation_v_per_s}};
+    actuator[a.position_unit == sim::PositionUnit::Degrees ? "valve_travel_deg_per_s"
+                                                           : "valve_travel_pct_per_s"] =
+        opt(a.valve_travel_per_s);
   }
   return {{"iae_bar_s", m.iae_bar_s},
           {"l2_bar", m.l2_bar},
@@ -47,7 +80,9 @@ nlohmann::json control_json(const sim::MetricsReport& m) {
           {"target_volume_l", m.target_volume_l},
           {"sprayed_distance_m", m.sprayed_distance_m},
           {"samples", m.samples},
-          {"steps", steps}};
+          {"steps", steps},
+          {"sections", sections},
+          {"actuator", actuator}};
 }
 
 nlohmann::json make_run_report(const RunDescription& d, const RunResult& r,

@@ -27,6 +27,9 @@ void validate_boom(const BoomLayout& boom, std::string_view who) {
   if (!(boom.nozzle_spacing_m > 0.0) || !std::isfinite(boom.nozzle_spacing_m)) {
     throw std::invalid_argument(w + ".boom.nozzle_spacing_m must be positive");
   }
+  if (!(boom.section_switch_s >= 0.0) || !std::isfinite(boom.section_switch_s)) {
+    throw std::invalid_argument(w + ".boom.section_switch_s must be finite and >= 0");
+  }
 }
 
 int total_nozzles(const BoomLayout& boom) noexcept {

@@ -24,13 +24,13 @@ double rig_a_angle_for_pressure_deg(const RigAParams& p, double p_bar) noexcept 
   return (p.beta_sqrt_pa - p.gamma_deg * s) / (s - p.alpha_sqrt_pa_per_deg);  // 002 §4
 }
 
-double rig_a_section_pressure_bar(const RigAParams& p, double x_deg, int open_nozzles) noexcept {
+double rig_a_section_pressure_bar(const RigAParams& p, double x_deg, double open_nozzles) noexcept {
   const double s0 = rig_a_map_sqrt_pa(p, x_deg);
   if (!std::isfinite(s0)) return p.p_max_bar;
   if (!(s0 > 0.0)) return 0.0;  // return wide open: no pressure builds, whatever n
   const double k_n = p.boom.nozzle_q_ref_lpm / std::sqrt(p.boom.nozzle_p_ref_bar * kPaPerBar);
   const double c_v = p.pump_flow_lpm / s0 - p.nominal_nozzles * k_n;  // rigs.md balance at n0
-  const double conductance = c_v + std::max(0, open_nozzles) * k_n;
+  const double conductance = c_v + std::max(0.0, open_nozzles) * k_n;
   if (!(conductance > 0.0)) return p.p_max_bar;  // nothing can take the pump flow: check valve
   const double s = p.pump_flow_lpm / conductance;
   return std::min(p.p_max_bar, s * s / kPaPerBar);  // check valve, 002 §2

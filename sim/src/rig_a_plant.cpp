@@ -26,8 +26,8 @@ RigAPlant::RigAPlant(const RigAParams& params, std::uint64_t seed)
       noise_(params_.noise, seed),
       x_history_(std::max({params_.delay_up_s, params_.delay_down_s, params_.history_min_dt_s}),
                  params_.history_min_dt_s, 0.0, params_.initial_angle_deg),
-      h_s_(params_.delay_up_s) {
-  n_open_ = open_nozzles(params_.boom, sections_);
+      h_s_(params_.delay_up_s),
+      valves_(params_.boom) {
   reset_to_angle(params_.initial_angle_deg);
 }
 
@@ -44,10 +44,7 @@ void RigAPlant::reset_to_pressure(double p_bar) noexcept {
   reset_to_angle(x);
 }
 
-void RigAPlant::set_sections(SectionMask open) noexcept {
-  sections_ = open & all_sections_mask(section_count());
-  n_open_ = open_nozzles(params_.boom, sections_);
-}
+void RigAPlant::set_sections(SectionMask open) noexcept { valves_.command(open); }
 
 int RigAPlant::section_count() const noexcept {
   return static_cast<int>(params_.boom.nozzles_per_section.size());
@@ -57,7 +54,7 @@ double RigAPlant::nozzle_flow_lpm() const noexcept {
   return spray::sim::nozzle_flow_lpm(params_.boom, p_true_bar_);
 }
 
-double RigAPlant::flow_lpm() const noexcept { return n_open_ * nozzle_flow_lpm(); }
+double RigAPlant::flow_lpm() const noexcept { return valves_.effective_nozzles() * nozzle_flow_lpm(); }
 
 StepStatus RigAPlant::step(double u_v, double dt_s) noexcept {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return StepStatus::InvalidInput;
@@ -78,6 +75,7 @@ StepStatus RigAPlant::step(double u_v, double dt_s) noexcept {
   }
   x_deg_ = std::clamp(x_deg_ + params_.k_m_deg_per_v_s * fd * dt_s, params_.angle_min_deg,
                       params_.angle_max_deg);  // 002 eq. (1), explicit Euler (ẋ is piecewise constant)
+  valves_.step(dt_s);
   t_s_ += dt_s;
   x_history_.push(t_s_, x_deg_);
   update_outputs(dt_s);
@@ -86,7 +84,7 @@ StepStatus RigAPlant::step(double u_v, double dt_s) noexcept {
 
 void RigAPlant::update_outputs(double dt_s) noexcept {
   x_delayed_deg_ = x_history_.value_at(t_s_ - h_s_);  // 002 eq. (1): output sees x(t − h)
-  const double p_static = rig_a_section_pressure_bar(params_, x_delayed_deg_, n_open_);
+  const double p_static = rig_a_section_pressure_bar(params_, x_delayed_deg_, valves_.effective_nozzles());
   if (params_.hose_tau_s > 0.0 && dt_s > 0.0) {
     const double a = 1.0 - std::exp(-dt_s / params_.hose_tau_s);  // exact first-order step
     p_true_bar_ += a * (p_static - p_true_bar_);

@@ -20,8 +20,8 @@ RigBPlant::RigBPlant(const RigBParams& params, std::uint64_t seed)
       map_(params_),  // validates
       noise_(params_.noise, seed),
       target_history_(std::max(longest_delay_s(map_), params_.history_min_dt_s),
-                      params_.history_min_dt_s, 0.0, 0.0) {
-  n_open_ = open_nozzles(params_.boom, sections_);
+                      params_.history_min_dt_s, 0.0, 0.0),
+      valves_(params_.boom) {
   reset_to_aperture(params_.initial_aperture_pct, params_.initial_motion_opening);
 }
 
@@ -52,10 +52,9 @@ void RigBPlant::reset_to_pressure(double p_bar, bool opening) noexcept {
   reset_to_aperture(best_a, opening);
 }
 
-void RigBPlant::set_sections(SectionMask open) noexcept {
-  sections_ = open & all_sections_mask(section_count());
-  n_open_ = open_nozzles(params_.boom, sections_);
-}
+// The valve map (Table 2) is taken as independent of the section count: the sections change
+// only the applied volume here.
+void RigBPlant::set_sections(SectionMask open) noexcept { valves_.command(open); }
 
 int RigBPlant::section_count() const noexcept {
   return static_cast<int>(params_.boom.nozzles_per_section.size());
@@ -65,7 +64,7 @@ double RigBPlant::nozzle_flow_lpm() const noexcept {
   return spray::sim::nozzle_flow_lpm(params_.boom, p_true_bar_);
 }
 
-double RigBPlant::flow_lpm() const noexcept { return n_open_ * nozzle_flow_lpm(); }
+double RigBPlant::flow_lpm() const noexcept { return valves_.effective_nozzles() * nozzle_flow_lpm(); }
 
 StepStatus RigBPlant::step(double u_v, double dt_s) noexcept {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return StepStatus::InvalidInput;
@@ -97,6 +96,7 @@ StepStatus RigBPlant::step(double u_v, double dt_s) noexcept {
     }
   }
 
+  valves_.step(dt_s);
   t_s_ += dt_s;
   target_history_.push(t_s_, p_static_bar_);
   // FOPDT at the present operating point (000 Table 2): dead time on the static target, then τ.

@@ -102,7 +102,7 @@ TEST(MetricsRecorder, SmallChangesAndMissingSetPointsDoNotMakeSteps) {
   EXPECT_NEAR(r.iae_bar_s, 0.005 * (16.0 + 64.0 - 25.0), 1e-3);
 }
 
-MetricsSample dose_sample(double t, double q_lpm, int nozzles) {
+MetricsSample dose_sample(double t, double q_lpm, double nozzles) {
   MetricsSample s;
   s.t_s = t;
   s.p_set_bar = 3.0;
@@ -152,6 +152,115 @@ TEST(MetricsRecorder, SprayingOffOrStandingStillCounts) {
   EXPECT_NEAR(*r.dose_error_pct, 100.0, 0.1);
   EXPECT_NEAR(*r.on_rate_distance_pct, 100.0, 1e-9);
   EXPECT_NEAR(r.sprayed_distance_m, 2.0, 1e-9);
+}
+
+// benchmarks.md "actuator reversals" / "total variation": driven = |u| > c0; a reversal is a driven
+// cycle of the other sign than the last driven one, however long the rest in between.
+TEST(MetricsRecorder, ActuatorReversalsTotalVariationAndTravel) {
+  MetricsOptions o;
+  o.actuator_driven_threshold_v = 2.72;
+  MetricsRecorder rec(4.0, kDt, o);
+  // 0–2 s: +4 V / −4 V alternating every 10 ms (100 reversals/s), 2–4 s: ±2 V chatter inside the
+  // dead zone (not driven, so no reversal, but total variation), then one reversal at 3.5 s.
+  for (int i = 1; i <= 4000; ++i) {
+    const double t = i * kDt;
+    MetricsSample s = dose_sample(t, 1.2, 12);
+    s.p_set_bar = t < 2.0 ? 3.0 : 4.0;  // two steps, for the windowed figure
+    if (i <= 2000) {
+      s.actuator_u_v = ((i - 1) / 10) % 2 ? -4.0 : 4.0;
+    } else if (i == 3500) {
+      s.actuator_u_v = 5.0;  // the last driven sign was −4 V (i = 2000): a reversal
+    } else {
+      s.actuator_u_v = i % 2 ? 2.0 : -2.0;
+    }
+    s.actuator_position = 70.0 + 0.001 * (i % 2);
+    rec.record(s);
+  }
+  const MetricsReport r = rec.report();
+  ASSERT_TRUE(r.actuator.recorded);
+  EXPECT_NEAR(r.actuator.spraying_s, 4.0, 1e-9);
+  EXPECT_EQ(r.actuator.reversals, 199U + 1U);
+  EXPECT_NEAR(r.actuator.reversals_per_s, 200.0 / 4.0, 1e-9);
+  // 0–2 s: 199 jumps of 8 V; at 2.001 s −4 → 2 (6 V); 2–4 s: 4 V per cycle except around 3.5 s.
+  const double tv = 199 * 8.0 + 6.0 + 4.0 * 1997 + 3.0 + 3.0;
+  EXPECT_NEAR(r.actuator.total_variation_v_per_s, tv / 4.0, 1e-6);
+  ASSERT_TRUE(r.actuator.valve_travel_per_s.has_value());
+  EXPECT_NEAR(*r.actuator.valve_travel_per_s, 3999 * 0.001 / 4.0, 1e-6);
+  ASSERT_EQ(r.steps.size(), 2U);
+  EXPECT_NEAR(r.steps[0].reversals_per_s_last_2s, 199.0 / 2.0, 0.6);
+  EXPECT_NEAR(r.steps[1].reversals_per_s_last_2s, 1.0 / 2.0, 0.01);
+}
+
+// Reversals count while spraying, per second of spraying; total variation over the whole run.
+TEST(MetricsRecorder, ReversalsOnlyWhileSprayingTotalVariationOverTheRun) {
+  MetricsOptions o;
+  o.actuator_driven_threshold_v = 1.0;
+  MetricsRecorder rec(2.0, kDt, o);
+  for (int i = 1; i <= 2000; ++i) {
+    MetricsSample s = dose_sample(i * kDt, 1.2, 12);
+    s.spraying = i > 1000;
+    s.actuator_u_v = i % 2 ? 3.0 : -3.0;  // 6 V steps, a reversal every cycle
+    rec.record(s);
+  }
+  const MetricsReport r = rec.report();
+  EXPECT_NEAR(r.actuator.duration_s, 2.0, 1e-9);
+  EXPECT_NEAR(r.actuator.spraying_s, 1.0, 1e-9);
+  EXPECT_EQ(r.actuator.reversals, 1000U);
+  EXPECT_NEAR(r.actuator.reversals_per_s, 1000.0, 1e-6);
+  EXPECT_NEAR(r.actuator.total_variation_v_per_s, 1999 * 6.0 / 2.0, 1e-6);
+  EXPECT_FALSE(r.actuator.valve_travel_per_s.has_value());  // no position recorded
+}
+
+TEST(MetricsRecorder, NoActuatorNoActuatorFigures) {
+  MetricsRecorder rec(1.0, kDt);
+  for (int i = 1; i <= 1000; ++i) rec.record(dose_sample(i * kDt, 1.2, 12));
+  const MetricsReport r = rec.report();
+  EXPECT_FALSE(r.actuator.recorded);
+  EXPECT_TRUE(std::isnan(r.steps.at(0).reversals_per_s_last_2s));
+}
+
+// benchmarks.md "section change": peak |p − p_set|/p_set over [request − 0.5 s, request + 1.5 s],
+// recovery = back within ±5 % for good, and how late the valves were commanded, in metres.
+TEST(MetricsRecorder, SectionChangeFigures) {
+  MetricsOptions o;
+  o.section_requests = {{0.0, 0b1111}, {2.0, 0b0001}, {5.0, 0b1111}, {8.0, 0b1111}, {8.5, 0b0011}};
+  MetricsRecorder rec(10.0, kDt, o);
+  for (int i = 1; i <= 10000; ++i) {
+    const double t = i * kDt;
+    MetricsSample s = dose_sample(t, 1.2, 12);
+    // Change 1 (2 s): commanded 0.1 s late; +40 % from 2.1 to 2.3 s, then +4 % (inside ±5 %).
+    // A −6 % dip 0.4 s *before* the request counts toward the peak, not the recovery.
+    // Change 2 (5 s): commanded at once; +10 % for 0.2 s. Change 3 (8.5 s): the run's end
+    // leaves p outside the band.
+    s.sections_commanded = t < 2.1 ? 0b1111 : t < 5.0 ? 0b0001 : t < 8.5 ? 0b1111 : 0b0011;
+    double p = 3.0;
+    if (t > 1.6 && t <= 1.7) p = 3.0 * 0.94;
+    if (t > 2.1 && t <= 2.3) p = 3.0 * 1.4;
+    if (t > 2.3 && t <= 3.0) p = 3.0 * 1.04;
+    if (t > 5.0 && t <= 5.2) p = 3.3;
+    if (t > 9.5) p = 3.6;
+    s.p_true_bar = p;
+    rec.record(s);
+  }
+  const MetricsReport r = rec.report();
+  ASSERT_EQ(r.sections.size(), 3U);  // 8.0 s repeats the mask: not a change
+  const auto& a = r.sections[0];
+  EXPECT_DOUBLE_EQ(a.t_s, 2.0);
+  EXPECT_EQ(a.from_mask, 0b1111U);
+  EXPECT_EQ(a.to_mask, 0b0001U);
+  EXPECT_NEAR(a.peak_deviation_pct, 40.0, 1e-9);
+  ASSERT_TRUE(a.recovery_s.has_value());
+  EXPECT_NEAR(*a.recovery_s, 0.301, 1.5e-3);  // ± one sample of rounding in t = i·dt
+  ASSERT_TRUE(a.switch_offset_m.has_value());
+  EXPECT_NEAR(*a.switch_offset_m, 0.1 * 2.0, 2.5e-3);  // 0.1 s at 2 m/s
+  const auto& b = r.sections[1];
+  EXPECT_NEAR(b.peak_deviation_pct, 10.0, 1e-9);
+  EXPECT_NEAR(*b.recovery_s, 0.201, 1.5e-3);
+  EXPECT_NEAR(*b.switch_offset_m, 0.0, 2.5e-3);
+  const auto& c = r.sections[2];
+  EXPECT_EQ(c.from_mask, 0b1111U);
+  EXPECT_NEAR(c.peak_deviation_pct, 20.0, 1e-9);
+  EXPECT_FALSE(c.recovery_s.has_value());
 }
 
 TEST(MetricsRecorder, RejectsBadSamplesAndTruncatesWithoutAllocating) {

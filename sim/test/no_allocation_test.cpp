@@ -14,7 +14,9 @@ namespace spray::sim {
 namespace {
 
 TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
-  RigAPlant a(RigAParams{}, 1);
+  RigAParams ap;
+  ap.boom.section_switch_s = 0.5;  // the ramping section valves too
+  RigAPlant a(ap, 1);
   RigBPlant b(RigBParams{}, 1);
   VehicleParams vp;
   vp.soil_noise_mps = 0.1;
@@ -26,7 +28,10 @@ TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
   s.pressure_set = {{0.0, 2.0}, {5.0, 4.0}};
   s.sections = {{0.0, 0b1111}, {2.0, 0b0011}};
   const ScenarioPlayer player(s);
-  MetricsRecorder rec(10.0, 1e-3);
+  MetricsOptions mo;
+  mo.actuator_driven_threshold_v = 2.72;
+  mo.section_requests = {{0.0, 0b1111}, {2.0, 0b0011}};
+  MetricsRecorder rec(10.0, 1e-3, mo);
 
   using spray::alloc::HeapAllocationCounter;
   ASSERT_TRUE(HeapAllocationCounter::hooks_linked());
@@ -44,7 +49,10 @@ TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
     m.p_set_bar = sample.p_set_bar;
     m.p_true_bar = a.true_pressure_bar();
     m.spraying = true;
-    m.open_nozzles = a.open_nozzle_count();
+    m.open_nozzles = a.effective_open_nozzles();
+    m.actuator_u_v = 12.0 * ((i / 700) % 2 ? 1.0 : -1.0);
+    m.actuator_position = a.actuator_position();
+    m.sections_commanded = a.sections();
     m.nozzle_flow_lpm = a.nozzle_flow_lpm();
     m.speed_mps = v.true_speed_mps();
     m.target_rate_l_per_ha = 200.0;
@@ -57,6 +65,8 @@ TEST(NoAllocation, PerCycleCallsDoNotAllocate) {
   EXPECT_GT(HeapAllocationCounter::this_thread_allocations(), mark);
   HeapAllocationCounter::untrack_this_thread();
   EXPECT_EQ(report.samples, 10000U);
+  EXPECT_EQ(report.sections.size(), 1U);
+  EXPECT_GT(report.actuator.reversals, 0U);
 }
 
 }  // namespace

@@ -178,6 +178,48 @@ TEST(RigAPlant, SectionsChangeNozzleCountFlowAndPressure) {
   EXPECT_LE(plant.true_pressure_bar(), 7.0);
 }
 
+// rigs.md: sim.section_switch_s ramps the open fraction linearly; the hydraulic balance sees
+// Σ fraction × nozzles, and the end-position feedback changes only at the end of the travel.
+TEST(RigAPlant, SectionValvesRampOverTheSwitchingTime) {
+  RigAParams p = quiet_params();
+  p.boom.section_switch_s = 0.5;
+  RigAPlant plant(p);
+  plant.reset_to_pressure(3.0);
+  const double x = plant.valve_angle_deg();
+  plant.set_sections(0b0001);  // 12 → 3 nozzles
+  EXPECT_EQ(plant.sections(), 0b0001U);
+  EXPECT_EQ(plant.section_feedback(), 0b1111U);
+  run(plant, 0.0, 0.25);
+  EXPECT_NEAR(plant.effective_open_nozzles(), 3.0 + 9.0 * 0.5, 1e-9);
+  EXPECT_EQ(plant.open_nozzle_count(), 12);                // none fully closed yet
+  EXPECT_EQ(plant.section_feedback(), 0b1111U);            // still reads the last end reached
+  EXPECT_NEAR(plant.true_pressure_bar(), rig_a_section_pressure_bar(p, x, 7.5), 1e-9);
+  EXPECT_NEAR(plant.flow_lpm(), 7.5 * plant.nozzle_flow_lpm(), 1e-12);
+  run(plant, 0.0, 0.25 + 1e-6);
+  EXPECT_NEAR(plant.effective_open_nozzles(), 3.0, 1e-9);
+  EXPECT_EQ(plant.section_feedback(), 0b0001U);
+  EXPECT_NEAR(plant.true_pressure_bar(), rig_a_section_pressure_bar(p, x, 3), 1e-9);
+  // Reversed half-way: it goes back from where it is, and the feedback never said "open".
+  plant.set_sections(0b1111);
+  run(plant, 0.0, 0.1);
+  plant.set_sections(0b0001);
+  run(plant, 0.0, 0.05);
+  EXPECT_NEAR(plant.effective_open_nozzles(), 3.0 + 9.0 * 0.1, 1e-6);
+  EXPECT_EQ(plant.section_feedback(), 0b0001U);
+}
+
+TEST(RigAPlant, InstantSectionValvesByDefault) {
+  RigAPlant plant(quiet_params());
+  plant.reset_to_pressure(3.0);
+  plant.set_sections(0b0001);
+  plant.step(0.0, kDt);
+  EXPECT_DOUBLE_EQ(plant.effective_open_nozzles(), 3.0);
+  EXPECT_EQ(plant.section_feedback(), 0b0001U);
+  RigAParams bad = quiet_params();
+  bad.boom.section_switch_s = -0.1;
+  EXPECT_THROW(RigAPlant{bad}, std::invalid_argument);
+}
+
 TEST(RigAPlant, HoseLagSmoothsWhenEnabled) {
   RigAParams p = quiet_params();
   p.hose_tau_s = 0.05;

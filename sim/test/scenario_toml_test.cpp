@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <iterator>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "spray/sim/scenario_player.hpp"
 
@@ -36,10 +38,40 @@ TEST(ScenarioToml, ShippedStepRigB) {
   ASSERT_EQ(s.pressure_set.size(), 5U);
   const double want[] = {7, 12, 9, 14, 7};
   for (std::size_t i = 0; i < 5; ++i) {
-    EXPECT_DOUBLE_EQ(s.pressure_set[i].t_s, 10.0 * static_cast<double>(i));
+    EXPECT_DOUBLE_EQ(s.pressure_set[i].t_s, 20.0 * static_cast<double>(i));  // benchmarks.md: 20 s
     EXPECT_DOUBLE_EQ(s.pressure_set[i].p_bar, want[i]);
   }
-  EXPECT_DOUBLE_EQ(s.duration_s, 50.0);
+  EXPECT_DOUBLE_EQ(s.duration_s, 100.0);
+}
+
+// benchmarks.md scenario 4: 200 L/ha, constant speed, no soil noise, changes 3–4 s apart:
+// 4 → 3 → 2 → 1 open, all on, 4 → 1 at once, all on, the middle two off, all on.
+TEST(ScenarioToml, ShippedSectionsFollowBenchmarks) {
+  for (const auto& [file, mps] : {std::pair{"config/scenarios/sections.toml", 2.0},
+                                  std::pair{"config/scenarios/sections-2.8.toml", 2.8}}) {
+    SCOPED_TRACE(file);
+    const ScenarioPlayer p(load_scenario_file(repo_file(file)));
+    const Scenario& s = p.scenario();
+    EXPECT_EQ(s.rig, "rig-a");
+    EXPECT_EQ(s.set_point, SetPointSource::Rate);
+    EXPECT_DOUBLE_EQ(s.vehicle.soil_noise_mps, 0.0);
+    EXPECT_DOUBLE_EQ(p.at(0.0).speed_mps, mps);
+    EXPECT_DOUBLE_EQ(p.at(s.duration_s).speed_mps, mps);
+    EXPECT_DOUBLE_EQ(p.at(10.0).target_rate_l_per_ha, 200.0);
+    const SectionMask want[] = {0b1111, 0b0111, 0b0011, 0b0001, 0b1111, 0b0001, 0b1111, 0b1001, 0b1111};
+    ASSERT_EQ(s.sections.size(), std::size(want));
+    for (std::size_t i = 0; i < s.sections.size(); ++i) {
+      EXPECT_EQ(s.sections[i].open & 0xFU, want[i]) << "event " << i;
+      if (i > 0) {
+        const double gap = s.sections[i].t_s - s.sections[i - 1].t_s;
+        if (i > 1) {
+          EXPECT_GE(gap, 3.0);
+          EXPECT_LE(gap, 4.0);
+        }
+      }
+    }
+    EXPECT_GE(s.duration_s - s.sections.back().t_s, 3.0);  // the last change has its window
+  }
 }
 
 TEST(ScenarioToml, ShippedFieldPassFollowsBenchmarks) {

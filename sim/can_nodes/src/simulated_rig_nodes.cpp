@@ -144,7 +144,7 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
     f = section_fb_msg_.make_frame();
     const uint32_t fb = faults_.section_stuck_mask >= 0
                             ? static_cast<uint32_t>(faults_.section_stuck_mask)
-                            : (plant_.sections() & section_cmd_);
+                            : plant_.section_feedback();  // end positions (section_valves.hpp)
     can::encode_bits(section_fb_sig_, fb & 0xFFFFu, f);
     send(f);
   }

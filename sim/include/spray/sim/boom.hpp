@@ -18,6 +18,9 @@ struct BoomLayout {
   double nozzle_q_ref_lpm = 1.2;                     // ISO 03 at p_ref (ISO 10625, rigs.md)
   double nozzle_p_ref_bar = 3.0;                     // ISO 10625 reference pressure
   double nozzle_spacing_m = 0.5;                     // rigs.md assumption
+  // Seconds from a section command to fully open or closed, the open fraction ramping linearly
+  // (rigs.md "Section valves and the pressure jump"); 0 = instant, the worst case and the default.
+  double section_switch_s = 0.0;
 };
 
 // Throws std::invalid_argument("<who>.<field>: ...") on an empty/oversized/non-positive layout.

@@ -25,12 +25,19 @@ class Plant {
   // Valve position: angle in degrees (Rig A) or aperture in % (Rig B).
   virtual double actuator_position() const noexcept = 0;
 
-  // Open sections (bits beyond section_count() are ignored); takes effect at the next step().
+  // Command the section valves (bits beyond section_count() are ignored); takes effect at the
+  // next step(), where valves with a switching time (BoomLayout::section_switch_s) start to ramp.
   virtual void set_sections(SectionMask open) noexcept = 0;
-  virtual SectionMask sections() const noexcept = 0;
+  virtual SectionMask sections() const noexcept = 0;  // as commanded
+  // End-position feedback: open once fully open, closed once fully closed, else the last end.
+  virtual SectionMask section_feedback() const noexcept = 0;
   virtual int section_count() const noexcept = 0;
+  // Nozzles of the sections that are not fully closed.
   virtual int open_nozzle_count() const noexcept = 0;
-  // Flow of one open nozzle, and of all open nozzles, at the true pressure.
+  // Σ open fraction × nozzles: what the hydraulics and the applied volume see.
+  virtual double effective_open_nozzles() const noexcept = 0;
+  // Flow of one fully open nozzle, and of all nozzles (weighted by open fraction), at the true
+  // pressure.
   virtual double nozzle_flow_lpm() const noexcept = 0;
   virtual double flow_lpm() const noexcept = 0;
   virtual const BoomLayout& boom() const noexcept = 0;

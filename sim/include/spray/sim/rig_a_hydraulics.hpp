@@ -17,7 +17,8 @@ double rig_a_angle_for_pressure_deg(const RigAParams& p, double p_bar) noexcept;
 
 // Balance (rigs.md): K_n = q_ref/√p_ref, C_v(x) = Q_p/√p0(x) − n0·K_n, √p = Q_p/(C_v + n·K_n),
 // then the check valve: p ≤ p_max. Safe cases: map ≤ 0 → 0 bar; C_v + n·K_n ≤ 0 (e.g. n = 0 with a
-// closed return) → p_max. n = n0 reproduces the map.
-double rig_a_section_pressure_bar(const RigAParams& p, double x_deg, int open_nozzles) noexcept;
+// closed return) → p_max. n = n0 reproduces the map. n may be fractional: Σ open fraction × nozzles
+// while section valves travel.
+double rig_a_section_pressure_bar(const RigAParams& p, double x_deg, double open_nozzles) noexcept;
 
 }  // namespace spray::sim

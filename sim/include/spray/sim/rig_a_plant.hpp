@@ -7,6 +7,7 @@
 
 #include "spray/sim/plant.hpp"
 #include "spray/sim/pump_noise.hpp"
+#include "spray/sim/section_valves.hpp"
 #include "spray/sim/rig_a_params.hpp"
 #include "spray/sim/timed_history.hpp"
 
@@ -25,9 +26,12 @@ class RigAPlant final : public Plant {
   double actuator_position() const noexcept override { return x_deg_; }
 
   void set_sections(SectionMask open) noexcept override;
-  SectionMask sections() const noexcept override { return sections_; }
+  SectionMask sections() const noexcept override { return valves_.commanded(); }
+  SectionMask section_feedback() const noexcept override { return valves_.feedback(); }
   int section_count() const noexcept override;
-  int open_nozzle_count() const noexcept override { return n_open_; }
+  int open_nozzle_count() const noexcept override { return valves_.nozzles_not_closed(); }
+  double effective_open_nozzles() const noexcept override { return valves_.effective_nozzles(); }
+  const SectionValveBank& section_valves() const noexcept { return valves_; }
   double nozzle_flow_lpm() const noexcept override;
   double flow_lpm() const noexcept override;
   const BoomLayout& boom() const noexcept override { return params_.boom; }
@@ -55,8 +59,7 @@ class RigAPlant final : public Plant {
   double x_delayed_deg_ = 0.0;
   double h_s_ = 0.0;
   int direction_ = 1;
-  SectionMask sections_ = kAllSections;
-  int n_open_ = 0;
+  SectionValveBank valves_;
   double p_true_bar_ = 0.0;
   double p_meas_bar_ = 0.0;
 };

@@ -7,6 +7,7 @@
 
 #include "spray/sim/plant.hpp"
 #include "spray/sim/pump_noise.hpp"
+#include "spray/sim/section_valves.hpp"
 #include "spray/sim/rig_b_params.hpp"
 #include "spray/sim/rig_b_valve_map.hpp"
 #include "spray/sim/timed_history.hpp"
@@ -26,9 +27,12 @@ class RigBPlant final : public Plant {
   double actuator_position() const noexcept override { return aperture_pct_; }
 
   void set_sections(SectionMask open) noexcept override;
-  SectionMask sections() const noexcept override { return sections_; }
+  SectionMask sections() const noexcept override { return valves_.commanded(); }
+  SectionMask section_feedback() const noexcept override { return valves_.feedback(); }
   int section_count() const noexcept override;
-  int open_nozzle_count() const noexcept override { return n_open_; }
+  int open_nozzle_count() const noexcept override { return valves_.nozzles_not_closed(); }
+  double effective_open_nozzles() const noexcept override { return valves_.effective_nozzles(); }
+  const SectionValveBank& section_valves() const noexcept { return valves_; }
   double nozzle_flow_lpm() const noexcept override;
   double flow_lpm() const noexcept override;
   const BoomLayout& boom() const noexcept override { return params_.boom; }
@@ -58,8 +62,7 @@ class RigBPlant final : public Plant {
   double p_static_bar_ = 0.0;
   double p_true_bar_ = 0.0;
   double p_meas_bar_ = 0.0;
-  SectionMask sections_ = kAllSections;
-  int n_open_ = 0;
+  SectionValveBank valves_;
 };
 
 }  // namespace spray::sim

@@ -33,6 +33,9 @@ struct SimConfig {
   SimulatedRigNodesConfig nodes{};
   double default_speed_mps = 2.0;     // without a scenario
   double initial_pressure_bar = -1;   // < 0: the plant's own initial state (Rig A only)
+  // Metrics: |u| above this counts as the motor driven (the daemon's dead-zone c0 for a motor
+  // valve; 0 for a time-proportioning valve, whose pulses are its only non-zero commands).
+  double actuator_driven_threshold_v = 0.0;
 };
 
 std::unique_ptr<Plant> make_plant(const SimConfig& config);
