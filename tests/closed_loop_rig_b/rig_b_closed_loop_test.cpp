@@ -1,9 +1,10 @@
 // Rig B (paper 000) closed loop: config/rig-b.toml on the simulated rig, in simulated time.
-//  - the gain-scheduled PI with 000 Table 3's gains settles every step of step-rig-b;
+//  - the gain-scheduled PI with 000 Table 3's gains settles every 20-s step of step-rig-b with a
+//    steady-state error ≤ 1 % (000 Fig. 9: < 1 %);
 //  - the [sim.rig_b] tau_scale reproduces 000 Table 2's open-loop experiment (the calibration
 //    argued in config/rig-b.toml);
-//  - the last step (14 → 7 bar) is travel-limited: the fastest fall the valve allows leaves more
-//    than 2 % over the last 2 s, and Table 3's PI lands near that floor;
+//  - why benchmarks.md went from 10-s to 20-s steps: 14 → 7 bar is travel-limited in 10 s (the
+//    fastest fall the valve allows leaves more than 2 % over the last 2 s), not in 20 s;
 //  - the other laws that output an aperture configure and run; the volt laws are refused.
 #include <gtest/gtest.h>
 
@@ -145,30 +146,31 @@ TEST(RigBClosedLoop, GainScheduledTable3SettlesEveryStep) {
     if (settled) {
       EXPECT_LE(s["settling_s"].get<double>(), 10.0) << "step " << i;
     }
-    // 14 → 7 bar needs ≈ 7.6 s of travel (32 → 70 %), so the last 2 s of its 10 s still hold the
-    // tail of the transient: see LastStepIsTravelLimited for the bound any controller meets.
-    const bool travel_limited = i == 4;
-    EXPECT_LE(sse, travel_limited ? 4.0 : 2.0) << "step " << i << " to " << to << " bar";
+    // 20-s steps (benchmarks.md): even 14 → 7 bar, ≈ 7.6 s of travel, is at rest in its last 2 s
+    // (see LastStepWasTravelLimitedInTenSeconds). Issue 8 / 000 Fig. 9: SSE ≤ 1 %.
+    EXPECT_LE(sse, 1.0) << "step " << i << " to " << to << " bar";
   }
 }
 
 // Steady-state error of the 14 -> 7 bar step (benchmarks.md: mean |p - p_set| / p_set over the
-// last 2 s of its 10 s) for a valve that starts at rest at 14 bar on one hysteresis branch and is
-// driven by `policy(aperture)` (volts). The true pressure, noise-free.
+// last 2 s of the step) for a valve that starts at rest at 14 bar on one hysteresis branch and is
+// driven by `policy(aperture)` (volts). The true pressure, noise-free. Steps of 10 s (the old
+// scenario) unless told.
 template <typename Policy>
 double last_step_sse_pct(const spray::sim::RigBParams& params, bool start_on_opening_branch, Policy policy,
-                         double* crosses_7_bar_s = nullptr) {
+                         double* crosses_7_bar_s = nullptr, double step_s = 10.0) {
   spray::sim::RigBPlant plant(params);
   plant.reset_to_pressure(14.0, start_on_opening_branch);
   constexpr double dt = 1e-3, p_set = 7.0;
   double sum = 0.0;
   int n = 0;
   if (crosses_7_bar_s != nullptr) *crosses_7_bar_s = std::nan("");
-  for (int k = 0; k < 10000; ++k) {
+  const int steps = static_cast<int>(std::lround(step_s / dt));
+  for (int k = 0; k < steps; ++k) {
     plant.step(policy(plant.aperture_pct()), dt);
     const double t = (k + 1) * dt, p = plant.true_pressure_bar();
     if (crosses_7_bar_s != nullptr && std::isnan(*crosses_7_bar_s) && p <= p_set) *crosses_7_bar_s = t;
-    if (t >= 8.0) {
+    if (t >= step_s - 2.0) {
       sum += std::fabs(p - p_set) / p_set;
       ++n;
     }
@@ -205,7 +207,8 @@ double best_bang_bang_sse_pct(const spray::sim::RigBParams& params, bool start_o
 // the true pressure never falls faster than that target seen through the shortest dead time
 // and the shortest lag anywhere in Table 2 (a first-order lag is monotone in its input and its
 // time constant while the target is below it).
-double strict_bound_pct(const spray::sim::RigBParams& params, bool start_on_opening_branch) {
+double strict_bound_pct(const spray::sim::RigBParams& params, bool start_on_opening_branch,
+                        double step_s = 10.0) {
   spray::sim::RigBPlant plant(params);
   plant.reset_to_pressure(14.0, start_on_opening_branch);
   double t_r = 1e9, tau = 1e9;
@@ -217,19 +220,19 @@ double strict_bound_pct(const spray::sim::RigBParams& params, bool start_on_open
   }
   tau *= params.tau_scale;
   constexpr double dt = 1e-3;
-  constexpr int kSteps = 10000;
-  std::vector<double> target(kSteps + 1);
+  const int kSteps = static_cast<int>(std::lround(step_s / dt));
+  std::vector<double> target(static_cast<std::size_t>(kSteps) + 1);
   target[0] = plant.static_pressure_bar();
   for (int k = 0; k < kSteps; ++k) {
     plant.step(params.u_max_v, dt);
-    target[k + 1] = plant.static_pressure_bar();
+    target[static_cast<std::size_t>(k) + 1] = plant.static_pressure_bar();
   }
   const int delay = static_cast<int>(std::lround(t_r / dt));
   double q = target[0], shortfall = 0.0;
   int n = 0;
   for (int k = 0; k < kSteps; ++k) {
-    q += (1.0 - std::exp(-dt / tau)) * (target[std::max(0, k + 1 - delay)] - q);
-    if ((k + 1) * dt >= 8.0) {
+    q += (1.0 - std::exp(-dt / tau)) * (target[static_cast<std::size_t>(std::max(0, k + 1 - delay))] - q);
+    if ((k + 1) * dt >= step_s - 2.0) {
       shortfall += std::max(q - 7.0, 0.0) / 7.0;
       ++n;
     }
@@ -237,15 +240,34 @@ double strict_bound_pct(const spray::sim::RigBParams& params, bool start_on_open
   return 100.0 * shortfall / n;
 }
 
-TEST(RigBClosedLoop, LastStepIsTravelLimited) {
-  // 14 -> 7 bar needs 32 -> 70 % of aperture: 7.5 s of the step's 10 s at 5 %/s, and then the
-  // plant's 0.5 s dead time and ~0.9 s lag. The step before (9 -> 14 bar) closes the valve, so a
-  // controller that does not overshoot it leaves the valve on the CLOSING branch at 14 bar, and
-  // reopening first crosses the hysteresis band (1.6 % of travel, 0.3 s) before the pressure moves.
-  // The fastest the pressure can fall is the valve held open from t = 0 (aperture is the most
-  // open reachable at every instant, and along the opening branch the static pressure only falls
-  // with it); its shortfall over the last 2 s bounds the steady-state error. 000 Table 3's PI
-  // must land near that floor, and the floor is above the 2 % target.
+// Lower bound on the 14 -> 7 bar step's SSE: only the shortfall above 7 bar counts while the
+// valve held open from t = 0 (the fastest fall) is still above it.
+double fastest_fall_bound_pct(const spray::sim::RigBParams& params, bool opening_branch, double step_s) {
+  spray::sim::RigBPlant plant(params);
+  plant.reset_to_pressure(14.0, opening_branch);
+  double shortfall = 0.0;
+  int n = 0;
+  const int steps = static_cast<int>(std::lround(step_s / 1e-3));
+  for (int k = 0; k < steps; ++k) {
+    plant.step(params.u_max_v, 1e-3);
+    if ((k + 1) * 1e-3 >= step_s - 2.0) {
+      shortfall += std::max(plant.true_pressure_bar() - 7.0, 0.0) / 7.0;
+      ++n;
+    }
+  }
+  return 100.0 * shortfall / n;
+}
+
+TEST(RigBClosedLoop, LastStepWasTravelLimitedInTenSeconds) {
+  // Why benchmarks.md gives Rig B 20-s steps. 14 -> 7 bar needs 32 -> 70 % of aperture: 7.5 s at
+  // 5 %/s, and then the plant's 0.5 s dead time and ~0.9 s lag. The step before (9 -> 14 bar)
+  // closes the valve, so a controller that does not overshoot it leaves the valve on the CLOSING
+  // branch at 14 bar, and reopening first crosses the hysteresis band (1.6 % of travel, 0.3 s)
+  // before the pressure moves. The fastest the pressure can fall is the valve held open from
+  // t = 0 (aperture is the most open reachable at every instant, and along the opening branch the
+  // static pressure only falls with it); its shortfall over the last 2 s bounds the steady-state
+  // error. In a 10-s step that floor is above the 2 % of issue 2; in a 20-s step it is 0, and
+  // 000 Table 3's PI must then meet the paper's < 1 %.
   const auto cfg = load_config();
   const auto& params = cfg.sim.rig_b;
   const auto full_open = [&](double) { return params.u_max_v; };
@@ -253,45 +275,36 @@ TEST(RigBClosedLoop, LastStepIsTravelLimited) {
     const char* name;
     bool opening_branch;
   };
-  double floor_closing = 0.0;
-  std::printf("  14 -> 7 bar in 10 s, from the valve at rest at 14 bar:\n");
+  std::printf("  14 -> 7 bar, from the valve at rest at 14 bar:\n");
   for (const Start st : {Start{"closing branch (the scenario)", false}, Start{"opening branch", true}}) {
     double crosses = 0.0;
-    // Lower bound: only the shortfall above 7 bar counts while the fastest fall is still above it.
-    spray::sim::RigBPlant plant(params);
-    plant.reset_to_pressure(14.0, st.opening_branch);
-    double shortfall = 0.0;
-    int n = 0;
-    for (int k = 0; k < 10000; ++k) {
-      plant.step(params.u_max_v, 1e-3);
-      if ((k + 1) * 1e-3 >= 8.0) {
-        shortfall += std::max(plant.true_pressure_bar() - 7.0, 0.0) / 7.0;
-        ++n;
-      }
-    }
-    const double bound = 100.0 * shortfall / n;
-    const double strict = strict_bound_pct(params, st.opening_branch);
+    const double bound10 = fastest_fall_bound_pct(params, st.opening_branch, 10.0);
+    const double bound20 = fastest_fall_bound_pct(params, st.opening_branch, 20.0);
+    const double strict10 = strict_bound_pct(params, st.opening_branch, 10.0);
+    const double strict20 = strict_bound_pct(params, st.opening_branch, 20.0);
     (void)last_step_sse_pct(params, st.opening_branch, full_open, &crosses);
     int turn = 0, fin = 0;
     const double bang = best_bang_bang_sse_pct(params, st.opening_branch, &turn, &fin);
-    std::printf("    %-30s fastest fall reaches 7 bar at %.2f s: SSE >= %.2f %%; best bang-bang "
-                "(open to %d %%, back to %d %%) %.2f %%;\n"
-                "    %-30s strict bound with Table 2's most favourable t_r and tau anywhere: %.2f %%\n",
-                st.name, crosses, bound, turn, fin, bang, "", strict);
-    EXPECT_LE(bound, bang + 1e-9);
-    EXPECT_LE(strict, bound + 1e-9);
+    std::printf("    %-30s fastest fall reaches 7 bar at %.2f s.\n"
+                "    %-30s 10-s step: SSE >= %.2f %%; best bang-bang (open to %d %%, back to %d %%) "
+                "%.2f %%; strict bound (Table 2's most favourable t_r and tau anywhere) %.2f %%\n"
+                "    %-30s 20-s step: SSE >= %.2f %%, strict bound %.2f %%\n",
+                st.name, crosses, "", bound10, turn, fin, bang, strict10, "", bound20, strict20);
+    EXPECT_LE(bound10, bang + 1e-9);
+    EXPECT_LE(strict10, bound10 + 1e-9);
+    EXPECT_LE(strict20, bound20 + 1e-9);
+    EXPECT_LT(bound20, 1e-9) << "a 20-s step leaves the valve time to reach 7 bar";
     if (!st.opening_branch) {
-      floor_closing = bound;
-      EXPECT_GT(bound, 2.0) << "the 2 % target would be within the plant's reach";
+      EXPECT_GT(bound10, 2.0) << "in 10 s the 2 % target was beyond the plant's reach";
       EXPECT_GT(crosses, 9.0);
+      EXPECT_LT(crosses, 18.0);  // before the 20-s step's steady window
     }
   }
-  // Table 3's gain-scheduled PI on the scenario: within 0.6 % of the floor of its entry state.
+  // Table 3's gain-scheduled PI on the 20-s scenario's last step: within the paper's < 1 %.
   const auto out = run("gain-scheduled");
   const double sse = out.report["control"]["steps"][4]["steady_state_error_pct"];
-  std::printf("  gain-scheduled PI (000 Table 3) on step-rig-b: %.2f %%\n", sse);
-  EXPECT_GE(sse, floor_closing);
-  EXPECT_LE(sse, floor_closing + 0.6);
+  std::printf("  gain-scheduled PI (000 Table 3) on step-rig-b (20-s steps), 14 -> 7 bar: SSE %.2f %%\n", sse);
+  EXPECT_LE(sse, 1.0);
 }
 
 TEST(RigBClosedLoop, OtherApertureLawsConfigureAndRun) {
@@ -301,8 +314,8 @@ TEST(RigBClosedLoop, OtherApertureLawsConfigureAndRun) {
     EXPECT_EQ(faults_raised(out.events), 0) << c;
     const auto& ctl = out.report["control"];
     ASSERT_EQ(ctl["steps"].size(), 5u) << c;
-    // Holding the valve still would give ≈ 140 bar·s (5, 2, 7 and 0 bar for 10 s each).
-    EXPECT_LT(ctl["iae_bar_s"].get<double>(), 110.0) << c;
+    // Holding the valve still would give ≈ 280 bar·s (5, 2, 7 and 0 bar for 20 s each).
+    EXPECT_LT(ctl["iae_bar_s"].get<double>(), 140.0) << c;
     std::printf("  %-10s IAE %6.1f bar·s, steady-state error per step:", c.c_str(),
                 ctl["iae_bar_s"].get<double>());
     for (const auto& s : ctl["steps"]) std::printf(" %5.2f", s["steady_state_error_pct"].get<double>());

@@ -2,7 +2,7 @@
 """Rig B: the gain-scheduled PI of paper 000 (Table 3 gains) on the step scenario, beside the paper.
 
 Runs spray-rigd in simulated time with config/rig-b.toml on config/scenarios/step-rig-b.toml
-(7 -> 12 -> 9 -> 14 -> 7 bar, 10 s each) and prints the benchmark figures per step
+(7 -> 12 -> 9 -> 14 -> 7 bar, 20 s each: benchmarks.md since 2026-12-16) and prints the benchmark figures per step
 (benchmarks.md: true pressure, settling into +/-2 %, overshoot, steady-state error over the last
 2 s) beside paper 000's "steady-state errors lower than 1 %" (Fig. 9, with the 1 % resolution).
 Then, for context, the other laws that drive the time-proportioning valve, and the gain-scheduled
@@ -17,7 +17,7 @@ from spray_reports import add_rigd_argument, check_rigd, fmt, run_rigd
 CONFIG = "config/rig-b.toml"
 STEP = "config/scenarios/step-rig-b.toml"
 PAPER_SSE_PCT = 1.0  # 000 Fig. 9 / Results: "steady-state errors lower than 1 %"
-TARGET_SSE_PCT = 2.0  # this project's requirement (issue 2)
+TARGET_SSE_PCT = 1.0  # this project's requirement on the 20-s steps (issue 8; issue 2 had 2 % on 10 s)
 OTHERS = ["pi", "pi-split", "pid", "fuzzy-pid"]
 
 
@@ -46,12 +46,10 @@ def main():
               f"{fmt(s['settling_s'], '.3f'):>11}{s['overshoot_pct']:>13.1f}{sse:>8.2f}"
               f"{'< ' + format(PAPER_SSE_PCT, '.0f'):>13}  {verdict}{note}")
     print(f"IAE {c['iae_bar_s']:.2f} bar·s, L2 {c['l2_bar']:.3f} bar")
-    print("\n14 -> 7 bar is travel-limited: 32 -> 70 % of aperture at 5 %/s is 7.5 s of the 10 s, so")
-    print("the last 2 s still hold the transient's tail. From the valve at rest on the closing branch")
-    print("at 14 bar (where 9 -> 14 bar leaves it), even the valve held open from the first instant")
-    print("reaches 7 bar only 9.41 s into the step: SSE >= 3.24 %, the best bang-bang policy 3.43 %")
-    print("(tests/closed_loop_rig_b, LastStepIsTravelLimited, prints them). The 2 % target is below")
-    print("that floor; the paper's < 1 % is the resolution limit cycle at rest.")
+    print("\nWhy 20 s: 14 -> 7 bar is 32 -> 70 % of aperture, 7.5 s at 5 %/s. In the old 10-s step even")
+    print("the valve held open from the first instant reached 7 bar only 9.41 s in (SSE >= 3.24 %);")
+    print("in 20 s the valve is at rest for the whole steady window (tests/closed_loop_rig_b,")
+    print("LastStepWasTravelLimitedInTenSeconds, prints both).")
 
     print("\nOther laws on the same valve (config/rig-b.toml), SSE % per step:")
     reports = {"gain-scheduled": gs}
