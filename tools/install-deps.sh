@@ -12,7 +12,11 @@ packages=(
   can-utils rt-tests iproute2 systemd
   python3 python3-matplotlib python3-numpy python3-canmatrix
   qemu-system-x86 busybox-static xz-utils zstd cpio
+  libcpp-httplib-dev chromium curl
 )
+# spray-dashboard's page (uPlot) and its browser test (playwright-core) come from npm lock files;
+# Debian's npm only where the machine has no Node.js/npm of its own.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

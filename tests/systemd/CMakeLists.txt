@@ -21,6 +21,18 @@ foreach(unit spray-rigd.service spray-can@can0.service)
   add_test(NAME systemd.security.${unit}
            COMMAND bash ${check} security ${units} ${unit} ${SPRAY_MAX_SERVICE_EXPOSURE})
 endforeach()
+# spray-dashboard's unit, with its own binary for verify.
+if(TARGET spray-dashboard)
+  set(dashboard_bin $<TARGET_FILE:spray-dashboard>)
+else()
+  set(dashboard_bin "")
+endif()
+add_test(NAME systemd.verify.spray-dashboard.service
+         COMMAND bash ${check} verify ${units} spray-dashboard.service ${dashboard_bin})
+add_test(NAME systemd.security.spray-dashboard.service
+         COMMAND bash ${check} security ${units} spray-dashboard.service ${SPRAY_MAX_SERVICE_EXPOSURE})
+set_tests_properties(systemd.verify.spray-dashboard.service systemd.security.spray-dashboard.service
+                     PROPERTIES LABELS systemd TIMEOUT 60)
 add_test(NAME systemd.network.80-can COMMAND bash ${check} network ${units} 80-can.network)
 set_tests_properties(systemd.verify.spray-rigd.service systemd.verify.spray-can@can0.service
                      systemd.security.spray-rigd.service systemd.security.spray-can@can0.service

@@ -4,7 +4,7 @@
 #   check_units.sh security <systemd-dir> <unit> <max-exposure>
 #   check_units.sh network  <systemd-dir> <file.network>
 # `verify` needs ExecStart's binary to exist, so the unit is checked as a copy whose
-# /usr/sbin/spray-rigd is replaced by the built binary (or /bin/true when it is not built).
+# /usr/sbin/spray-rigd (or /usr/bin/spray-dashboard) is replaced by the built binary (or /bin/true when it is not built).
 set -euo pipefail
 mode=$1 dir=$2 unit=$3
 tmp=$(mktemp -d)
@@ -16,7 +16,7 @@ stage() {  # copy the unit (a template instance maps to its template file)
   cp "$dir/$file" "$tmp/$file"
   local bin=${1:-}
   if [[ -z $bin || ! -x $bin ]]; then bin=/bin/true; fi
-  sed -i "s#^ExecStart=/usr/sbin/spray-rigd#ExecStart=$bin#" "$tmp/$file"
+  sed -i -E "s#^ExecStart=/usr/s?bin/spray-(rigd|dashboard)#ExecStart=$bin#" "$tmp/$file"
 }
 
 case $mode in

@@ -1,0 +1,202 @@
+// spray-dashboard in a real browser: Debian's chromium, headless, driven by playwright-core.
+// Starts spray-rigd --sim --time real (field pass, DDS on loopback, commands enabled) and the
+// dashboard, opens the page and checks what an operator relies on:
+//   the pressure figure and the charts update; without the token a command is refused and the
+//   page says so; with it, a section toggle and a target-rate change reach the daemon and show in
+//   Status; stopping the daemon shows "stale", restarting it recovers without a reload.
+// Saves screenshots in --out. With --doc-screenshot FILE it only waits until the field pass is
+// at --doc-at seconds (default 33, after the headland), saves FILE and exits. --attach URL
+// --hold S only holds a page on a running dashboard for S seconds (tools/bench/dashboard_figures.sh).
+import { spawn, execFileSync } from 'node:child_process';
+import { createRequire } from 'node:module';
+import fs from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+
+const args = {};
+for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
+for (const k of ['daemon', 'dashboard', 'config', 'scenario', 'npm-dir'])
+  if (!args[k]) { console.error(`missing --${k}`); process.exit(2); }
+const require = createRequire(path.join(args['npm-dir'], 'package.json'));
+const { chromium } = require('playwright-core');
+const CHROMIUM = process.env.SPRAY_CHROMIUM || '/usr/bin/chromium';
+if (!fs.existsSync(CHROMIUM)) { console.error(`FAIL: no browser at ${CHROMIUM} (apt-get install chromium)`); process.exit(1); }
+
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'spray-dashboard-test-'));
+const out = args.out || tmp;
+fs.mkdirSync(out, { recursive: true });
+const domain = 200 + (process.pid % 30);  // tests/dds uses 0 and 100-199
+const token = 'browser-test-token-' + Math.random().toString(36).slice(2, 12);
+fs.writeFileSync(path.join(tmp, 'token'), token + '\n', { mode: 0o600 });
+const children = new Set();
+let browser = null;
+let passed = 0;
+
+function start(name, cmd, argv) {
+  const log = fs.openSync(path.join(tmp, name + '.log'), 'a');
+  const p = spawn(cmd, argv, { stdio: ['ignore', log, log] });
+  children.add(p);
+  p.on('exit', () => children.delete(p));
+  return p;
+}
+async function stop(p) {
+  if (p.exitCode !== null || p.signalCode !== null) return;
+  const done = new Promise((r) => p.once('exit', r));
+  p.kill('SIGTERM');
+  await done;
+}
+async function cleanup() {
+  if (browser) await browser.close().catch(() => {});
+  for (const p of children) p.kill('SIGKILL');
+}
+async function fail(msg) {
+  console.log('FAIL: ' + msg);
+  for (const f of fs.readdirSync(tmp).filter((f) => f.endsWith('.log')))
+    console.log(`--- ${f}\n` + fs.readFileSync(path.join(tmp, f), 'utf8').split('\n').slice(-15).join('\n'));
+  await cleanup();
+  process.exit(1);
+}
+function ok(msg) { passed++; console.log('ok: ' + msg); }
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+async function until(what, pred, timeoutMs) {
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const v = await pred().catch(() => false);
+    if (v) return v;
+    if (Date.now() > end) await fail(what + ` (not within ${timeoutMs / 1000} s)`);
+    await sleep(100);
+  }
+}
+function freePort() {
+  return new Promise((resolve) => {
+    const s = net.createServer();
+    s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => resolve(port)); });
+  });
+}
+
+const daemonArgs = ['--config', args.config, '--sim', '--time', 'real', '--scenario', args.scenario,
+  '--duration', '120', '--quiet', '--set', 'dds.enabled=true', '--set', 'dds.commands_enabled=true',
+  '--set', `dds.domain=${domain}`];
+const startDaemon = () => start('daemon', args.daemon, daemonArgs);
+
+try {
+  // --attach URL: only the browser, on a dashboard someone else started (the figures script).
+  let daemon = args.attach ? null : startDaemon();
+  const port = await freePort();
+  if (!args.attach)
+    start('dashboard', args.dashboard, ['--listen', `127.0.0.1:${port}`, '--domain', String(domain),
+      '--stream-hz', '50', '--commands-enabled', '--token-file', path.join(tmp, 'token')]);
+  const url = args.attach || `http://127.0.0.1:${port}/`;
+  await until('the dashboard has the daemon\'s Status', async () => (await fetch(url + 'api/status')).status === 200, 15000);
+  const t0 = Date.now();  // about the field pass' t = 0
+
+  browser = await chromium.launchPersistentContext(fs.mkdtempSync(path.join(tmp, 'profile-')), {
+    executablePath: CHROMIUM, headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+    viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1,
+  });
+  const page = browser.pages()[0] || await browser.newPage();
+  const external = [];
+  page.on('request', (r) => { if (!r.url().startsWith(url)) external.push(r.url()); });
+  const consoleErrors = [];
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(url);
+  await page.evaluate(() => { window.__loadedOnce = true; });
+
+  if (args.hold) {  // tools/bench/dashboard_figures.sh: one browser on the stream for S seconds
+    await until('first frame', async () => page.evaluate(() => window.sprayDashboard.frames > 0), 10000);
+    const f0 = await page.evaluate(() => window.sprayDashboard.frames);
+    const start = Date.now();
+    console.log('HOLD_START');
+    await sleep(Number(args.hold) * 1000);
+    const f1 = await page.evaluate(() => window.sprayDashboard.frames);
+    const seconds = (Date.now() - start) / 1000;
+    console.log(`HOLD_END frames=${f1 - f0} seconds=${seconds.toFixed(3)} hz=${((f1 - f0) / seconds).toFixed(2)}`);
+    await cleanup();
+    process.exit(0);
+  }
+  if (args['doc-screenshot']) {
+    const at = Number(args['doc-at'] || 33);
+    const wait = at * 1000 - (Date.now() - t0);
+    if (wait > 0) await sleep(wait);
+    await page.screenshot({ path: args['doc-screenshot'] });
+    console.log(`saved ${args['doc-screenshot']} at field-pass t = ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+    await cleanup();
+    process.exit(0);
+  }
+
+  // 1. The pressure figure and the charts update.
+  await until('a numeric pressure figure', async () => /^\d+\.\d\d$/.test(await page.textContent('#pressure-value')), 10000);
+  const chartState = () => page.$$eval('.chart', (els) => els.map((e) => [Number(e.dataset.points || 0), Number(e.dataset.lastT || 0)]));
+  const before = await chartState();
+  const seen = new Set();
+  const end = Date.now() + 3000;
+  while (Date.now() < end) { seen.add(await page.textContent('#pressure-value')); await sleep(100); }
+  const after = await chartState();
+  if (seen.size < 3) await fail(`pressure figure showed only ${[...seen].join(', ')} in 3 s`);
+  for (let i = 0; i < after.length; i++)
+    if (!(after[i][1] > before[i][1] + 2 && after[i][0] > 50))
+      await fail(`chart ${i} did not advance: ${before[i]} -> ${after[i]}`);
+  ok(`pressure figure updates (${seen.size} values in 3 s), all 4 charts advance (${after[0][0]} points)`);
+  if (await page.getAttribute('#conn', 'class') !== 'badge conn-live') await fail('not shown as live');
+
+  // 2. Without the token, a command is refused and the page says so.
+  await page.click('#section-3');
+  await until('the refusal shown', async () => (await page.getAttribute('#command-result', 'data-status')) === '401', 5000);
+  const refusal = await page.textContent('#command-result');
+  if (!/refused \(401\)/.test(refusal)) await fail(`refusal text: ${refusal}`);
+  if (await page.getAttribute('#section-3', 'data-on') !== '1') await fail('section 4 changed without a token');
+  ok(`command without token refused: "${refusal}"`);
+
+  // 3. With the token: a section toggle reaches the daemon (its telemetry and Status show it).
+  await page.fill('#token-input', token);
+  await page.dispatchEvent('#token-input', 'change');
+  await page.click('#section-3');
+  await until('section 4 shown closed', async () => (await page.getAttribute('#section-3', 'data-on')) === '0', 5000);
+  let s = await (await fetch(url + 'api/status')).json();
+  if (!s.last_command.accepted || s.last_command.sequence === 0) await fail(`Status last_command ${JSON.stringify(s.last_command)}`);
+  await until('the daemon\'s answer on the page', async () => (await page.textContent('#last-command')).includes('accepted'), 5000);
+  ok(`section toggle accepted by spray-rigd (Status: #${s.last_command.sequence} ${s.last_command.reason}), telemetry shows S4 closed`);
+
+  // 4. A target-rate change.
+  await page.fill('#target-rate-input', '250');
+  await page.click('#target-rate-send');
+  await until('target 250 shown', async () => (await page.textContent('#rate-target')) === '250', 5000);
+  s = await (await fetch(url + 'api/status')).json();
+  if (s.operating_point.target_rate_lpha !== 250) await fail(`Status target ${s.operating_point.target_rate_lpha}`);
+  ok('target rate 250 L/ha reaches the daemon: Status and the page show it');
+
+  // 5. A value out of range: the daemon's reason is shown.
+  await page.fill('#target-rate-input', '5000');
+  await page.click('#target-rate-send');
+  await until('the rejection shown', async () => (await page.getAttribute('#command-result', 'data-status')) === '422', 5000);
+  const rejection = await page.textContent('#command-result');
+  if (!rejection.includes('5000')) await fail(`rejection text without the value: ${rejection}`);
+  ok(`out-of-range rate rejected by the daemon, reason shown: "${rejection}"`);
+  await page.screenshot({ path: path.join(out, 'dashboard-live.png') });
+
+  // 6. The daemon stops: "stale". It comes back: live again, same page.
+  await stop(daemon);
+  await until('"stale" shown after the daemon stopped', async () =>
+    (await page.evaluate(() => document.body.classList.contains('stale'))) &&
+    (await page.textContent('#conn')) === 'STALE' && await page.isVisible('#stale-banner'), 6000);
+  await page.screenshot({ path: path.join(out, 'dashboard-stale.png') });
+  ok('daemon stopped: the page shows STALE');
+  daemon = startDaemon();
+  await until('live again after the daemon restarted', async () =>
+    !(await page.evaluate(() => document.body.classList.contains('stale'))) && (await page.textContent('#conn')) === 'LIVE', 20000);
+  if (!(await page.evaluate(() => window.__loadedOnce === true))) await fail('the page was reloaded');
+  await until('new data after the restart', async () => /^\d+\.\d\d$/.test(await page.textContent('#pressure-value')), 5000);
+  ok('daemon restarted: live again without a reload');
+
+  if (external.length) await fail(`requests to other hosts: ${external.join(', ')}`);
+  if (consoleErrors.length) await fail(`page errors: ${consoleErrors.join('; ')}`);
+  ok('no request left this server, no page errors');
+  await cleanup();
+  console.log(`dashboard.browser: ${passed} passed, 0 failed (screenshots in ${out})`);
+  process.exit(0);
+} catch (e) {
+  await fail(e.stack || String(e));
+}

@@ -1,0 +1,46 @@
+#include "spray/dashboard/status_document.hpp"
+
+#include "spray/telemetry_tool/status_json.hpp"
+
+namespace spray::dashboard {
+namespace {
+
+// The set point window fields arrive with a later IDL (setpoint_status, hold_speed_*_mps): shown
+// when the generated struct has them, absent otherwise, so this builds against either IDL.
+template <typename S>
+void add_setpoint(nlohmann::ordered_json& j, const S& s) {
+  nlohmann::ordered_json sp = nlohmann::ordered_json::object();
+  if constexpr (requires { s.setpoint_status; }) sp["status"] = s.setpoint_status;
+  if constexpr (requires { s.hold_speed_min_mps; }) sp["hold_speed_min_mps"] = s.hold_speed_min_mps;
+  if constexpr (requires { s.hold_speed_max_mps; }) sp["hold_speed_max_mps"] = s.hold_speed_max_mps;
+  if (!sp.empty()) j["setpoint"] = std::move(sp);
+}
+
+}  // namespace
+
+nlohmann::ordered_json dashboard_part(const FaultHistory& history, const DashboardInfo& info) {
+  nlohmann::ordered_json d;
+  if (info.telemetry_age_s >= 0)
+    d["telemetry_age_s"] = info.telemetry_age_s;
+  else
+    d["telemetry_age_s"] = nullptr;
+  d["stale"] = info.telemetry_age_s < 0 || info.telemetry_age_s > info.stale_after_s;
+  d["commands_enabled"] = info.commands_enabled;
+  d["sections"] = info.sections;
+  d["stream_hz"] = info.stream_hz;
+  auto events = nlohmann::ordered_json::array();
+  for (const auto& e : history.events())
+    events.push_back({{"t_s", e.t_s}, {"name", e.name}, {"raised", e.raised}});
+  d["fault_history"] = std::move(events);
+  return d;
+}
+
+nlohmann::ordered_json status_document(const spray_rig_Status& s, const FaultHistory& history,
+                                       const DashboardInfo& info) {
+  nlohmann::ordered_json j = daemon::status_to_json(s);
+  add_setpoint(j, s);
+  j["dashboard"] = dashboard_part(history, info);
+  return j;
+}
+
+}  // namespace spray::dashboard

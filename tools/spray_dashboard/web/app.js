@@ -1,0 +1,260 @@
+// spray-dashboard page: one EventSource for telemetry/status/ping, uPlot charts of the last 30 s,
+// commands by POST /api/command. No framework, nothing loaded from anywhere but this server.
+'use strict';
+(function () {
+  const WINDOW_S = 30;          // charts show the last 30 s
+  const KEEP_S = 40;            // and keep a little more
+  const STALE_AFTER_S = 1.0;    // no telemetry for this long: "stale"
+  const GAP_S = 0.5;            // a hole in the data this long is drawn as a gap
+  const STATE_NAMES = ['starting', 'spraying', 'holding', 'safe', 'fault', 'stopped'];
+  const SP_TEXT = { 1: 'below the nozzle window', 2: 'above the nozzle window', 3: 'no speed' };
+  const $ = (id) => document.getElementById(id);
+
+  let sections = 4;
+  let commandsEnabled = false;
+  let lastFrame = null, lastFrameAt = 0, lastStatus = null, es = null, esOpenedAt = 0, frames = 0;
+  const buf = { t: [], p: [], p_set: [], rate: [], rate_target: [], v: [], u: [] };
+
+  // --- charts ------------------------------------------------------------------------------------
+  function chart(id, series, range) {
+    const el = $(id);
+    const opts = {
+      width: Math.max(200, el.clientWidth - 16), height: 200, legend: { show: false },
+      cursor: { show: false }, pxAlign: 1,
+      scales: { x: { time: false }, y: range ? { range } : { auto: true } },
+      axes: [
+        { stroke: '#000', grid: { stroke: '#ccc' }, font: '600 15px DejaVu Sans, sans-serif',
+          values: (u, splits) => splits.map((v) => (lastFrame ? (v - lastFrame.t).toFixed(0) + ' s' : '')) },
+        { stroke: '#000', grid: { stroke: '#ccc' }, font: '600 15px DejaVu Sans, sans-serif', size: 56 },
+      ],
+      series: [{}].concat(series.map((s) => ({ stroke: s.color, width: s.width || 3, spanGaps: false,
+        points: { show: false } }))),
+    };
+    const u = new uPlot(opts, [[]].concat(series.map(() => [])), el);
+    new ResizeObserver(() => u.setSize({ width: Math.max(200, el.clientWidth - 16), height: 200 })).observe(el);
+    return { el, u, keys: series.map((s) => s.key) };
+  }
+  const charts = [
+    chart('chart-pressure', [{ key: 'p_set', color: '#0040d0' }, { key: 'p', color: '#c40000' }]),
+    chart('chart-rate', [{ key: 'rate_target', color: '#0040d0' }, { key: 'rate', color: '#c40000' }]),
+    chart('chart-speed', [{ key: 'v', color: '#000' }]),
+    chart('chart-valve', [{ key: 'u', color: '#6a00a8' }]),
+  ];
+
+  function pushFrame(f) {
+    const n = buf.t.length;
+    if (n > 0 && f.t < buf.t[n - 1]) for (const k in buf) buf[k].length = 0;  // a new simulated run
+    else if (n > 0 && f.t - buf.t[n - 1] > GAP_S) {  // an outage: a gap, not a straight line
+      buf.t.push(buf.t[n - 1] + 0.001);
+      for (const k in buf) if (k !== 't') buf[k].push(null);
+    }
+    buf.t.push(f.t);
+    for (const k in buf) if (k !== 't') buf[k].push(f[k] === undefined ? null : f[k]);
+    let drop = 0;
+    while (drop < buf.t.length && buf.t[drop] < f.t - KEEP_S) drop++;
+    if (drop > 0) for (const k in buf) buf[k].splice(0, drop);
+  }
+
+  function drawCharts() {
+    if (!lastFrame) return;
+    for (const c of charts) {
+      c.u.batch(() => {
+        c.u.setData([buf.t].concat(c.keys.map((k) => buf[k])), false);
+        c.u.setScale('x', { min: lastFrame.t - WINDOW_S, max: lastFrame.t });
+      });
+      c.el.dataset.points = String(buf.t.length);
+      c.el.dataset.lastT = String(lastFrame.t);
+    }
+  }
+  setInterval(drawCharts, 100);
+
+  // --- numbers and state -----------------------------------------------------------------------
+  const fmt = (x, d) => (x === null || x === undefined || !isFinite(x) ? '–' : Number(x).toFixed(d));
+
+  function renderFrame(f) {
+    $('rate-value').textContent = fmt(f.rate, 0);
+    $('rate-target').textContent = fmt(f.rate_target, 0);
+    $('pressure-value').textContent = fmt(f.p, 2);
+    $('pressure-set').textContent = fmt(f.p_set, 2);
+    $('speed-value').textContent = fmt(f.v, 2);
+    $('speed-kmh').textContent = fmt(f.v * 3.6, 1);
+    $('dose-value').textContent = f.dose_err_pct === null ? '–' : (f.dose_err_pct >= 0 ? '+' : '') + fmt(f.dose_err_pct, 1) + ' %';
+    $('controller').textContent = f.ctl;
+    renderSections(f.sections, f.sections_fb);
+    if (!lastStatus) renderState(STATE_NAMES[f.state] || 'unknown');
+    renderSetpoint(f.sp_status, lastStatus && lastStatus.setpoint);
+  }
+
+  function renderState(name) {
+    const el = $('state');
+    el.textContent = name.toUpperCase();
+    el.className = 'badge state-' + (STATE_NAMES.includes(name) ? name : 'unknown');
+  }
+
+  function renderSetpoint(code, sp) {
+    const el = $('setpoint-banner');
+    if (sp && sp.status !== undefined) code = sp.status;
+    if (!code) { el.hidden = true; return; }
+    let text = 'Set point ' + (SP_TEXT[code] || ('status ' + code)) + ': rate cannot be held';
+    if (sp && isFinite(sp.hold_speed_min_mps) && isFinite(sp.hold_speed_max_mps))
+      text += '; hold it between ' + fmt(sp.hold_speed_min_mps, 1) + ' and ' + fmt(sp.hold_speed_max_mps, 1) + ' m/s';
+    el.textContent = text;
+    el.hidden = false;
+  }
+
+  const sectionButtons = [];
+  function buildSections(n) {
+    const box = $('sections');
+    box.textContent = '';
+    sectionButtons.length = 0;
+    for (let i = 0; i < n; i++) {
+      const b = document.createElement('button');
+      b.id = 'section-' + i;
+      b.textContent = 'S' + (i + 1);
+      b.addEventListener('click', () => {
+        if (!lastFrame) return;
+        send({ sections_mask: (lastFrame.sections ^ (1 << i)) >>> 0 }, 'section ' + (i + 1));
+      });
+      box.appendChild(b);
+      sectionButtons.push(b);
+    }
+    box.style.gridTemplateColumns = 'repeat(' + Math.min(n, 6) + ', 1fr)';
+  }
+  function renderSections(cmd, fb) {
+    sectionButtons.forEach((b, i) => {
+      const on = ((cmd >>> i) & 1) === 1;
+      b.className = (on ? 'on' : 'off') + ((((fb >>> i) & 1) === 1) !== on ? ' mismatch' : '');
+      b.setAttribute('aria-pressed', on ? 'true' : 'false');
+      b.dataset.on = on ? '1' : '0';
+    });
+  }
+
+  function renderStatus(s) {
+    lastStatus = s;
+    $('rig-id').textContent = s.rig_id;
+    renderState(s.state);
+    const op = s.operating_point;
+    const spray = $('spray-toggle');
+    spray.textContent = op.spray_on ? 'SPRAY ON: tap to stop' : 'SPRAY OFF: tap to start';
+    spray.className = 'big ' + (op.spray_on ? 'on' : 'off');
+    spray.dataset.on = op.spray_on ? '1' : '0';
+    const lc = s.last_command;
+    $('last-command').textContent = lc.sequence ? '#' + lc.sequence + ' ' + (lc.accepted ? 'accepted: ' : 'rejected: ') + lc.reason : 'none yet';
+    $('last-command').dataset.sequence = String(lc.sequence);
+    const active = s.faults.filter((f) => f.active);
+    const chips = $('active-faults');
+    chips.textContent = '';
+    if (active.length === 0) chips.appendChild(chip('none', 'ok'));
+    active.forEach((f) => chips.appendChild(chip(f.name, 'bad')));
+    const d = s.dashboard || {};
+    if (d.sections && d.sections !== sections) { sections = d.sections; buildSections(sections); }
+    setCommandsEnabled(!!d.commands_enabled);
+    const hist = $('fault-history');
+    hist.textContent = '';
+    (d.fault_history || []).slice().reverse().forEach((e) => {
+      const li = document.createElement('li');
+      li.className = e.raised ? 'raised' : 'cleared';
+      li.textContent = fmt(e.t_s, 1) + ' s  ' + e.name + (e.name === 'daemon restarted' ? '' : (e.raised ? ' raised' : ' cleared'));
+      hist.appendChild(li);
+    });
+    const l = s.loop, c = s.can;
+    $('loop-info').textContent = 'loop ' + l.cycles + ' cycles, ' + l.overruns + ' overruns, p99 ' + fmt(l.latency_p99_us, 0) +
+      ' µs, heap ' + l.heap_allocations + ' · CAN rx ' + c.rx + ' tx ' + c.tx + ' errors ' + c.error_frames +
+      ' · ' + s.version + ' · ' + s.config_identity;
+    renderSetpoint(lastFrame ? lastFrame.sp_status : 0, s.setpoint);
+  }
+  function chip(text, cls) {
+    const s = document.createElement('span');
+    s.className = 'chip ' + cls;
+    s.textContent = text;
+    return s;
+  }
+
+  // --- commands ---------------------------------------------------------------------------------
+  const tokenInput = $('token-input');
+  tokenInput.value = sessionStorage.getItem('spray-token') || '';
+  tokenInput.addEventListener('change', () => sessionStorage.setItem('spray-token', tokenInput.value.trim()));
+
+  function setCommandsEnabled(on) {
+    commandsEnabled = on;
+    $('commands-note').textContent = on ? 'Commands go to spray-rigd, which range-checks each one.'
+      : 'Commands are disabled on this dashboard (read only).';
+  }
+
+  function showResult(text, ok) {
+    const r = $('command-result');
+    r.textContent = text;
+    r.className = 'result ' + (ok ? 'ok' : 'bad');
+  }
+
+  async function send(body, what) {
+    showResult(what + ': sending…', true);
+    const headers = { 'Content-Type': 'application/json' };
+    const token = tokenInput.value.trim();
+    if (token) headers.Authorization = 'Bearer ' + token;
+    try {
+      const res = await fetch('api/command', { method: 'POST', headers, body: JSON.stringify(body) });
+      let j = {};
+      try { j = await res.json(); } catch (e) { /* not JSON: the status line says enough */ }
+      if (res.status === 200) showResult(what + ': accepted: ' + j.reason, true);
+      else if (res.status === 422) showResult(what + ': rejected by spray-rigd: ' + j.reason, false);
+      else if (res.status === 401) showResult(what + ': refused (401): ' + (j.error || 'no valid token') + '. Enter the token.', false);
+      else if (res.status === 403) showResult(what + ': refused (403): ' + (j.error || 'commands disabled'), false);
+      else showResult(what + ': failed (' + res.status + '): ' + (j.error || res.statusText), false);
+      $('command-result').dataset.status = String(res.status);
+    } catch (e) {
+      showResult(what + ': dashboard unreachable', false);
+      $('command-result').dataset.status = '0';
+    }
+  }
+
+  const rateInput = $('target-rate-input');
+  $('rate-minus').addEventListener('click', () => { rateInput.value = Math.max(0, Number(rateInput.value) - 10); });
+  $('rate-plus').addEventListener('click', () => { rateInput.value = Number(rateInput.value) + 10; });
+  $('target-rate-send').addEventListener('click', () => send({ target_rate_lpha: Number(rateInput.value) }, 'target rate ' + rateInput.value));
+  $('spray-toggle').addEventListener('click', () => {
+    const on = lastStatus ? lastStatus.operating_point.spray_on : false;
+    send({ spray_on: !on }, on ? 'spray off' : 'spray on');
+  });
+  $('manual-send').addEventListener('click', () => send({ manual_pressure_bar: Number($('manual-input').value) }, 'manual ' + $('manual-input').value + ' bar'));
+  $('auto-send').addEventListener('click', () => send({ auto_rate: true }, 'auto rate'));
+  $('controller-send').addEventListener('click', () => send({ controller: $('controller-select').value }, 'controller ' + $('controller-select').value));
+
+  // --- stream, staleness and reconnect ---------------------------------------------------------
+  function connect() {
+    if (es) es.close();
+    es = new EventSource('api/telemetry');
+    esOpenedAt = performance.now();
+    es.addEventListener('telemetry', (ev) => {
+      const f = JSON.parse(ev.data);
+      lastFrame = f;
+      lastFrameAt = performance.now();
+      frames++;
+      pushFrame(f);
+      renderFrame(f);
+    });
+    es.addEventListener('status', (ev) => renderStatus(JSON.parse(ev.data)));
+    // EventSource retries by itself after an error, except when the server answered with an
+    // error status (it is then CLOSED): the staleness timer below opens a new one.
+  }
+
+  function checkStale() {
+    const age = lastFrameAt ? (performance.now() - lastFrameAt) / 1000 : Infinity;
+    const stale = age > STALE_AFTER_S;
+    document.body.classList.toggle('stale', stale);
+    const conn = $('conn');
+    conn.textContent = stale ? 'STALE' : 'LIVE';
+    conn.className = 'badge ' + (stale ? 'conn-stale' : 'conn-live');
+    $('stale-banner').textContent = !lastFrameAt ? 'STALE: waiting for data from the rig…'
+      : 'STALE: no data from the rig for ' + age.toFixed(0) + ' s, reconnecting…';
+    const since = (performance.now() - esOpenedAt) / 1000;
+    if (es && (es.readyState === EventSource.CLOSED || (stale && age > 5 && since > 5))) connect();
+  }
+  setInterval(checkStale, 250);
+
+  buildSections(sections);
+  setCommandsEnabled(false);
+  checkStale();
+  connect();
+  window.sprayDashboard = { buf, charts, get lastFrame() { return lastFrame; }, get lastStatus() { return lastStatus; }, get frames() { return frames; } };
+})();
