@@ -18,7 +18,7 @@ const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
 for (const k of ['daemon', 'dashboard', 'config', 'scenario', 'npm-dir'])
   if (!args[k]) { console.error(`missing --${k}`); process.exit(2); }
-const require = createRequire(path.join(args['npm-dir'], 'package.json'));
+const require = createRequire(path.resolve(args['npm-dir'], 'package.json'));
 const { chromium } = require('playwright-core');
 const CHROMIUM = process.env.SPRAY_CHROMIUM || '/usr/bin/chromium';
 if (!fs.existsSync(CHROMIUM)) { console.error(`FAIL: no browser at ${CHROMIUM} (apt-get install chromium)`); process.exit(1); }

@@ -15,7 +15,6 @@ namespace spray::dashboard {
 namespace {
 
 using namespace std::chrono_literals;
-constexpr std::size_t kFrameRing = 256;  // > 5 s at 50 Hz: a briefly slow client loses nothing
 constexpr std::size_t kOutcomeRing = 32;
 
 double seconds(SteadyClock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -41,7 +40,7 @@ void Hub::push_frame(std::string json, SteadyClock::time_point arrival) {
   {
     std::lock_guard lock(m_);
     frames_.emplace_back(++frame_seq_, std::move(json));
-    while (frames_.size() > kFrameRing) frames_.pop_front();
+    while (frames_.size() > ring_) frames_.pop_front();
     last_telemetry_ = arrival;
   }
   cv_.notify_all();
@@ -50,7 +49,8 @@ void Hub::push_frame(std::string json, SteadyClock::time_point arrival) {
 void Hub::push_status(const spray_rig_Status& s) {
   {
     std::lock_guard lock(m_);
-    history_.on_status(s);
+    history_.on_status(s, std::chrono::duration<double>(
+                              std::chrono::system_clock::now().time_since_epoch()).count());
     status_ = s;
     ++status_seq_;
     const auto& lc = s.last_command;
@@ -94,6 +94,11 @@ bool Hub::next_events(Cursor& c, std::string& out, std::chrono::milliseconds tim
   if (!c.started) {
     c.started = true;
     out += "retry: 1000\n\n";  // EventSource reconnects after 1 s when the stream breaks
+    for (const auto& f : frames_) {
+      out += "event: history\ndata: ";
+      out += f.second;
+      out += "\n\n";
+    }
     c.frame = frame_seq_;
     c.status = status_seq_;
     if (status_) out += status_event_locked(SteadyClock::now());

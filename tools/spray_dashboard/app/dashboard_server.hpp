@@ -36,7 +36,9 @@ struct ServerOptions {
 
 class Hub {
  public:
-  explicit Hub(const ServerOptions& o) : options_(o) {}
+  explicit Hub(const ServerOptions& o)
+      : options_(o), ring_(static_cast<std::size_t>(o.stream_hz * kHistoryS) + 1) {}
+  static constexpr double kHistoryS = 35.0;  // the charts' 30 s, replayed to a new page
 
   // DDS thread.
   void push_frame(std::string json, SteadyClock::time_point arrival);
@@ -50,7 +52,8 @@ class Hub {
     bool started = false;
   };
   // Waits up to `timeout` for frames or a Status newer than the cursor; appends the SSE text
-  // (telemetry / status / ping events) to out. False once the hub is stopping.
+  // (history on the first call, then telemetry / status / ping events) to out. False once the
+  // hub is stopping.
   bool next_events(Cursor& c, std::string& out, std::chrono::milliseconds timeout);
   // The /api/status document; nullopt before the first Status (then dashboard_only is filled).
   std::optional<std::string> status_json(std::string& dashboard_only);
@@ -73,6 +76,7 @@ class Hub {
   mutable std::mutex m_;
   std::condition_variable cv_;
   bool stop_ = false;
+  const std::size_t ring_;
   std::deque<std::pair<uint64_t, std::string>> frames_;  // newest last
   uint64_t frame_seq_ = 0;
   std::optional<SteadyClock::time_point> last_telemetry_;

@@ -30,7 +30,7 @@ nlohmann::ordered_json dashboard_part(const FaultHistory& history, const Dashboa
   d["stream_hz"] = info.stream_hz;
   auto events = nlohmann::ordered_json::array();
   for (const auto& e : history.events())
-    events.push_back({{"t_s", e.t_s}, {"name", e.name}, {"raised", e.raised}});
+    events.push_back({{"t_s", e.t_s}, {"wall_s", e.wall_s}, {"name", e.name}, {"raised", e.raised}});
   d["fault_history"] = std::move(events);
   return d;
 }

@@ -16,23 +16,27 @@
   const buf = { t: [], p: [], p_set: [], rate: [], rate_target: [], v: [], u: [] };
 
   // --- charts ------------------------------------------------------------------------------------
+  // Each plot fills its grid cell; the cell's size follows the window.
+  const plotSize = (el) => ({ width: Math.max(200, el.clientWidth), height: Math.max(120, el.clientHeight) });
   function chart(id, series, range) {
-    const el = $(id);
+    const el = $(id).querySelector('.plot');
     const opts = {
-      width: Math.max(200, el.clientWidth - 16), height: 200, legend: { show: false },
+      ...plotSize(el), legend: { show: false },
       cursor: { show: false }, pxAlign: 1,
       scales: { x: { time: false }, y: range ? { range } : { auto: true } },
       axes: [
         { stroke: '#000', grid: { stroke: '#ccc' }, font: '600 15px DejaVu Sans, sans-serif',
-          values: (u, splits) => splits.map((v) => (lastFrame ? (v - lastFrame.t).toFixed(0) + ' s' : '')) },
+          // Ticks every 5 s counted back from the newest sample: "-30 s" … "0 s".
+          splits: () => (lastFrame ? [30, 25, 20, 15, 10, 5, 0].map((d) => lastFrame.t - d) : []),
+          values: (u, splits) => splits.map((v) => (lastFrame ? Math.round(v - lastFrame.t) + ' s' : '')) },
         { stroke: '#000', grid: { stroke: '#ccc' }, font: '600 15px DejaVu Sans, sans-serif', size: 56 },
       ],
       series: [{}].concat(series.map((s) => ({ stroke: s.color, width: s.width || 3, spanGaps: false,
         points: { show: false } }))),
     };
     const u = new uPlot(opts, [[]].concat(series.map(() => [])), el);
-    new ResizeObserver(() => u.setSize({ width: Math.max(200, el.clientWidth - 16), height: 200 })).observe(el);
-    return { el, u, keys: series.map((s) => s.key) };
+    new ResizeObserver(() => u.setSize(plotSize(el))).observe(el);
+    return { el: $(id), u, keys: series.map((s) => s.key) };
   }
   const charts = [
     chart('chart-pressure', [{ key: 'p_set', color: '#0040d0' }, { key: 'p', color: '#c40000' }]),
@@ -43,8 +47,12 @@
 
   function pushFrame(f) {
     const n = buf.t.length;
-    if (n > 0 && f.t < buf.t[n - 1]) for (const k in buf) buf[k].length = 0;  // a new simulated run
-    else if (n > 0 && f.t - buf.t[n - 1] > GAP_S) {  // an outage: a gap, not a straight line
+    if (n > 0 && f.t <= buf.t[n - 1]) {
+      // A reconnect replays the server's recent history: drop what is already here. Far behind
+      // is a new run in simulated time: start over.
+      if (f.t > buf.t[n - 1] - 60) return false;
+      for (const k in buf) buf[k].length = 0;
+    } else if (n > 0 && f.t - buf.t[n - 1] > GAP_S) {  // an outage: a gap, not a straight line
       buf.t.push(buf.t[n - 1] + 0.001);
       for (const k in buf) if (k !== 't') buf[k].push(null);
     }
@@ -53,6 +61,7 @@
     let drop = 0;
     while (drop < buf.t.length && buf.t[drop] < f.t - KEEP_S) drop++;
     if (drop > 0) for (const k in buf) buf[k].splice(0, drop);
+    return true;
   }
 
   function drawCharts() {
@@ -154,7 +163,8 @@
     (d.fault_history || []).slice().reverse().forEach((e) => {
       const li = document.createElement('li');
       li.className = e.raised ? 'raised' : 'cleared';
-      li.textContent = fmt(e.t_s, 1) + ' s  ' + e.name + (e.name === 'daemon restarted' ? '' : (e.raised ? ' raised' : ' cleared'));
+      const when = e.wall_s ? new Date(e.wall_s * 1000).toLocaleTimeString([], { hour12: false }) : fmt(e.t_s, 1) + ' s';
+      li.textContent = when + '  ' + e.name + (e.name === 'daemon restarted' ? '' : (e.raised ? ' raised' : ' cleared'));
       hist.appendChild(li);
     });
     const l = s.loop, c = s.can;
@@ -198,7 +208,11 @@
       try { j = await res.json(); } catch (e) { /* not JSON: the status line says enough */ }
       if (res.status === 200) showResult(what + ': accepted: ' + j.reason, true);
       else if (res.status === 422) showResult(what + ': rejected by spray-rigd: ' + j.reason, false);
-      else if (res.status === 401) showResult(what + ': refused (401): ' + (j.error || 'no valid token') + '. Enter the token.', false);
+      else if (res.status === 401) {
+        showResult(what + ': refused (401): ' + (j.error || 'no valid token') + '. Enter the token.', false);
+        $('more').open = true;
+        tokenInput.focus();
+      }
       else if (res.status === 403) showResult(what + ': refused (403): ' + (j.error || 'commands disabled'), false);
       else showResult(what + ': failed (' + res.status + '): ' + (j.error || res.statusText), false);
       $('command-result').dataset.status = String(res.status);
@@ -227,11 +241,16 @@
     esOpenedAt = performance.now();
     es.addEventListener('telemetry', (ev) => {
       const f = JSON.parse(ev.data);
+      if (!pushFrame(f)) return;
       lastFrame = f;
       lastFrameAt = performance.now();
       frames++;
-      pushFrame(f);
       renderFrame(f);
+    });
+    // On connect the server first replays its recent history: charts only, never "live".
+    es.addEventListener('history', (ev) => {
+      const f = JSON.parse(ev.data);
+      if (pushFrame(f) && (!lastFrame || f.t > lastFrame.t)) lastFrame = f;
     });
     es.addEventListener('status', (ev) => renderStatus(JSON.parse(ev.data)));
     // EventSource retries by itself after an error, except when the server answered with an

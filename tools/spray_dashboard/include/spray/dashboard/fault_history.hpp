@@ -14,6 +14,7 @@ namespace spray::dashboard {
 
 struct FaultEvent {
   double t_s = 0;          // the Status' loop time
+  double wall_s = 0;       // when the dashboard saw it (Unix time; the loop clock means nothing to a person)
   std::string name;
   bool raised = false;     // false: cleared
 };
@@ -24,7 +25,7 @@ class FaultHistory {
 
   // Compares with the previous Status (the first one only records what is already active).
   // A daemon restart (cycles went down) is recorded as an event named "daemon restarted".
-  void on_status(const spray_rig_Status& s);
+  void on_status(const spray_rig_Status& s, double wall_s = 0);
 
   const std::deque<FaultEvent>& events() const noexcept { return events_; }  // oldest first
 
