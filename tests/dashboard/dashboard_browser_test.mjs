@@ -1,5 +1,5 @@
 // spray-dashboard in a real browser: Debian's chromium, headless, driven by playwright-core.
-// Starts spray-rigd --sim --time real (field pass, DDS on loopback, commands enabled) and the
+// Starts spray-rigd --sim --time real (DDS on loopback, commands enabled) and the
 // dashboard, opens the page and checks what an operator relies on:
 //   the pressure figure and the charts update; without the token a command is refused and the
 //   page says so; with it, a section toggle and a target-rate change reach the daemon and show in
@@ -57,7 +57,8 @@ async function fail(msg) {
   await cleanup();
   process.exit(1);
 }
-function ok(msg) { passed++; console.log('ok: ' + msg); }
+const tStart = Date.now();
+function ok(msg) { passed++; console.log(`ok (${((Date.now() - tStart) / 1000).toFixed(1)} s): ` + msg); }
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 async function until(what, pred, timeoutMs) {
   const end = Date.now() + timeoutMs;
@@ -75,9 +76,12 @@ function freePort() {
   });
 }
 
-const daemonArgs = ['--config', args.config, '--sim', '--time', 'real', '--scenario', args.scenario,
-  '--duration', '120', '--quiet', '--set', 'dds.enabled=true', '--set', 'dds.commands_enabled=true',
-  '--set', `dds.domain=${domain}`];
+// The checks run at the simulated rig's steady 2 m/s (no scenario): a scenario's own events, or
+// its 2.8 m/s leg near the pressure limit (where closing a section trips the hard over-pressure
+// fault), would decide what the commands show. The screenshot for docs/ is of the field pass.
+const daemonArgs = ['--config', args.config, '--sim', '--time', 'real', '--duration', '120', '--quiet',
+  '--set', 'dds.enabled=true', '--set', 'dds.commands_enabled=true', '--set', `dds.domain=${domain}`]
+  .concat(args['doc-screenshot'] ? ['--scenario', args.scenario] : []);
 const startDaemon = () => start('daemon', args.daemon, daemonArgs);
 
 try {
@@ -98,6 +102,7 @@ try {
     viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1,
   });
   const page = browser.pages()[0] || await browser.newPage();
+  console.log(`browser up after ${((Date.now() - tStart) / 1000).toFixed(1)} s`);
   const external = [];
   page.on('request', (r) => { if (!r.url().startsWith(url)) external.push(r.url()); });
   const consoleErrors = [];
@@ -131,15 +136,25 @@ try {
   await until('a numeric pressure figure', async () => /^\d+\.\d\d$/.test(await page.textContent('#pressure-value')), 10000);
   const chartState = () => page.$$eval('.chart', (els) => els.map((e) => [Number(e.dataset.points || 0), Number(e.dataset.lastT || 0)]));
   const before = await chartState();
+  // The figure is the newest sample's, and the samples keep coming (6 looks over 1.5 s).
   const seen = new Set();
-  const end = Date.now() + 3000;
-  while (Date.now() < end) { seen.add(await page.textContent('#pressure-value')); await sleep(100); }
+  let lastT = 0;
+  for (let i = 0; i < 6; i++) {
+    const [text, expected, t] = await page.evaluate(() => {
+      const f = window.sprayDashboard.lastFrame;
+      return [document.getElementById('pressure-value').textContent, f.p.toFixed(2), f.t];
+    });
+    if (text !== expected) await fail(`pressure figure ${text}, newest sample ${expected}`);
+    if (!(t > lastT)) await fail(`no new sample between looks (t ${t})`);
+    lastT = t;
+    seen.add(text);
+    await sleep(250);
+  }
   const after = await chartState();
-  if (seen.size < 3) await fail(`pressure figure showed only ${[...seen].join(', ')} in 3 s`);
   for (let i = 0; i < after.length; i++)
     if (!(after[i][1] > before[i][1] + 2 && after[i][0] > 50))
       await fail(`chart ${i} did not advance: ${before[i]} -> ${after[i]}`);
-  ok(`pressure figure updates (${seen.size} values in 3 s), all 4 charts advance (${after[0][0]} points)`);
+  ok(`pressure figure follows the newest sample (${[...seen].join(', ')} bar), all 4 charts advance (${after[0][0]} points)`);
   if (await page.getAttribute('#conn', 'class') !== 'badge conn-live') await fail('not shown as live');
 
   // 2. Without the token, a command is refused and the page says so.
@@ -154,19 +169,30 @@ try {
   await page.fill('#token-input', token);
   await page.dispatchEvent('#token-input', 'change');
   await page.click('#section-3');
+  await until('the daemon\'s acceptance', async () => (await page.getAttribute('#command-result', 'data-status')) === '200', 5000);
   await until('section 4 shown closed', async () => (await page.getAttribute('#section-3', 'data-on')) === '0', 5000);
+  for (let i = 0; i < 3; i++)
+    if (await page.getAttribute(`#section-${i}`, 'data-on') !== '1') await fail(`section ${i + 1} closed too`);
   let s = await (await fetch(url + 'api/status')).json();
   if (!s.last_command.accepted || s.last_command.sequence === 0) await fail(`Status last_command ${JSON.stringify(s.last_command)}`);
   await until('the daemon\'s answer on the page', async () => (await page.textContent('#last-command')).includes('accepted'), 5000);
   ok(`section toggle accepted by spray-rigd (Status: #${s.last_command.sequence} ${s.last_command.reason}), telemetry shows S4 closed`);
 
   // 4. A target-rate change.
+  const setBefore = Number(await page.textContent('#pressure-set'));
   await page.fill('#target-rate-input', '250');
   await page.click('#target-rate-send');
   await until('target 250 shown', async () => (await page.textContent('#rate-target')) === '250', 5000);
   s = await (await fetch(url + 'api/status')).json();
   if (s.operating_point.target_rate_lpha !== 250) await fail(`Status target ${s.operating_point.target_rate_lpha}`);
-  ok('target rate 250 L/ha reaches the daemon: Status and the page show it');
+  // The higher rate needs a higher pressure: the figure follows the rig there.
+  await until('the pressure figure following the new set point', async () => {
+    const [p, set] = await page.evaluate(() => [Number(document.getElementById('pressure-value').textContent),
+      Number(document.getElementById('pressure-set').textContent)]);
+    return set > setBefore + 0.5 && Math.abs(p - set) < 0.3;
+  }, 10000);
+  ok(`target rate 250 L/ha reaches the daemon: Status and the page show it; set point ${setBefore} -> ` +
+     `${await page.textContent('#pressure-set')} bar, pressure ${await page.textContent('#pressure-value')} bar`);
 
   // 5. A value out of range: the daemon's reason is shown.
   await page.fill('#target-rate-input', '5000');
