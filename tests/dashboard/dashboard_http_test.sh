@@ -23,7 +23,7 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "--- $f"; tail -20 "$f"; done; exit 1; }
-free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
+free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 
 domain=$((200 + $$ % 30))   # tests/dds uses 0 and 100-199
 "$daemon" --config "$config" --sim --time real --scenario "$scenario" --duration 60 --quiet \
@@ -43,7 +43,7 @@ for _ in $(seq 50); do
   sleep 0.2
 done
 [[ $code == 200 ]] || fail "/api/status answered $code, expected 200"
-python3 - "$tmp/status.json" <<'PY' || fail "/api/status is not the expected JSON"
+/usr/bin/python3 - "$tmp/status.json" <<'PY' || fail "/api/status is not the expected JSON"
 import json, sys
 s = json.load(open(sys.argv[1]))
 for k in ("rig_id", "state", "operating_point", "last_command", "faults", "loop", "dashboard"):
@@ -57,7 +57,7 @@ ctype=$(curl -s -o /dev/null -w '%{content_type}' "$url/api/status")
 
 # The stream: 4 s of SSE; samples keep coming (no second without one) at about 50 Hz.
 curl -s -N --max-time 4 "$url/api/telemetry" >"$tmp/sse.txt" || true
-python3 - "$tmp/sse.txt" <<'PY' || fail "the telemetry stream is not continuous"
+/usr/bin/python3 - "$tmp/sse.txt" <<'PY' || fail "the telemetry stream is not continuous"
 import json, sys
 events, ev = [], None
 for line in open(sys.argv[1]):
@@ -122,7 +122,7 @@ echo "ok: out of range: 422 $(cat "$tmp/r.json")"
 code=$(curl -s -o "$tmp/r.json" -w '%{http_code}' -X POST -H "$auth" -d '{"target_rate_lpha":250}' "$url2/api/command")
 [[ $code == 200 ]] || fail "valid command: $code, expected 200: $(cat "$tmp/r.json")"
 echo "ok: accepted: $(cat "$tmp/r.json")"
-curl -s "$url2/api/status" | python3 -c 'import json,sys; s=json.load(sys.stdin); assert s["operating_point"]["target_rate_lpha"] == 250, s["operating_point"]' \
+curl -s "$url2/api/status" | /usr/bin/python3 -c 'import json,sys; s=json.load(sys.stdin); assert s["operating_point"]["target_rate_lpha"] == 250, s["operating_point"]' \
   || fail "Status does not show the new target rate"
 echo "ok: Status shows target 250 L/ha"
 echo "dashboard.http: all checks passed"
