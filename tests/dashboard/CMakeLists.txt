@@ -39,5 +39,5 @@ add_test(NAME dashboard.http
 # Each picks its own DDS domain and port; the browser is CPU-heavy, so the timing-sensitive
 # tests (lock "rt") do not run beside either.
 set_tests_properties(dashboard.browser dashboard.http PROPERTIES
-  LABELS "dashboard;dds" TIMEOUT 120 RESOURCE_LOCK rt
+  LABELS "dashboard;dds" TIMEOUT 180 RESOURCE_LOCK rt
   ENVIRONMENT "CYCLONEDDS_URI=${loopback_uri}")

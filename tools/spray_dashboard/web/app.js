@@ -7,7 +7,9 @@
   const STALE_AFTER_S = 1.0;    // no telemetry for this long: "stale"
   const GAP_S = 0.5;            // a hole in the data this long is drawn as a gap
   const STATE_NAMES = ['starting', 'spraying', 'holding', 'safe', 'fault', 'stopped'];
-  const SP_TEXT = { 1: 'below the nozzle window', 2: 'above the nozzle window', 3: 'no speed' };
+  // Telemetry/Status setpoint_status: the pressure the rate needs is outside the nozzles' window.
+  const SP_TEXT = { 1: 'Too slow for the nozzles: the rate cannot be held',
+    2: 'Too fast for the nozzles: the rate cannot be held', 3: 'No ground speed: the rate cannot be set' };
   const $ = (id) => document.getElementById(id);
 
   let sections = 4;
@@ -104,7 +106,7 @@
     const el = $('setpoint-banner');
     if (sp && sp.status !== undefined) code = sp.status;
     if (!code) { el.hidden = true; return; }
-    let text = 'Set point ' + (SP_TEXT[code] || ('status ' + code)) + ': rate cannot be held';
+    let text = SP_TEXT[code] || ('Set point status ' + code + ': the rate cannot be held');
     if (sp && isFinite(sp.hold_speed_min_mps) && isFinite(sp.hold_speed_max_mps))
       text += '; hold it between ' + fmt(sp.hold_speed_min_mps, 1) + ' and ' + fmt(sp.hold_speed_max_mps, 1) + ' m/s';
     el.textContent = text;
