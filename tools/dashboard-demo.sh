@@ -39,8 +39,12 @@ if [[ $steady == 1 ]]; then
 else
   # The field pass is 40 s; each pass is a new daemon run (the page shows the restart as a
   # moment of "stale", then goes on).
-  (while true; do
-     "$BUILD/daemon/spray-rigd" "${daemon_args[@]}" --scenario config/scenarios/field-pass.toml
+  (child=0
+   trap 'kill $child 2>/dev/null; exit 0' TERM
+   while true; do
+     "$BUILD/daemon/spray-rigd" "${daemon_args[@]}" --scenario config/scenarios/field-pass.toml &
+     child=$!
+     wait $child || true
    done) >out/dashboard-demo-daemon.log 2>&1 &
 fi
 pids+=($!)
