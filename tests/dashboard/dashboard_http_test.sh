@@ -84,6 +84,13 @@ code=$(curl -s -o "$tmp/r.json" -w '%{http_code}' -X POST -H 'Content-Type: appl
 [[ $code == 403 ]] || fail "POST /api/command with commands disabled: $code, expected 403"
 echo "ok: commands disabled: 403 $(cat "$tmp/r.json")"
 
+# A second dashboard on the same port: refused, not sharing the port.
+if timeout 10 "$dashboard" --listen 127.0.0.1:$port --domain $domain >"$tmp/second.log" 2>&1; then
+  fail "a second dashboard started on port $port"
+fi
+grep -q "cannot bind" "$tmp/second.log" || fail "second dashboard on the same port: $(cat "$tmp/second.log")"
+echo "ok: port in use: $(cat "$tmp/second.log")"
+
 # A token file others can read: refused at start, with the reason.
 printf 'http-test-token-0123456789\n' >"$tmp/token"
 chmod 644 "$tmp/token"

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <memory>
@@ -233,6 +234,12 @@ struct HttpServer::Impl {
   void routes() {
     const unsigned workers = o.max_streams + 4;  // streams hold a worker each; keep some free
     svr.new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
+    // cpp-httplib's default also sets SO_REUSEPORT, which lets a second dashboard (or anything
+    // else) bind the same port and take half the requests: SO_REUSEADDR only.
+    svr.set_socket_options([](socket_t sock) {
+      int yes = 1;
+      setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     svr.set_keep_alive_timeout(2);
     svr.set_read_timeout(5, 0);
     svr.set_write_timeout(5, 0);
