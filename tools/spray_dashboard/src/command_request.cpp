@@ -37,7 +37,10 @@ daemon::OperatorCommand parse_command_request(std::string_view body) {
   if (j.is_discarded()) fail("body: not valid JSON");
   if (!j.is_object()) fail("body: must be a JSON object");
   if (j.size() != 1) fail(fmt::format("body: must have exactly one of {}", kKeys));
-  const auto& [key, v] = *j.items().begin();
+  // Not a structured binding over j.items(): its proxy is a temporary (ASan: use after scope).
+  const auto it = j.begin();
+  const std::string& key = it.key();
+  const nlohmann::json& v = it.value();
   daemon::OperatorCommand c;
   if (key == "target_rate_lpha") {
     c.kind = Kind::TargetRate;
