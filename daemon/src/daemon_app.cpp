@@ -117,6 +117,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     return {0, {}, {}};
   }
 
+  // Before any thread exists: one malloc arena, small default thread stacks (rt_setup.hpp).
+  for (const auto& w : prepare_process_memory(cfg.rt).warnings) spdlog::warn("memory: {}", w);
+
   // --- the bus and what is on it ------------------------------------------------------------
   const double dt_s = 1.0 / cfg.loop_rate_hz;
   std::unique_ptr<can::VirtualCanBus> hub;
@@ -191,6 +194,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     DdsSettings ds = cfg.dds;
     ds.config_identity = cfg.identity;
     ds.version = SPRAY_VERSION;
+    ds.thread_stack_bytes = cfg.rt.thread_stack_bytes;
     dds = std::make_unique<DdsBridge>(ds);
     validator.emplace(command_limits(cfg, bank));
   }
@@ -199,6 +203,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   iw.telemetry_csv = o.telemetry_csv;
   iw.console_period_s = o.quiet ? 0.0 : (o.status_period_s >= 0 ? o.status_period_s : 1.0);
   if (time_mode == "real" && cfg.rt.enabled) iw.fifo_priority = cfg.io_fifo_priority;
+  iw.stack_bytes = cfg.rt.thread_stack_bytes;
   IoWorker worker(channels, iw, dds.get(), validator ? &*validator : nullptr, &notifier);
   worker.start();
 
@@ -214,6 +219,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     clock = std::make_unique<SimulatedClock>(t_start_ns);
   else
     clock = std::make_unique<MonotonicClock>();
+  io.set_latency_clock(clock.get());
 
   spdlog::info("spray-rigd {}: {} ({}), controller {}, {} time, {}{}", SPRAY_VERSION,
                cfg.rig_name, cfg.identity, bank.active().name(), time_mode,
@@ -229,7 +235,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   WatchdogFeeder watchdog(notifier, channels.loop_alive);
   const CpuSample cpu0 = sample_process_cpu();
   RunResult result{};
-  std::thread loop_thread([&] {
+  SizedThread loop_thread("spray-loop", cfg.rt.loop_stack_bytes, [&] {
     result = run_control_loop(*clock, loop, hooks.get(), rc, stop);
   });
   // READY once the loop thread is up and cycling.
@@ -241,6 +247,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   watchdog.stop();
   notifier.stopping();
   const CpuSample cpu1 = sample_process_cpu();
+  result.sensor_to_command = io.sensor_to_command();
   if (result.rt_error) {
     worker.stop();
     spdlog::error("{}", result.rt_error_message);
@@ -273,6 +280,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   d.wall_s = static_cast<double>(cpu1.wall_ns - cpu0.wall_ns) * 1e-9;
   d.cpu_pct = cpu_percent(cpu0, cpu1);
   d.max_rss_kib = max_rss_kib();
+  d.vm_lck_kib = proc_status_kib("VmLck");
   d.telemetry_dropped = loop.telemetry_dropped();
   std::optional<sim::MetricsReport> metrics;
   if (simulation != nullptr) {

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 #include "spray/daemon/fault_ids.hpp"
 #include "spray/daemon/systemd_notifier.hpp"
@@ -52,7 +53,7 @@ IoWorker::~IoWorker() {
 void IoWorker::start() {
   if (thread_.joinable()) return;
   stop_ = false;
-  thread_ = std::thread([this] { run(); });
+  thread_ = SizedThread("spray-io", cfg_.stack_bytes, [this] { run(); });
 }
 
 void IoWorker::stop() {

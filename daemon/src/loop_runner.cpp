@@ -43,6 +43,7 @@ RunResult run_control_loop(Clock& clock, ControlLoop& loop, CycleHooks* hooks,
   }
   res.loop_heap_allocations = HeapAllocationCounter::loop_allocations() - allocs_before;
   HeapAllocationCounter::untrack_this_thread();
+  res.stack_used_bytes = loop_stack_used_bytes(res.rt);
   loop.command_safe_stop(now);
   res.t_end_ns = now;
   res.cycles = sched.cycles();

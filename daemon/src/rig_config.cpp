@@ -196,10 +196,17 @@ void read_loop(const ConfigView& root, RigConfig& c) {
   c.rt.priority = static_cast<int>(v.get_or<int64_t>("priority", c.rt.priority, {1, 99}));
   c.rt.cpu_affinity = static_cast<int>(v.get_or<int64_t>("cpu", c.rt.cpu_affinity, {-1, 1023}));
   c.rt.lock_memory = v.get_or<bool>("lock_memory", c.rt.lock_memory);
+  // Memory (rt_setup.hpp): pre-faulted reserves and every thread's whole (locked) stack.
   c.rt.prefault_stack_bytes = static_cast<std::size_t>(
-      v.get_or<int64_t>("prefault_stack_kib", 256, {0, 65536}) * 1024);
+      v.get_or<int64_t>("prefault_stack_kib", 64, {0, 65536}) * 1024);
   c.rt.prefault_heap_bytes = static_cast<std::size_t>(
-      v.get_or<int64_t>("prefault_heap_kib", 8192, {0, 1 << 20}) * 1024);
+      v.get_or<int64_t>("prefault_heap_kib", 1024, {0, 1 << 20}) * 1024);
+  c.rt.loop_stack_bytes =
+      static_cast<std::size_t>(v.get_or<int64_t>("stack_kib", 256, {64, 65536}) * 1024);
+  c.rt.thread_stack_bytes =
+      static_cast<std::size_t>(v.get_or<int64_t>("thread_stack_kib", 256, {64, 65536}) * 1024);
+  if (c.rt.prefault_stack_bytes + 64 * 1024 > c.rt.loop_stack_bytes)
+    v.fail("prefault_stack_kib", "must leave 64 KiB of loop.stack_kib free");
   c.rt.allow_non_rt = v.get_or<bool>("allow_non_rt", c.rt.allow_non_rt);
   c.io_fifo_priority = static_cast<int>(v.get_or<int64_t>("io_priority", c.io_fifo_priority, {0, 98}));
   if (c.io_fifo_priority >= c.rt.priority)

@@ -34,6 +34,7 @@ const RigInputs& RigIo::poll(int64_t now_ns) noexcept {
             in_.pressure_new = true;
             in_.pressure_bar = s->pressure_bar;
             in_.pressure_rx_ns = f.timestamp_ns != 0 ? f.timestamp_ns : now_ns;
+            latency_rx_ns_ = in_.pressure_rx_ns;  // the latest sample is the one the law uses
           }
         }
         continue;
@@ -73,7 +74,13 @@ void RigIo::send_valve(double volts, bool enable) noexcept {
     volts = 0.0;
     enable = false;
   }
-  if (valve_.encode_command(volts, enable, f) != can::CodecStatus::ShortFrame) bus_.send(f);
+  if (valve_.encode_command(volts, enable, f) == can::CodecStatus::ShortFrame) return;
+  const can::SendResult sent = bus_.send(f);
+  // One sample per new pressure sample, for the first command sent after it (not the safe stop
+  // at shutdown, nor the cycles that reuse an old sample); a dropped frame commanded nothing.
+  if (latency_clock_ != nullptr && latency_rx_ns_ >= 0 && sent == can::SendResult::Ok)
+    sensor_to_command_.record(latency_clock_->now_ns() - latency_rx_ns_);
+  latency_rx_ns_ = -1;
 }
 
 void RigIo::send_sections(uint32_t mask, int64_t now_ns) noexcept {

@@ -72,12 +72,18 @@ nlohmann::json make_run_report(const RunDescription& d, const RunResult& r,
                {"cycle_work_us", latency_json(r.work_time)},
                {"cpu_pct", d.cpu_pct},
                {"max_rss_kib", d.max_rss_kib},
+               {"vm_lck_kib", d.vm_lck_kib},
+               {"stack_used_kib", r.stack_used_bytes < 0 ? nlohmann::json(nullptr)
+                                                         : nlohmann::json(static_cast<double>(r.stack_used_bytes) / 1024.0)},
+               {"sensor_to_command_us", latency_json(r.sensor_to_command)},
                {"telemetry_dropped", d.telemetry_dropped}};
   j["rt"] = {{"requested", r.rt.enabled},
              {"sched_fifo", r.rt.fifo},
              {"priority", r.rt.priority},
              {"cpu", r.rt.cpu},
              {"memory_locked", r.rt.memory_locked},
+             {"lock_on_fault", r.rt.lock_on_fault},
+             {"working_set_locked_kib", r.rt.working_set_locked_bytes / 1024},
              {"warnings", r.rt.warnings}};
   return j;
 }

@@ -59,7 +59,7 @@ bool WatchdogFeeder::start() {
     std::lock_guard lock(mutex_);
     stop_requested_ = false;
   }
-  thread_ = std::thread([this] { run(); });
+  thread_ = SizedThread("spray-watchdog", kStackBytes, [this] { run(); });
   return true;
 }
 
@@ -69,7 +69,7 @@ void WatchdogFeeder::stop() {
     stop_requested_ = true;
   }
   wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  thread_.join();  // no-op when not started
 }
 
 void WatchdogFeeder::run() {

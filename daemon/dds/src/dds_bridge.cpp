@@ -63,7 +63,10 @@ DdsBridge::DdsBridge(const DdsSettings& settings) : settings_(settings) {
   validate(settings_);
   settings_.config_identity = identity_for_status(settings_.config_identity);
   telemetry_period_ns_ = std::llround(1e9 / settings_.telemetry_rate_hz);
-  participant_ = std::make_unique<DdsParticipant>(settings_.domain_id, settings_.network_interface);
+  participant_ = std::make_unique<DdsParticipant>(
+      settings_.domain_id, settings_.network_interface,
+      settings_.thread_stack_bytes > 0 ? cyclone_resource_xml(settings_.thread_stack_bytes)
+                                       : std::string());
   const dds_entity_t p = participant_->handle();
 
   const dds_entity_t telemetry_topic = dds_check(

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -60,20 +61,29 @@ std::string cyclone_config_xml(std::string_view network_interface) {
   return xml;
 }
 
-DdsParticipant::DdsParticipant(uint32_t domain_id, std::string_view network_interface)
+DdsParticipant::DdsParticipant(uint32_t domain_id, std::string_view network_interface,
+                               std::string_view resource_xml)
     : domain_id_(domain_id) {
   if (domain_id > 232)  // RTPS port mapping: 7400 + 250 * domain must fit in 16 bits
     throw std::invalid_argument(fmt::format("dds.domain_id: {} outside [0, 232]", domain_id));
-  if (!network_interface.empty()) {
-    const std::string xml = cyclone_config_xml(network_interface);
+  if (!network_interface.empty() || !resource_xml.empty()) {
+    // Cyclone reads a comma-separated list of configurations in order, later ones overriding.
+    std::string xml(resource_xml);
+    std::string tail;
+    if (!network_interface.empty()) {
+      tail = cyclone_config_xml(network_interface);
+    } else if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr) {
+      tail = uri;  // an explicit domain does not read the environment itself
+    }
+    if (!tail.empty()) xml += (xml.empty() ? "" : ",") + tail;
     auto& reg = registry();
     std::lock_guard lock(reg.mutex);
     auto& entry = reg.domains[domain_id];
     if (entry.users == 0) {
       const dds_entity_t d = dds_create_domain(domain_id, xml.c_str());
       if (d == DDS_RETCODE_PRECONDITION_NOT_MET) {
-        spdlog::warn("dds: domain {} already initialised in this process; interface '{}' not applied",
-                     domain_id, network_interface);
+        spdlog::warn("dds: domain {} already initialised in this process; configuration for "
+                     "interface '{}' not applied", domain_id, network_interface);
       } else {
         entry.domain = dds_check(d, fmt::format("dds: cannot create domain {} on '{}'", domain_id,
                                                 network_interface));

@@ -26,4 +26,23 @@ void validate(const DdsSettings& s) {
         fmt::format("dds.version: '{}' longer than {} characters", s.version, kNameLen - 1));
 }
 
+std::string cyclone_resource_xml(std::size_t thread_stack_bytes) {
+  // Cyclone 0.10.2's threads with this configuration (it refuses names it does not know, and
+  // "recvUC"/"recvMC" exist only with MultipleReceiveThreads): garbage collector, the two
+  // delivery queues, timed events, and the receive thread.
+  static constexpr const char* kThreads[] = {"gc", "dq.builtins", "dq.user", "tev", "recv"};
+  std::string xml = "<CycloneDDS><Domain id=\"any\"><Threads>";
+  for (const char* t : kThreads)
+    xml += fmt::format("<Thread name=\"{}\"><StackSize>{}B</StackSize></Thread>", t,
+                       thread_stack_bytes);
+  // Our samples are < 1 KiB and discovery messages a few KiB: a 128 KiB buffer in 32 KiB chunks
+  // (a chunk holds at least one 14 720-byte datagram, Cyclone's MaxMessageSize) is ample, and one
+  // receive thread serves the few sockets a rig participant has.
+  xml += "</Threads><Sizing><ReceiveBufferSize>128KiB</ReceiveBufferSize>"
+         "<ReceiveBufferChunkSize>32KiB</ReceiveBufferChunkSize></Sizing>"
+         "<Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>"
+         "</Domain></CycloneDDS>";
+  return xml;
+}
+
 }  // namespace spray::daemon

@@ -8,10 +8,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "spray/daemon/loop_channels.hpp"
+#include "spray/daemon/rt_setup.hpp"
 #include "spray/dds/command_validator.hpp"
 #include "spray/dds/dds_bridge.hpp"
 
@@ -26,6 +26,8 @@ struct IoWorkerConfig {
   // SCHED_FIFO priority for this thread (below the loop's), so telemetry leaves on time on a
   // loaded machine; 0 = normal scheduling. Failure to get it is logged, not fatal.
   int fifo_priority = 0;
+  // Whole stack (locked by mlockall): spdlog/fmt formatting and Cyclone's write path run here.
+  std::size_t stack_bytes = 256 * 1024;
 };
 
 class IoWorker {
@@ -61,7 +63,7 @@ class IoWorker {
   const CommandValidator* validator_;
   SystemdNotifier* notifier_;
   std::FILE* csv_ = nullptr;
-  std::thread thread_;
+  SizedThread thread_;
   std::atomic<bool> stop_{false};
   mutable std::mutex status_mutex_;  // non-RT threads only (io worker and main)
   std::optional<StatusSnapshot> last_status_;

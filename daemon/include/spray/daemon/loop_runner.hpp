@@ -41,6 +41,11 @@ struct RunResult {
   int64_t t_start_ns = 0, t_end_ns = 0;
   LatencyHistogram wake_latency{};
   LatencyHistogram work_time{};
+  // Deepest point of the loop thread's stack (loop_stack_used_bytes); -1: not measured.
+  int64_t stack_used_bytes = -1;
+  // Pressure frame received -> valve command sent (RigIo::sensor_to_command), filled in by whoever
+  // owns the RigIo (the runner does not see it).
+  LatencyHistogram sensor_to_command{};
 };
 
 // Runs the loop on the calling thread until `stop`, the duration, or hooks->finished().

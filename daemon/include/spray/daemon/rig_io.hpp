@@ -13,6 +13,8 @@
 #include "spray/can/devices/rig_status.hpp"
 #include "spray/can/devices/section_valves.hpp"
 #include "spray/can/devices/valve_node.hpp"
+#include "spray/daemon/clock.hpp"
+#include "spray/daemon/latency_histogram.hpp"
 
 namespace spray::daemon {
 
@@ -55,6 +57,13 @@ class RigIo {
   void send_sections(uint32_t mask, int64_t now_ns) noexcept;
   void send_status(const can::RigStatus& status, int64_t now_ns) noexcept;  // rate-limited
 
+  // Sensor-to-command latency (benchmarks.md): from the receive stamp of the pressure frame that
+  // was new this cycle to the moment send_valve() hands the command computed from it to the bus,
+  // read on `clock` (the loop's clock: CLOCK_MONOTONIC, the axis SocketCAN stamps are shifted
+  // onto, or simulated time). Null (the default): nothing is recorded.
+  void set_latency_clock(const Clock* clock) noexcept { latency_clock_ = clock; }
+  const LatencyHistogram& sensor_to_command() const noexcept { return sensor_to_command_; }
+
   const RigInputs& inputs() const noexcept { return in_; }
   uint64_t decode_rejects() const noexcept;
   uint64_t unknown_frames() const noexcept { return unknown_frames_; }
@@ -79,6 +88,9 @@ class RigIo {
   bool pressure_last_ok_ = false, speed_last_ok_ = false;
   uint32_t last_section_mask_ = 0xFFFFFFFFu;
   int64_t next_section_ns_ = 0, next_status_ns_ = 0;
+  const Clock* latency_clock_ = nullptr;
+  int64_t latency_rx_ns_ = -1;  // stamp of this cycle's new pressure sample; -1: none pending
+  LatencyHistogram sensor_to_command_{};  // preallocated: record() never allocates
 };
 
 }  // namespace spray::daemon

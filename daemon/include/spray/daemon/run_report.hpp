@@ -16,6 +16,7 @@ struct RunDescription {
   double wall_s = 0.0;
   double cpu_pct = 0.0;
   int64_t max_rss_kib = 0;
+  int64_t vm_lck_kib = -1;   // locked memory at the end of the run (/proc/self/status VmLck)
   uint64_t telemetry_dropped = 0;
 };
 

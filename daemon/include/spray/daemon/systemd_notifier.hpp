@@ -11,6 +11,8 @@
 #include <string_view>
 #include <thread>
 
+#include "spray/daemon/rt_setup.hpp"
+
 namespace spray::daemon {
 
 class SystemdNotifier {
@@ -41,6 +43,8 @@ class SystemdNotifier {
 // the pings and systemd restarts the service after WatchdogSec.
 class WatchdogFeeder {
  public:
+  // Whole stack of the feeder thread: a condition-variable wait and sd_notify's sendmsg.
+  static constexpr std::size_t kStackBytes = 64 * 1024;
   WatchdogFeeder(SystemdNotifier& notifier, const std::atomic<uint64_t>& liveness,
                  std::chrono::microseconds watchdog_interval);
   // Interval from the environment; the feeder does nothing when the watchdog is off.
@@ -63,7 +67,7 @@ class WatchdogFeeder {
   SystemdNotifier& notifier_;
   const std::atomic<uint64_t>& liveness_;
   std::chrono::microseconds period_;
-  std::thread thread_;
+  SizedThread thread_;
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stop_requested_ = false;

@@ -17,8 +17,11 @@ std::string cyclone_config_xml(std::string_view network_interface);
 class DdsParticipant {
  public:
   // Empty interface: the domain comes from CYCLONEDDS_URI / Cyclone's defaults.
+  // resource_xml (cyclone_resource_xml), if given, is applied first; the interface's XML or
+  // CYCLONEDDS_URI then override it.
   // Throws std::runtime_error with Cyclone's error text when the participant can't be created.
-  DdsParticipant(uint32_t domain_id, std::string_view network_interface);
+  DdsParticipant(uint32_t domain_id, std::string_view network_interface,
+                 std::string_view resource_xml = {});
   ~DdsParticipant();
   DdsParticipant(const DdsParticipant&) = delete;
   DdsParticipant& operator=(const DdsParticipant&) = delete;
