@@ -146,13 +146,15 @@ std::size_t lock_loop_working_set(uintptr_t stack_low, uintptr_t stack_high,
     bool selected = accessible && in_loop_working_set(path, exe);
     // A library's .bss is the anonymous mapping that starts where its last file mapping ends.
     if (!selected && accessible && path.empty() && prev_selected && lo == prev_end) selected = true;
-    if (selected && lo < stack_high && hi > stack_low) selected = false;  // locked below
-    if (selected) lock(lo, hi);
+    if (selected) {
+      lock(lo, hi);
+    } else if (lo < stack_high && hi > stack_low) {  // the part of this thread's stack mapped
+      lock(std::max<uintptr_t>(lo, stack_low), std::min<uintptr_t>(hi, stack_high));
+    }
     prev_end = hi;
     prev_selected = selected;
   }
   std::fclose(f);
-  lock(stack_low, stack_high);
   return locked;
 }
 

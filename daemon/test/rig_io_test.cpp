@@ -121,5 +121,38 @@ TEST_F(RigIoTest, NonFiniteValveCommandGoesOutAsStop) {
   EXPECT_FALSE(valve.latest_command()->enable);
 }
 
+TEST_F(RigIoTest, SensorToCommandLatencyIsOneSamplePerNewPressureFrame) {
+  RigIo io(db, cfg, daemon_end);
+  SimulatedClock clock(0);
+  io.set_latency_clock(&clock);
+  io.send_valve(1.0, true);  // no pressure yet: nothing to measure
+  EXPECT_EQ(io.sensor_to_command().count(), 0u);
+  send_pressure(3.0, 1'000'000);           // stamped 1 ms by the bus
+  clock.sleep_until(1'250'000);
+  io.poll(1'250'000);
+  clock.sleep_until(1'400'000);
+  io.send_valve(1.0, true);                // commanded 0.4 ms after the frame was received
+  io.send_valve(1.0, true);                // the same sample again: not a second measurement
+  io.poll(2'000'000);                      // no new frame this cycle
+  io.send_valve(1.0, true);
+  ASSERT_EQ(io.sensor_to_command().count(), 1u);
+  EXPECT_EQ(io.sensor_to_command().max_ns(), 400'000);
+}
+
+TEST_F(RigIoTest, NoLatencyRecordedWithoutAClockOrWhenTheCommandIsNotSent) {
+  RigIo io(db, cfg, daemon_end);
+  send_pressure(3.0, 1'000'000);
+  io.poll(1'000'000);
+  io.send_valve(1.0, true);  // no clock set (spray-tune, tests): nothing recorded
+  EXPECT_EQ(io.sensor_to_command().count(), 0u);
+  SimulatedClock clock(2'000'000);
+  io.set_latency_clock(&clock);
+  send_pressure(3.0, 2'000'000);
+  io.poll(2'000'000);
+  hub.set_link_down(true);  // the command never reaches the bus
+  io.send_valve(1.0, true);
+  EXPECT_EQ(io.sensor_to_command().count(), 0u);
+}
+
 }  // namespace
 }  // namespace spray::daemon

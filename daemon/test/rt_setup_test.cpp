@@ -2,13 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <ctime>
 #include <functional>
+#include <thread>
 #include <stdexcept>
 #include <string>
 
@@ -115,31 +119,63 @@ TEST(RtSetup, DisabledChangesNothing) {
   EXPECT_NE(r.text.find("disabled"), std::string::npos) << r.text;
 }
 
+// Set-up on a thread of its own with an explicit stack, as the daemon's loop thread; 0 = all good.
+static int fifo_locked_pinned_check(std::string& text) {
+  RtSettings s = small_settings();
+  s.priority = 80;
+  s.cpu_affinity = 0;
+  const RtReport rep = apply_realtime_setup(s);
+  text = rep.summary();
+  for (const auto& w : rep.warnings) text += "; " + w;
+  sched_param p{};
+  sched_getparam(0, &p);
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  sched_getaffinity(0, sizeof set, &set);
+  if (sched_getscheduler(0) != SCHED_FIFO || p.sched_priority != 80) return 1;
+  if (!rep.fifo || rep.priority != 80 || !rep.memory_locked || !rep.malloc_tuned) return 2;
+  if (CPU_COUNT(&set) != 1 || !CPU_ISSET(0, &set) || rep.cpu != 0) return 3;
+  if (rep.stack_prefaulted_bytes != s.prefault_stack_bytes ||
+      rep.heap_prefaulted_bytes != s.prefault_heap_bytes || !rep.warnings.empty())
+    return 4;
+  // MCL_FUTURE | MCL_ONFAULT: a new mapping costs nothing until touched, then stays.
+  auto* m = static_cast<unsigned char*>(
+      mmap(nullptr, 1 << 20, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0));
+  unsigned char vec[256];
+  if (m == MAP_FAILED || mincore(m, 1 << 20, vec) != 0) return 5;
+  if (rep.lock_on_fault && (vec[0] & 1) != 0) return 6;
+  m[0] = 1;
+  if (mincore(m, 1 << 20, vec) != 0 || (vec[0] & 1) == 0) return 7;
+  // The loop's working set is resident as a whole: the libc and libm pages the loop may call
+  // into, and this thread's whole stack, touched or not.
+  if (rep.lock_on_fault) {
+    if (rep.working_set_locked_bytes < (1u << 20)) return 8;
+    const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+    auto resident = [&](const void* addr) {
+      auto a = reinterpret_cast<uintptr_t>(addr) & ~(uintptr_t{page} - 1);
+      unsigned char v = 0;
+      return mincore(reinterpret_cast<void*>(a), page, &v) == 0 && (v & 1) != 0;
+    };
+    if (!resident(reinterpret_cast<const void*>(&clock_nanosleep))) return 9;
+    pthread_attr_t attr;
+    void* lo = nullptr;
+    std::size_t size = 0;
+    if (pthread_getattr_np(pthread_self(), &attr) != 0) return 10;
+    pthread_attr_getstack(&attr, &lo, &size);
+    pthread_attr_destroy(&attr);
+    if (!resident(lo)) return 11;  // the far end of the stack, never touched by this test
+  }
+  return 0;
+}
+
 TEST(RtSetup, AsRootAchievesFifoLockedMemoryAndPinning) {
   if (!spray::daemon::memory_lock_possible_in_this_build()) GTEST_SKIP() << "sanitizer build: no mlockall, no mallopt";
   if (geteuid() != 0) GTEST_SKIP() << "needs root (CAP_SYS_NICE)";
-  const auto r = run_in_child([](std::string& text) {
-    RtSettings s = small_settings();
-    s.priority = 80;
-    s.cpu_affinity = 0;
-    const RtReport rep = apply_realtime_setup(s);
-    text = rep.summary();
-    sched_param p{};
-    sched_getparam(0, &p);
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    sched_getaffinity(0, sizeof set, &set);
-    if (sched_getscheduler(0) != SCHED_FIFO || p.sched_priority != 80) return 1;
-    if (!rep.fifo || rep.priority != 80 || !rep.memory_locked || !rep.malloc_tuned) return 2;
-    if (CPU_COUNT(&set) != 1 || !CPU_ISSET(0, &set) || rep.cpu != 0) return 3;
-    if (rep.stack_prefaulted_bytes != s.prefault_stack_bytes ||
-        rep.heap_prefaulted_bytes != s.prefault_heap_bytes || !rep.warnings.empty())
-      return 4;
-    // MCL_FUTURE: a new mapping is resident immediately.
-    void* m = mmap(nullptr, 1 << 20, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    unsigned char vec[256];
-    if (m == MAP_FAILED || mincore(m, 1 << 20, vec) != 0 || vec[0] == 0 || vec[255] == 0) return 5;
-    return 0;
+  const auto r = run_in_child([](std::string& out) {
+    int code = 99;
+    spray::daemon::SizedThread t("rt-test", 256 * 1024, [&] { code = fifo_locked_pinned_check(out); });
+    t.join();
+    return code;
   });
   EXPECT_EQ(r.exit_code, 0) << r.text;
   EXPECT_NE(r.text.find("SCHED_FIFO 80"), std::string::npos) << r.text;
@@ -245,4 +281,79 @@ TEST(RtSetup, StackPrefaultLargerThanTheStackIsRejected) {
   });
   EXPECT_EQ(r.exit_code, 0) << r.text;
   EXPECT_NE(r.text.find("loop.prefault_stack_kib"), std::string::npos) << r.text;
+}
+
+TEST(SizedThread, RunsWithTheRequestedStackAndName) {
+  std::size_t stack = 0;
+  char name[16] = {};
+  spray::daemon::SizedThread t("spray-test-thread-long", 192 * 1024, [&] {
+    pthread_attr_t attr;
+    if (pthread_getattr_np(pthread_self(), &attr) == 0) {
+      pthread_attr_getstacksize(&attr, &stack);
+      pthread_attr_destroy(&attr);
+    }
+    pthread_getname_np(pthread_self(), name, sizeof name);
+  });
+  t.join();
+  if (spray::daemon::memory_lock_possible_in_this_build()) EXPECT_EQ(stack, 192u * 1024u);
+  else EXPECT_GE(stack, spray::daemon::SizedThread::kSanitizerMinStackBytes);
+  EXPECT_STREQ(name, "spray-test-thre");  // cut to Linux's 15 characters
+}
+
+TEST(ProcessMemory, ThreadsWithoutAttributesGetTheConfiguredStack) {
+  if (!spray::daemon::memory_lock_possible_in_this_build()) GTEST_SKIP() << "sanitizer build: stacks left alone";
+  const auto r = run_in_child([](std::string& text) {
+    RtSettings s;
+    s.thread_stack_bytes = 128 * 1024;
+    const auto rep = spray::daemon::prepare_process_memory(s);
+    text = std::to_string(rep.default_stack_bytes);
+    std::size_t stack = 0;
+    std::thread t([&] {  // std::thread passes no attributes: the process default applies
+      pthread_attr_t attr;
+      if (pthread_getattr_np(pthread_self(), &attr) == 0) {
+        pthread_attr_getstacksize(&attr, &stack);
+        pthread_attr_destroy(&attr);
+      }
+    });
+    t.join();
+    text += " " + std::to_string(stack);
+    return rep.single_arena && rep.default_stack_bytes == s.thread_stack_bytes &&
+                   stack == s.thread_stack_bytes
+               ? 0
+               : 1;
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+}
+
+[[gnu::noinline]] int deep_frames(int depth) {
+  volatile unsigned char frame[1024];
+  for (auto& b : frame) b = static_cast<unsigned char>(depth);
+  return depth == 0 ? frame[0] : deep_frames(depth - 1) + frame[1];
+}
+
+TEST(LoopStack, DepthIsMeasuredFromThePaintedRegion) {
+  if (!spray::daemon::memory_lock_possible_in_this_build()) GTEST_SKIP() << "sanitizer build: not painted";
+  int64_t shallow = -1, deep = -1;
+  spray::daemon::SizedThread t("stack-test", 512 * 1024, [&] {
+    RtSettings s;
+    s.enabled = true;
+    s.lock_memory = false;
+    s.allow_non_rt = true;  // SCHED_FIFO may be refused here: only the stack matters
+    s.prefault_stack_bytes = 128 * 1024;
+    s.prefault_heap_bytes = 0;
+    const RtReport rep = apply_realtime_setup(s);
+    shallow = spray::daemon::loop_stack_used_bytes(rep);
+    (void)deep_frames(40);  // about 40 KiB deeper
+    deep = spray::daemon::loop_stack_used_bytes(rep);
+  });
+  t.join();
+  ASSERT_GT(shallow, 0);
+  EXPECT_GE(deep, shallow + 32 * 1024);  // 40 frames of >= 1 KiB below the set-up's own depth
+  EXPECT_LT(deep, 128 * 1024);
+}
+
+TEST(ProcStatus, ReadsMemoryFieldsInKib) {
+  EXPECT_GT(spray::daemon::proc_status_kib("VmHWM"), 0);
+  EXPECT_GE(spray::daemon::proc_status_kib("VmLck"), 0);
+  EXPECT_EQ(spray::daemon::proc_status_kib("NoSuchField"), -1);
 }
