@@ -4,7 +4,7 @@ set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
 packages=(
-  cmake ninja-build g++ pkg-config git libtsan2
+  cmake ninja-build g++ pkg-config git clang libclang-rt-14-dev
   libeigen3-dev libspdlog-dev libfmt-dev libtomlplusplus-dev libcli11-dev
   libreaderwriterqueue-dev libsystemd-dev libfuzzylite-dev nlohmann-json3-dev
   cyclonedds-dev cyclonedds-tools

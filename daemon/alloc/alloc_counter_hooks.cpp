@@ -68,6 +68,10 @@ extern "C" void free(void* p) {
 #define SPRAY_RAW_FREE std::free
 #endif
 
+// clang links its sanitizer runtimes statically, with their own operator new/delete in them
+// (tools/tsan.sh builds with clang): replacing them too would be a duplicate definition, so
+// there nothing is counted (gcc's runtimes are shared libraries and are interposed as usual).
+#if !(defined(__clang__) && defined(SPRAY_ALLOC_UNDER_SANITIZER))
 namespace {
 
 // operator new counts itself and calls the raw allocator, so one new = one count.
@@ -140,3 +144,4 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept { dealloca
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { deallocate(p); }
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { deallocate(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { deallocate(p); }
+#endif  // not clang with a sanitizer
