@@ -35,3 +35,30 @@ if(SPRAY_HIL_FULL_FIELD_PASS)
                 SMP 2
                 RUN_SERIAL)
 endif()
+
+# The fault table on the bus (hil_faults.sh, README "HIL fault suite"): every row of the
+# supervisor's table injected from outside the daemon, SIGKILL + restart and SIGTERM; DDS on.
+add_executable(hil_faults_check hil_faults_check.cpp)
+spray_warnings(hil_faults_check)
+target_link_libraries(hil_faults_check PRIVATE spray_drivers nlohmann_json::nlohmann_json CLI11::CLI11 fmt::fmt)
+# Run through run-hil-faults.sh, which keeps the table the guest prints (out/hil-faults.{json,md},
+# for PERFORMANCE.md). user-mode-linux when installed (it keeps the 1 kHz loops, see
+# tools/vcan_vm/README.md "Harnesses"), else the qemu VM at 250 Hz.
+set(hil_faults_files ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${PROJECT_SOURCE_DIR}/config/rig-a.dbc
+    ${CMAKE_CURRENT_SOURCE_DIR}/hil_faults.sh ${CMAKE_CURRENT_SOURCE_DIR}/faults.toml
+    ${CMAKE_CURRENT_SOURCE_DIR}/resume.toml)
+if(TARGET spray-telemetry)
+  set(hil_faults_args)
+  foreach(t spray-rigd spray-rig-sim spray-telemetry hil_faults_check)
+    list(APPEND hil_faults_args --file $<TARGET_FILE:${t}>)
+  endforeach()
+  foreach(f ${hil_faults_files})
+    list(APPEND hil_faults_args --file ${f})
+  endforeach()
+  add_test(NAME hil_faults_on_vcan.${SPRAY_VCAN_WHERE}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-hil-faults.sh
+                   --out ${PROJECT_SOURCE_DIR}/out --cache ${SPRAY_VCAN_VM_CACHE} ${hil_faults_args})
+  set_tests_properties(hil_faults_on_vcan.${SPRAY_VCAN_WHERE} PROPERTIES TIMEOUT 240
+                       FIXTURES_REQUIRED vcan_vm_image RESOURCE_LOCK vcan0 RUN_SERIAL TRUE
+                       LABELS "vcan;VM;hil_full")
+endif()

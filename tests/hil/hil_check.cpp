@@ -112,6 +112,16 @@ int main(int argc, char** argv) {
                 sim["loop"]["wakeup_latency_us"].value("max", 0.0), num(d, "loop", "cycles"),
                 num(d, "loop", "overruns"), d["loop"]["wakeup_latency_us"].value("p99", 0.0),
                 d["loop"]["wakeup_latency_us"].value("max", 0.0));
+    // One machine-readable line for tools/vcan_vm/measure-harnesses.sh.
+    std::printf("HIL-LOOP-FIGURES daemon_cycles=%.0f daemon_overruns=%.0f daemon_p50_us=%.0f "
+                "daemon_p99_us=%.0f daemon_max_us=%.0f rig_cycles=%.0f rig_late=%.0f "
+                "rig_p99_us=%.0f dose_error_pct=%.2f\n",
+                num(d, "loop", "cycles"), num(d, "loop", "overruns"),
+                d["loop"]["wakeup_latency_us"].value("p50", 0.0),
+                d["loop"]["wakeup_latency_us"].value("p99", 0.0),
+                d["loop"]["wakeup_latency_us"].value("max", 0.0), num(sim, "loop", "cycles"),
+                num(sim, "loop", "late_cycles"), sim["loop"]["wakeup_latency_us"].value("p99", 0.0),
+                num(sim, "control", "dose_error_pct"));
 
     // --- what the daemon counted -------------------------------------------------------------
     const double rejects = num(d, "can", "decode_rejects");

@@ -7,7 +7,9 @@
 #                 PAYLOAD_FILES ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${CMAKE_CURRENT_SOURCE_DIR}/hil.sh
 #                 COMMAND sh ./hil.sh
 #                 TIMEOUT 180
-#                 SMP 2)          # VM CPUs (default 1); ignored on the host
+#                 SMP 2           # VM CPUs (default 1); ignored on the host
+#                 HARNESS uml     # qemu (default) or uml (user-mode-linux); MEM 1024 (MB)
+#                 )
 # COMMAND runs in the payload dir (/payload in the VM): ./NAME is a copied file or target.
 # The first use also adds the fixture test vcan_vm_image (downloads and prepares the kernel
 # once per build dir; FIXTURES_SETUP, so its time shows separately).
@@ -33,7 +35,7 @@ add_test(NAME vcan_vm_image
 set_tests_properties(vcan_vm_image PROPERTIES FIXTURES_SETUP vcan_vm_image TIMEOUT 600 LABELS "vcan;VM")
 
 function(spray_vm_test)
-  cmake_parse_arguments(V "RUN_SERIAL" "NAME;TIMEOUT;SMP" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS"
+  cmake_parse_arguments(V "RUN_SERIAL" "NAME;TIMEOUT;SMP;HARNESS;MEM" "PAYLOAD_TARGETS;PAYLOAD_FILES;COMMAND;LABELS"
                         ${ARGN})
   if(NOT V_NAME OR NOT V_COMMAND)
     message(FATAL_ERROR "spray_vm_test: NAME and COMMAND are required")
@@ -51,6 +53,12 @@ function(spray_vm_test)
   math(EXPR vm_timeout "${V_TIMEOUT} - 10")
   if(V_SMP)
     list(APPEND file_args --smp ${V_SMP})
+  endif()
+  if(V_HARNESS)
+    list(APPEND file_args --harness ${V_HARNESS})
+  endif()
+  if(V_MEM)
+    list(APPEND file_args --mem ${V_MEM})
   endif()
   set(test_name ${V_NAME}.${SPRAY_VCAN_WHERE})
   add_test(NAME ${test_name}

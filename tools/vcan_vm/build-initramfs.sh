@@ -4,7 +4,10 @@
 #   CACHE/<kernel-package>/base.cpio  newc: static busybox, CAN modules, /init
 #   CACHE/<kernel-package>/modules/   can, can-raw, can-dev, vcan (.ko) and their load order
 #   CACHE/current                     name of the directory above
-# Usage: build-initramfs.sh [--quick] [CACHE_DIR]   (default: $VCAN_VM_CACHE or ./vcan_vm-cache)
+#   CACHE/uml-<version>/base.cpio     with --uml: the same root for user-mode-linux, whose
+#                                     modules come with the package (/usr/lib/uml/modules/<version>)
+#   CACHE/current-uml                 name of that directory
+# Usage: build-initramfs.sh [--quick] [--uml] [CACHE_DIR]   (default: $VCAN_VM_CACHE or ./vcan_vm-cache)
 #   --quick: trust CACHE/current instead of asking apt-cache for the newest kernel package
 #            (what run-in-vm.sh does; the vcan_vm_image fixture test resolves it afresh).
 # The kernel part is kept per package; base.cpio is rebuilt when init.sh, this script or
@@ -12,8 +15,14 @@
 # Needs: apt-get, dpkg, busybox-static, objcopy (binutils), python3 (stdlib only), xz.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-quick=""
-if [ "${1:-}" = "--quick" ]; then quick=1; shift; fi
+quick="" uml=""
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) quick=1; shift ;;
+    --uml) uml=1; shift ;;
+    *) break ;;
+  esac
+done
 cache=${1:-${VCAN_VM_CACHE:-$PWD/vcan_vm-cache}}
 mkdir -p "$cache"
 cache=$(cd "$cache" && pwd)
@@ -26,6 +35,57 @@ busybox=/bin/busybox
 [ -x "$busybox" ] && ! ldd "$busybox" >/dev/null 2>&1 || die "$busybox missing or not static: apt-get install busybox-static"
 
 stamp_now() { cat "$here/init.sh" "$0" "$busybox" | md5sum | cut -d' ' -f1; }
+
+# The base root (busybox, the modules of $1/modules in the order of $1/modules/order, /init) as
+# $1/base.cpio, rebuilt when its inputs change.
+build_base() {
+  local out=$1 stamp root
+  stamp=$(stamp_now)
+  if [ -s "$out/base.cpio" ] && [ "$(cat "$out/base.stamp" 2>/dev/null)" = "$stamp" ]; then
+    log "cached: $out ($(cat "$out/kernel-release"))"
+    return 0
+  fi
+  root=$(mktemp -d "$cache/.root.XXXXXX")
+  mkdir -p "$root"/{bin,sbin,usr/bin,usr/sbin,proc,sys,dev,tmp,run,payload,etc,lib64,lib/x86_64-linux-gnu,lib/modules}
+  cp "$busybox" "$root/bin/busybox"
+  for a in $("$busybox" --list); do [ "$a" = busybox ] || ln -sf busybox "$root/bin/$a"; done
+  cp "$out"/modules/*.ko "$out/modules/order" "$root/lib/modules/"
+  cp "$here/init.sh" "$root/init"
+  chmod 755 "$root/init"
+  (cd "$root" && find . -mindepth 1 | LC_ALL=C sort | "$busybox" cpio -o -H newc 2>/dev/null) > "$out/base.cpio.tmp"
+  rm -rf "$root"
+  mv "$out/base.cpio.tmp" "$out/base.cpio"
+  echo "$stamp" > "$out/base.stamp"
+  log "built $out/base.cpio (kernel $(cat "$out/kernel-release"))"
+}
+
+if [ -n "$uml" ]; then
+  # user-mode-linux: the kernel is /usr/bin/linux.uml, its modules ship with a modules.dep.
+  command -v linux.uml >/dev/null || die "linux.uml missing: apt-get install user-mode-linux"
+  release=$(linux.uml --version 2>/dev/null | tail -1 | tr -d '[:space:]')
+  mdir=/usr/lib/uml/modules/$release
+  [ -f "$mdir/modules.dep" ] || die "no $mdir/modules.dep (user-mode-linux $release)"
+  out=$cache/uml-$release
+  mkdir -p "$out/modules"
+  order=()
+  declare -A seen=()
+  visit() {  # modules.dep lists a module's dependencies after the colon
+    local n=$1 rel d
+    [ -n "${seen[$n]:-}" ] && return 0
+    seen[$n]=1
+    rel=$(awk -F: -v n="/$n.ko" 'index($1, n) && substr($1, length($1) - length(n) + 1) == n {print $1; exit}' "$mdir/modules.dep")
+    [ -n "$rel" ] || die "module $n not in $mdir/modules.dep"
+    for d in $(awk -F: -v r="$rel" '$1 == r {print $2}' "$mdir/modules.dep"); do visit "$(basename "$d" .ko)"; done
+    order+=("$n")
+    cp "$mdir/$rel" "$out/modules/$n.ko"
+  }
+  for m in can can-raw can-dev vcan; do visit "$m"; done
+  printf '%s\n' "${order[@]}" > "$out/modules/order"
+  echo "$release" > "$out/kernel-release"
+  build_base "$out"
+  echo "uml-$release" > "$cache/current-uml"
+  exit 0
+fi
 
 # The package name changes with each Debian kernel update: resolve it, never hard-code it.
 pkg=""
@@ -90,22 +150,5 @@ if ! { [ -s "$out/vmlinux" ] && [ -s "$out/kernel-release" ] && [ -s "$out/modul
 fi
 
 # --- the base root: busybox, modules, /init (rebuilt when its inputs change) ----------------
-stamp=$(stamp_now)
-if [ -s "$out/base.cpio" ] && [ "$(cat "$out/base.stamp" 2>/dev/null)" = "$stamp" ]; then
-  echo "$pkg" > "$cache/current"
-  log "cached: $out ($(cat "$out/kernel-release"))"
-  exit 0
-fi
-root=$(mktemp -d "$cache/.root.XXXXXX")
-trap 'rm -rf "$root"' EXIT
-mkdir -p "$root"/{bin,sbin,usr/bin,usr/sbin,proc,sys,dev,tmp,run,payload,etc,lib64,lib/x86_64-linux-gnu,lib/modules}
-cp "$busybox" "$root/bin/busybox"
-for a in $("$busybox" --list); do [ "$a" = busybox ] || ln -sf busybox "$root/bin/$a"; done
-cp "$out"/modules/*.ko "$out/modules/order" "$root/lib/modules/"
-cp "$here/init.sh" "$root/init"
-chmod 755 "$root/init"
-(cd "$root" && find . -mindepth 1 | LC_ALL=C sort | "$busybox" cpio -o -H newc 2>/dev/null) > "$out/base.cpio.tmp"
-mv "$out/base.cpio.tmp" "$out/base.cpio"
-echo "$stamp" > "$out/base.stamp"
+build_base "$out"
 echo "$pkg" > "$cache/current"
-log "built $out in $(( ($(date +%s%N) - t0) / 1000000 )) ms (kernel $(cat "$out/kernel-release"))"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs a payload inside a qemu VM whose Debian kernel has CAN + vcan0/vcan1 up, streams the
-# guest console to stdout and exits with the guest's exit code.
+# Runs a payload inside a qemu VM whose Debian kernel has CAN + vcan0/vcan1 up (or, with
+# --harness uml, inside Debian's user-mode-linux kernel), streams the guest console to stdout and
+# exits with the guest's exit code.
 #
 # Usage: run-in-vm.sh [options] PAYLOAD_DIR [-- CMD ARGS...]
 #   PAYLOAD_DIR is copied to /payload in the guest (binaries, configs, scripts). Without
@@ -14,12 +15,17 @@
 #   --bin FILE      also install host executable FILE (+ its libs) as /usr/local/bin/NAME
 #   --smp N         guest CPUs (default 1; >1 adds tsc=reliable, see platform.md)
 #   --mem MB        guest memory (default 512)
+#   --harness H     qemu (default, or $VCAN_VM_HARNESS) or uml: user-mode-linux runs the guest
+#                   kernel as a host process (no emulated CPU; one guest CPU, --smp ignored);
+#                   its exit status does not carry the guest's, the marker line does
+#                   (tools/vcan_vm/README.md, "Harnesses")
 # Exit status: the guest's; 124 on timeout; 1 if the result marker is missing.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 cache=${VCAN_VM_CACHE:-$PWD/vcan_vm-cache}
 timeout_s=${VCAN_VM_TIMEOUT:-150}
 smp=1 mem=512
+harness=${VCAN_VM_HARNESS:-qemu}
 extra_bins=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -28,7 +34,8 @@ while [ $# -gt 0 ]; do
     --bin) extra_bins+=("$2"); shift 2 ;;
     --smp) smp=$2; shift 2 ;;
     --mem) mem=$2; shift 2 ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    --harness) harness=$2; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     --) break ;;
     -*) echo "run-in-vm: unknown option $1" >&2; exit 2 ;;
     *) break ;;
@@ -42,12 +49,21 @@ if [ $# -gt 0 ]; then
   [ "$1" = "--" ] || { echo "run-in-vm: expected -- before the command, got $1" >&2; exit 2; }
   shift; cmd=("$@")
 fi
-command -v qemu-system-x86_64 >/dev/null || { echo "run-in-vm: qemu-system-x86_64 missing (apt-get install qemu-system-x86)" >&2; exit 2; }
+case $harness in
+  qemu) command -v qemu-system-x86_64 >/dev/null || { echo "run-in-vm: qemu-system-x86_64 missing (apt-get install qemu-system-x86)" >&2; exit 2; } ;;
+  uml) command -v linux.uml >/dev/null || { echo "run-in-vm: linux.uml missing (apt-get install user-mode-linux)" >&2; exit 2; } ;;
+  *) echo "run-in-vm: --harness must be qemu or uml, got $harness" >&2; exit 2 ;;
+esac
 
 t_start=$(date +%s%N)
 # The fixture test (or a first run) builds the image; --quick skips apt-cache when cached.
-"$here/build-initramfs.sh" --quick "$cache" 2>&1 | sed 's/^/  /' >&2
-img=$cache/$(cat "$cache/current")
+if [ "$harness" = uml ]; then
+  "$here/build-initramfs.sh" --uml "$cache" 2>&1 | sed 's/^/  /' >&2
+  img=$cache/$(cat "$cache/current-uml")
+else
+  "$here/build-initramfs.sh" --quick "$cache" 2>&1 | sed 's/^/  /' >&2
+  img=$cache/$(cat "$cache/current")
+fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/vcan-vm.XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -90,16 +106,26 @@ append="console=ttyS0 quiet panic=-1"
 [ "$smp" -gt 1 ] && append="$append tsc=reliable"
 t_boot=$(date +%s%N)
 set +e
-timeout --kill-after=5 "$timeout_s" qemu-system-x86_64 \
-  -accel tcg -smp "$smp" -m "$mem" -nographic -no-reboot -nodefaults -serial stdio \
-  -kernel "$img/vmlinux" -initrd "$work/initrd.cpio" -append "$append" \
-  -device isa-debug-exit,iobase=0xf4,iosize=0x04 </dev/null | tr -d '\r' | tee "$work/console.log"
-qemu_rc=${PIPESTATUS[0]}
+if [ "$harness" = uml ]; then
+  # The console on stdin/stdout, no other channels; its pid file and socket under $work.
+  mkdir -p "$work/uml"
+  timeout --kill-after=5 "$timeout_s" linux.uml mem="${mem}M" initrd="$work/initrd.cpio" \
+    rdinit=/init umid=vcan-vm uml_dir="$work/uml" con0=fd:0,fd:1 con=null quiet panic=-1 \
+    </dev/null 2>&1 | tr -d '\r' | tee "$work/console.log"
+  qemu_rc=${PIPESTATUS[0]}
+  [ "$qemu_rc" -eq 124 ] || [ "$qemu_rc" -eq 137 ] || qemu_rc=0  # carries nothing: the marker does
+else
+  timeout --kill-after=5 "$timeout_s" qemu-system-x86_64 \
+    -accel tcg -smp "$smp" -m "$mem" -nographic -no-reboot -nodefaults -serial stdio \
+    -kernel "$img/vmlinux" -initrd "$work/initrd.cpio" -append "$append" \
+    -device isa-debug-exit,iobase=0xf4,iosize=0x04 </dev/null | tr -d '\r' | tee "$work/console.log"
+  qemu_rc=${PIPESTATUS[0]}
+fi
 set -e
 t_end=$(date +%s%N)
 ms() { echo $(( ($2 - $1) / 1000000 )); }
 marker=$(sed -n 's/.*VCAN-VM-RESULT: \([0-9][0-9]*\)$/\1/p' "$work/console.log" | tail -1)
-echo "run-in-vm: qemu exited $qemu_rc; prepare $(ms "$t_start" "$t_boot") ms, boot+run $(ms "$t_boot" "$t_end") ms" >&2
+echo "run-in-vm: $harness exited $qemu_rc; prepare $(ms "$t_start" "$t_boot") ms, boot+run $(ms "$t_boot" "$t_end") ms" >&2
 if [ "$qemu_rc" -eq 124 ] || [ "$qemu_rc" -eq 137 ]; then
   echo "run-in-vm: TIMEOUT after ${timeout_s}s${marker:+ (guest had reported $marker)}" >&2
   exit 124

@@ -9,11 +9,13 @@
 #   --cache DIR     VM image cache (default $VCAN_VM_CACHE or ./vcan_vm-cache)
 #   --timeout S     VM timeout (run-in-vm.sh, default 150)
 #   --smp N         VM CPUs (run-in-vm.sh, default 1)
+#   --mem MB        VM memory (run-in-vm.sh, default 512)
+#   --harness H     qemu or uml (run-in-vm.sh; default $VCAN_VM_HARNESS, else qemu)
 #   --prepare-only  only make sure the VM image exists (nothing to do when the host has vcan0)
 # Env: VCAN_FORCE_VM=1 uses the VM even when the host has vcan0.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-files=() vm_opts=() name="" prepare_only=""
+files=() vm_opts=() name="" prepare_only="" harness=${VCAN_VM_HARNESS:-qemu}
 cache=${VCAN_VM_CACHE:-$PWD/vcan_vm-cache}
 while [ $# -gt 0 ]; do
   case $1 in
@@ -22,6 +24,8 @@ while [ $# -gt 0 ]; do
     --cache) cache=$2; shift 2 ;;
     --timeout) vm_opts+=(--timeout "$2"); shift 2 ;;
     --smp) vm_opts+=(--smp "$2"); shift 2 ;;
+    --mem) vm_opts+=(--mem "$2"); shift 2 ;;
+    --harness) vm_opts+=(--harness "$2"); harness=$2; shift 2 ;;
     --prepare-only) prepare_only=1; shift ;;
     --) shift; break ;;
     *) echo "run-on-vcan: unknown argument $1 (the command goes after --)" >&2; exit 2 ;;
@@ -66,7 +70,7 @@ if host_has_vcan; then
   set -e
   echo "$name: exit $rc on host in $(( ($(date +%s%N) - t0) / 1000000 )) ms"
 else
-  echo "$name: ran inside qemu VM (host kernel has no AF_CAN)"
+  echo "$name: ran inside the $harness VM (host kernel has no AF_CAN)"
   set +e
   "$here/run-in-vm.sh" --cache "$cache" "${vm_opts[@]}" "$payload" -- "$@"
   rc=$?

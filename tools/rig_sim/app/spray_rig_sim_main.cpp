@@ -25,6 +25,11 @@ int main(int argc, char** argv) {
   app.add_option("--wait-for-daemon", o.wait_for_daemon_s,
                  "hold the scenario until the daemon's first frame, at most S seconds")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--fault", o.faults,
+                 "inject a device fault KIND@AT[:FOR] on the scenario clock (repeatable): "
+                 "pressure_silent, pressure_nan, pressure_range, pressure_dlc, speed_silent, "
+                 "speed_not_available, speed_error, speed_wrong_source, valve_heartbeat_lost, "
+                 "valve_stuck, section_mismatch; a marker frame 0x7F0 [kind+1, on] dates each");
   bool no_rt = false;
   app.add_flag("--no-rt", no_rt, "do not try SCHED_FIFO / mlockall");
   app.add_flag("--quiet,-q", o.quiet, "no summary on stdout");

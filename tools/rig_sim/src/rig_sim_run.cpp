@@ -18,6 +18,7 @@
 #include "spray/daemon/rig_config.hpp"
 #include "spray/daemon/rt_setup.hpp"
 #include "spray/daemon/run_report.hpp"
+#include "spray/rig_sim/rig_faults.hpp"
 #include "spray/rig_sim/rig_sim.hpp"
 #include "spray/sim/scenario_toml.hpp"
 
@@ -49,12 +50,17 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
   const double dt_s = 1.0 / cfg.loop_rate_hz;  // the rig steps at the daemon's loop rate
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / cfg.loop_rate_hz));
 
+  std::vector<RigFaultSpec> fault_specs;  // bad --fault is an error before the bus is opened
+  for (const auto& f : o.faults) fault_specs.push_back(parse_rig_fault(f));
+
   can::SocketCanConfig sc{};
   sc.interface = o.can.empty() ? cfg.can_interface : o.can;
   sc.filters = daemon_filters(db, o.daemon_node);
   sc.rcvbuf_bytes = cfg.can_receive_buffer_kib * 1024;
   can::SocketCanBus bus(sc);
-  RigSimCore core(cfg.sim, db, cfg.io.status, bus, scenario ? &*scenario : nullptr,
+  FaultBus fault_bus(bus, db);
+  RigFaultSchedule faults(std::move(fault_specs));
+  RigSimCore core(cfg.sim, db, cfg.io.status, fault_bus, scenario ? &*scenario : nullptr,
                   duration > 0 ? duration : 3600.0, dt_s);
 
   std::atomic<bool>& stop = o.stop != nullptr ? *o.stop : g_stop;
@@ -114,6 +120,9 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
   while (!stop.load(std::memory_order_relaxed)) {
     const daemon::CycleTick tick = sched.wait_next();
     if (tick.deadline_ns > end_ns) break;
+    if (!faults.empty())
+      faults.apply(static_cast<double>(tick.deadline_ns - t0) * 1e-9,
+                   core.world().nodes().faults(), fault_bus, bus);
     core.cycle(tick.deadline_ns);
     last = tick.deadline_ns;
     sched.end_cycle();
@@ -149,6 +158,7 @@ RigSimOutcome run_rig_sim(const RigSimOptions& o) {
                 {"frames_dropped", ns.frames_dropped},
                 {"valve_commands", ns.commands_received},
                 {"valve_command_timeouts", ns.command_timeouts}};
+  r["fault_transitions"] = faults.transitions();
   r["daemon_status"] = {
       {"frames", tap.status_frames()},
       {"rejects", tap.status_rejects()},

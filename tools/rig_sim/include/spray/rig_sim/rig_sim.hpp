@@ -93,6 +93,8 @@ struct RigSimOptions {
   // > 0: hold the scenario clock (send nothing) until the daemon's first frame arrives, at most
   // this many seconds (then std::runtime_error), so both play the scenario from the same instant.
   double wait_for_daemon_s = 0;
+  // --fault KIND@AT[:FOR] (rig_faults.hpp): device faults on the scenario clock, with markers.
+  std::vector<std::string> faults;
   std::atomic<bool>* stop = nullptr;  // external stop flag; null: SIGINT/SIGTERM
 };
 

@@ -1,0 +1,142 @@
+#!/bin/sh
+# The supervisor's fault table on a bus: spray-rigd (SocketCAN, its real-time loop, DDS on
+# loopback) against spray-rig-sim on vcan0, as on the vehicle, with every fault coming from
+# outside the daemon: spray-rig-sim --fault (its devices misbehave), cangen floods, cansend error
+# frames, the link taken down, SIGKILL and SIGTERM. candump -L records the bus, spray-telemetry
+# --csv the DDS telemetry; hil_faults_check turns both into one row per case (tests/hil/README.md).
+#   sh hil_faults.sh          (runs in the payload dir: the VM's /payload or a temp copy)
+# Every injection is dated on the bus: spray-rig-sim sends 0x7F0 [kind+1, on/off] when it
+# switches a fault, this script sends 0x7F1 [case, on/off] before its own. The daemon is run as
+# systemd runs spray-rigd.service (Restart=on-failure, RestartSec=1s): a crash restarts it with
+# resume.toml, a clean exit (SIGTERM) leaves it down.
+# Env: HIL_CAN (vcan0), HIL_OUT (a temp dir), HIL_RATE_HZ (both loops; default the config's 1000),
+#      HIL_ALLOWANCE_MS (added to every deadline for emulated timing; the checker's default).
+set -u
+cd "$(dirname "$0")"
+can=${HIL_CAN:-vcan0}
+out=${HIL_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/hil-faults.XXXXXX")}
+mkdir -p "$out"
+: > "$out/events.log"
+rate_hz=${HIL_RATE_HZ:-1000}
+rate="--set loop.rate_hz=$rate_hz"
+# The pressure deadlines are five periods (5 ms at 1 kHz), as hil.sh keeps them at 250 Hz.
+stale_ms=$(( 5000 / rate_hz ))
+[ "$stale_ms" -ge 5 ] || stale_ms=5
+daemon_set="$rate --set supervisor.pressure_stale_ms=$stale_ms --set supervisor.pressure_invalid_ms=$stale_ms
+  --set can.status.period_ms=10 --set dds.enabled=true --set dds.interface=lo"
+export CYCLONEDDS_URI="<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+
+up() { cut -d' ' -f1 /proc/uptime; }  # busybox date has no %N; 10 ms resolution is enough here
+say() { echo "hil-faults: t=$(awk -v a="${t0:-0}" -v n="$(up)" 'BEGIN { printf "%.2f", n - a }')s $*"; }
+after() {  # sleep until SECONDS on the scenario clock (t0: when the rig heard the daemon)
+  awk -v s="$1" -v a="$t0" -v n="$(up)" 'BEGIN { d = a + s - n; if (d > 0) system("sleep " d) }'
+}
+mark() { cansend "$can" "$(printf '7F1#%02X%02X' "$1" "$2")" 2>/dev/null; }
+event() { echo "$* uptime=$(up)" >> "$out/events.log"; }
+
+# A large receive buffer and a higher share of the CPU: the recorder must not lose frames to the
+# two real-time loops (-d reports drops in the log, the checker counts them).
+candump -L -d -r 16777216 "$can" > "$out/candump.log" 2>"$out/candump.err" &
+dump=$!
+renice -n -10 "$dump" >/dev/null 2>&1
+./spray-telemetry --csv "$out/telemetry.csv" --stats > "$out/telemetry.log" 2>&1 &
+telem=$!
+
+# Device faults of the rig, on the scenario clock (faults.toml for the operating point).
+./spray-rig-sim --config ./rig-a.toml $rate --can "$can" --scenario ./faults.toml \
+  --wait-for-daemon 20 --duration 120 --report "$out/sim.json" \
+  --fault pressure_silent@3:0.3 --fault pressure_nan@5:0.3 --fault pressure_range@7:0.3 \
+  --fault pressure_dlc@9:0.3 --fault speed_silent@11:1.6 --fault speed_not_available@15:0.6 \
+  --fault speed_error@17:0.6 --fault speed_wrong_source@19:0.6 \
+  --fault valve_heartbeat_lost@25:0.8 --fault valve_stuck@28:6.5 \
+  --fault section_mismatch@36.5:2.5 > "$out/sim.log" 2>&1 &
+rig=$!
+sleep 0.3
+
+# systemd's part: Restart=on-failure, RestartSec=1s (systemd/spray-rigd.service).
+supervise() {
+  n=0
+  scenario=./faults.toml
+  duration=200  # ended by SIGKILL, then SIGTERM: a starved VM must not end it first
+  while :; do
+    n=$((n + 1))
+    # shellcheck disable=SC2086 # $daemon_set is a list of words
+    ./spray-rigd --config ./rig-a.toml $daemon_set --can "$can" --time real --scenario "$scenario" \
+      --duration "$duration" --report "$out/daemon$n.json" --status-period 0 \
+      > "$out/daemon$n.log" 2>&1 &
+    echo $! > "$out/daemon.pid"
+    event "daemon_start n=$n pid=$!"
+    wait $!
+    rc=$?
+    event "daemon_exit n=$n rc=$rc"
+    [ "$rc" -eq 0 ] && break
+    [ "$n" -ge 3 ] && break
+    sleep 1
+    scenario=./resume.toml
+    duration=200
+  done
+}
+supervise &
+sup=$!
+
+i=0
+until grep -q "daemon heard" "$out/sim.log" 2>/dev/null; do
+  i=$((i + 1))
+  [ $i -le 200 ] && kill -0 "$rig" 2>/dev/null || { echo "hil-faults: the rig never heard the daemon"; cat "$out/sim.log" "$out"/daemon*.log; exit 1; }
+  sleep 0.1
+done
+t0=$(up)
+say "rig, daemon (loops at $rate_hz Hz, DDS on lo), candump and spray-telemetry running on $can"
+
+after 21
+mark 1 1; cangen "$can" -g 0 -i -n 20000 -I 710 -L 8 -D r; mark 1 0
+say "flood of 20000 frames on 0x710 (the transducer heartbeat: in the daemon's filters)"
+after 23
+mark 2 1; cangen "$can" -g 0 -i -n 20000 -I 123 -L 8 -D r; mark 2 0
+say "flood of 20000 frames on 0x123 (not in the daemon's filters)"
+
+after 42
+mark 3 1
+k=0
+while [ $k -lt 50 ]; do cansend "$can" 20000088#0000040000000000; k=$((k + 1)); done  # stuff errors
+cansend "$can" 20000004#0010000000000000   # controller: RX error passive
+after 42.5
+cansend "$can" 20000004#0040000000000000   # controller: back to error active
+mark 3 0
+say "error-frame burst: 50 stuff errors, RX passive for 0.5 s, active again"
+
+after 45
+if [ "$(id -u)" = 0 ]; then
+  mark 4 1; ip link set dev "$can" down; say "$can down"
+  sleep 0.5
+  ip link set dev "$can" up; mark 4 0; say "$can up"
+else
+  say "not root: $can down/up skipped"
+fi
+
+after 50
+mark 5 1; kill -KILL "$(cat "$out/daemon.pid")"; event "sigkill"; say "SIGKILL spray-rigd"
+after 56
+mark 6 1; kill -TERM "$(cat "$out/daemon.pid")"; event "sigterm"; say "SIGTERM spray-rigd"
+wait "$sup"
+after 58
+kill -TERM "$rig" 2>/dev/null
+wait "$rig"; rig_rc=$?
+sleep 1  # the subscriber takes the final Status
+kill -INT "$telem" 2>/dev/null; wait "$telem"
+kill "$dump" 2>/dev/null; wait "$dump" 2>/dev/null
+say "rig exit $rig_rc; $(grep -c . "$out/events.log") events"
+cat "$out/events.log"
+echo "--- spray-rig-sim"; cat "$out/sim.log"
+for f in "$out"/daemon*.log; do echo "--- $f (supervisor events)"; grep -E "supervisor|fault|state|exit" "$f" | tail -60; done
+echo "--- spray-telemetry"; tail -5 "$out/telemetry.log"
+rc=0
+[ "$rig_rc" = 0 ] || { echo "hil-faults: spray-rig-sim exited $rig_rc"; rc=1; }
+./hil_faults_check --dir "$out" --dbc ./rig-a.dbc --loop-rate-hz "$rate_hz" \
+  --pressure-deadline-ms "$stale_ms" ${HIL_ALLOWANCE_MS:+--allowance-ms $HIL_ALLOWANCE_MS} \
+  --json "$out/hil-faults.json" --markdown "$out/hil-faults.md" || rc=1
+# The host keeps the results: the console is all that leaves the VM.
+echo "HIL-FAULTS-JSON-BEGIN"; cat "$out/hil-faults.json" 2>/dev/null; echo "HIL-FAULTS-JSON-END"
+echo "HIL-FAULTS-MD-BEGIN"; cat "$out/hil-faults.md" 2>/dev/null; echo "HIL-FAULTS-MD-END"
+say "done, rc $rc (files in $out)"
+exit $rc
