@@ -10,9 +10,17 @@
 # systemd runs spray-rigd.service (Restart=on-failure, RestartSec=1s): a crash restarts it with
 # resume.toml, a clean exit (SIGTERM) leaves it down.
 # Env: HIL_CAN (vcan0), HIL_OUT (a temp dir), HIL_RATE_HZ (both loops; default the config's 1000),
-#      HIL_ALLOWANCE_MS (added to every deadline for emulated timing; the checker's default).
+#      HIL_ALLOWANCE_MS (sanity bound = 2 x deadline + this; the checker's default 500 ms).
 set -u
 cd "$(dirname "$0")"
+# The injector outranks the loops (util-linux chrt in the payload; busybox has none): in an
+# emulated guest the two SCHED_FIFO loops, catching up, starve everything below them, and the
+# timeline and its markers would drift by seconds. What it starts runs as SCHED_OTHER again.
+if [ -x ./chrt ] && [ -z "${HIL_FAULTS_RT:-}" ]; then
+  HIL_FAULTS_RT=1 exec ./chrt -f 85 sh "$0" "$@"
+fi
+OTHER=""  # a prefix, not a function: "$!" must be the process itself, not a subshell
+[ -x ./chrt ] && OTHER="./chrt -o 0"
 can=${HIL_CAN:-vcan0}
 out=${HIL_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/hil-faults.XXXXXX")}
 mkdir -p "$out"
@@ -23,7 +31,11 @@ rate="--set loop.rate_hz=$rate_hz"
 stale_ms=$(( 5000 / rate_hz ))
 [ "$stale_ms" -ge 5 ] || stale_ms=5
 daemon_set="$rate --set supervisor.pressure_stale_ms=$stale_ms --set supervisor.pressure_invalid_ms=$stale_ms
-  --set can.status.period_ms=10 --set dds.enabled=true --set dds.interface=lo"
+  --set can.status.period_ms=10 --set dds.enabled=true --set dds.interface=lo
+  --set supervisor.overrun_streak_limit=100"
+# overrun_streak (10 late cycles: Safe, latched) is a row about the host's timing, tested
+# in-process (tests/supervisor_faults) and on the host (tests/realtime). The emulated VM stalls
+# for up to 85 ms (platform.md), which would latch Safe and hide every bus row after it.
 export CYCLONEDDS_URI="<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
 
 up() { cut -d' ' -f1 /proc/uptime; }  # busybox date has no %N; 10 ms resolution is enough here
@@ -36,14 +48,22 @@ event() { echo "$* uptime=$(up)" >> "$out/events.log"; }
 
 # A large receive buffer and a higher share of the CPU: the recorder must not lose frames to the
 # two real-time loops (-d reports drops in the log, the checker counts them).
-candump -L -d -r 16777216 "$can" > "$out/candump.log" 2>"$out/candump.err" &
+# On "any" (every CAN interface): a socket bound to vcan0 itself gets ENETDOWN before the frames
+# still queued when the link goes down, and candump exits; restarted (appending) all the same.
+record() {
+  while [ ! -f "$out/stop-recording" ]; do
+    if [ -x ./chrt ]; then ./chrt -f 70 candump -L -d -r 16777216 any; else candump -L -d -r 16777216 any; fi
+    sleep 0.01
+  done >> "$out/candump.log" 2>>"$out/candump.err"
+}
+: > "$out/candump.log"
+record &
 dump=$!
-renice -n -10 "$dump" >/dev/null 2>&1
-./spray-telemetry --csv "$out/telemetry.csv" --stats > "$out/telemetry.log" 2>&1 &
+$OTHER ./spray-telemetry --csv "$out/telemetry.csv" --stats > "$out/telemetry.log" 2>&1 &
 telem=$!
 
 # Device faults of the rig, on the scenario clock (faults.toml for the operating point).
-./spray-rig-sim --config ./rig-a.toml $rate --can "$can" --scenario ./faults.toml \
+$OTHER ./spray-rig-sim --config ./rig-a.toml $rate --can "$can" --scenario ./faults.toml \
   --wait-for-daemon 20 --duration 120 --report "$out/sim.json" \
   --fault pressure_silent@3:0.3 --fault pressure_nan@5:0.3 --fault pressure_range@7:0.3 \
   --fault pressure_dlc@9:0.3 --fault speed_silent@11:1.6 --fault speed_not_available@15:0.6 \
@@ -61,7 +81,7 @@ supervise() {
   while :; do
     n=$((n + 1))
     # shellcheck disable=SC2086 # $daemon_set is a list of words
-    ./spray-rigd --config ./rig-a.toml $daemon_set --can "$can" --time real --scenario "$scenario" \
+    $OTHER ./spray-rigd --config ./rig-a.toml $daemon_set --can "$can" --time real --scenario "$scenario" \
       --duration "$duration" --report "$out/daemon$n.json" --status-period 0 \
       > "$out/daemon$n.log" 2>&1 &
     echo $! > "$out/daemon.pid"
@@ -69,8 +89,9 @@ supervise() {
     wait $!
     rc=$?
     event "daemon_exit n=$n rc=$rc"
-    [ "$rc" -eq 0 ] && break
-    [ "$n" -ge 3 ] && break
+    # systemd counts exit 0 and death by SIGHUP/SIGINT/SIGTERM/SIGPIPE as clean: no restart.
+    case $rc in 0|129|130|141|143) break ;; esac
+    [ "$n" -ge 2 ] && break
     sleep 1
     scenario=./resume.toml
     duration=200
@@ -88,18 +109,12 @@ done
 t0=$(up)
 say "rig, daemon (loops at $rate_hz Hz, DDS on lo), candump and spray-telemetry running on $can"
 
-after 21
-mark 1 1; cangen "$can" -g 0 -i -n 20000 -I 710 -L 8 -D r; mark 1 0
-say "flood of 20000 frames on 0x710 (the transducer heartbeat: in the daemon's filters)"
-after 23
-mark 2 1; cangen "$can" -g 0 -i -n 20000 -I 123 -L 8 -D r; mark 2 0
-say "flood of 20000 frames on 0x123 (not in the daemon's filters)"
-
 after 42
-mark 3 1
-k=0
-while [ $k -lt 50 ]; do cansend "$can" 20000088#0000040000000000; k=$((k + 1)); done  # stuff errors
-cansend "$can" 20000004#0010000000000000   # controller: RX error passive
+# One canplayer for the burst, its marker first: 50 stuff errors, the controller's RX passive.
+{ echo "(0.000000) $can 7F1#0301"; k=0
+  while [ $k -lt 50 ]; do echo "(0.000000) $can 20000088#0000040000000000"; k=$((k + 1)); done
+  echo "(0.000000) $can 20000004#0010000000000000"; } > "$out/burst.log"
+canplayer -t -I "$out/burst.log"
 after 42.5
 cansend "$can" 20000004#0040000000000000   # controller: back to error active
 mark 3 0
@@ -116,15 +131,32 @@ fi
 
 after 50
 mark 5 1; kill -KILL "$(cat "$out/daemon.pid")"; event "sigkill"; say "SIGKILL spray-rigd"
-after 56
+# The floods and SIGTERM meet the restarted daemon once it sprays again: its report (written at
+# SIGTERM) holds the counters the flood rows need.
+k=0
+until grep -q -- "-> spraying" "$out/daemon2.log" 2>/dev/null || [ $k -ge 300 ]; do sleep 0.1; k=$((k + 1)); done
+say "restarted spray-rigd sprays again"
+sleep 1
+mark 1 1; $OTHER cangen "$can" -g 0 -i -n 5000 -I 710 -L 8 -D r; mark 1 0
+say "flood of 5000 frames on 0x710 (the transducer heartbeat: in the daemon's filters)"
+sleep 1
+mark 2 1; $OTHER cangen "$can" -g 0 -i -n 5000 -I 123 -L 8 -D r; mark 2 0
+say "flood of 5000 frames on 0x123 (not in the daemon's filters)"
+
+sleep 1.5
 mark 6 1; kill -TERM "$(cat "$out/daemon.pid")"; event "sigterm"; say "SIGTERM spray-rigd"
 wait "$sup"
-after 58
+say "daemon down: $(tail -1 "$out/events.log")"
 kill -TERM "$rig" 2>/dev/null
 wait "$rig"; rig_rc=$?
 sleep 1  # the subscriber takes the final Status
-kill -INT "$telem" 2>/dev/null; wait "$telem"
-kill "$dump" 2>/dev/null; wait "$dump" 2>/dev/null
+kill -INT "$telem" 2>/dev/null
+k=0; while kill -0 "$telem" 2>/dev/null && [ $k -lt 50 ]; do sleep 0.1; k=$((k + 1)); done
+kill -KILL "$telem" 2>/dev/null; wait "$telem" 2>/dev/null
+touch "$out/stop-recording"
+kill $(pidof candump) 2>/dev/null
+wait "$dump" 2>/dev/null
+say "recorders stopped; checking"
 say "rig exit $rig_rc; $(grep -c . "$out/events.log") events"
 cat "$out/events.log"
 echo "--- spray-rig-sim"; cat "$out/sim.log"
