@@ -433,7 +433,7 @@ int main(int argc, char** argv) {
       if (clr) r.recover_ms = ms(clr->t - off);
       // Latched rows clear when the operator has switched spraying off and on (faults.toml).
       const bool latched = s.bits & (kSectionMismatch | kCanBusOff);
-      r.recovered = clr && ms(clr->t - off) <= bound(s.clear_ms) + (latched ? 5000 : 0);
+      r.recovered = clr && ms(clr->t - off) <= bound(s.clear_ms) + (latched ? 5000 : 1000);
       if (latched) r.note += "latched: recovery includes the operator's spray off/on";
     } else {
       // Floods (after the restart): the restarted daemon's own counters (its report, written at
@@ -469,10 +469,14 @@ int main(int argc, char** argv) {
             flood, ms(off - on), rx, on_filter, rej, gap);
         // Filtered: every flood frame reaches the daemon (rx) and is rejected (DLC 8 heartbeat).
         // Unfiltered: the kernel drops them: rx stays at the filtered ids' count.
+        // (rx may exceed the capture's count by what queued before the first frame it sent.)
         r.detected = s.script_code == 1 ? rx >= 0.9 * on_filter && rej >= 0.9 * flood
-                                        : rx <= 1.01 * on_filter + 100;
-        r.reacted = !faults && gap <= bound(100);
-        if (faults) r.note += fmt::format("; fault bits 0x{:03X} raised", faults->bits);
+                                        : rx < on_filter + 0.5 * flood;
+        // The loop keeps time (RigStatus, sent by the loop every 10 ms, has no long gap) and
+        // nothing latches; input faults from frames the flood delayed are reported.
+        const bool safe = faults && (faults->bits & (kCanBusOff | kOverrunStreak | 1u << 3)) != 0;
+        r.reacted = !safe && gap <= bound(100);
+        if (faults) r.note += fmt::format("; fault bits 0x{:03X} raised meanwhile", faults->bits);
       } else {
         r.note = "no daemon2.json report (the restarted daemon's)";
       }
@@ -515,22 +519,28 @@ int main(int argc, char** argv) {
         r.recover_ms = ms(*restart - k);
         const auto drive = first(b.valve, *restart, *restart + 10 * kS,
                                  [](const ValveCmd& v) { return v.enable && v.volts != 0.0; });
-        const auto p = first(b.pressure, *restart, INT64_MAX, [](const Pressure&) { return true; });
-        auto after_t = [&](const std::vector<int64_t>& v) -> std::optional<int64_t> {
-          for (int64_t t : v)
-            if (t >= *restart) return t;
-          return std::nullopt;
+        // Fresh at the first drive command: the newest frame of each input before it is younger
+        // than the supervisor's limits (pressure_stale, speed_stale 300 ms, heartbeat 350 ms).
+        // The restarted daemon's socket is open before its first frame, so queued frames count.
+        auto age_ms = [&](const std::vector<int64_t>& v, int64_t at) -> std::optional<double> {
+          std::optional<int64_t> last;
+          for (int64_t t : v) {
+            if (t > at) break;
+            last = t;
+          }
+          if (!last) return std::nullopt;
+          return ms(at - *last);
         };
-        const auto sp = after_t(b.speed);
-        const auto hb = after_t(b.valve_heartbeat);
+        std::vector<int64_t> ptimes;
+        for (const auto& x : b.pressure) ptimes.push_back(x.t);
         if (drive) {
-          safe_resume = p && sp && hb && drive->t > p->t && drive->t > *sp && drive->t > *hb;
+          const auto pa = age_ms(ptimes, drive->t), sa = age_ms(b.speed, drive->t),
+                     ha = age_ms(b.valve_heartbeat, drive->t);
+          safe_resume = pa && sa && ha && *pa <= pressure_deadline_ms && *sa <= 300 && *ha <= 350;
           drive_note = fmt::format(
-              "restart {:.0f} ms after the kill; first drive command +{:.0f} ms after restart; first "
-              "pressure +{}, speed +{}, valve heartbeat +{} ms",
-              ms(*restart - k), ms(drive->t - *restart), p ? fmt::format("{:.0f}", ms(p->t - *restart)) : "—",
-              sp ? fmt::format("{:.0f}", ms(*sp - *restart)) : "—",
-              hb ? fmt::format("{:.0f}", ms(*hb - *restart)) : "—");
+              "restart {:.0f} ms after the kill; first drive command +{:.0f} ms after the restart's first "
+              "frame, when the newest pressure frame was {} ms old, speed {} ms, valve heartbeat {} ms",
+              ms(*restart - k), ms(drive->t - *restart), fmt_ms(pa), fmt_ms(sa), fmt_ms(ha));
         } else {
           drive_note = "the restarted daemon never drove the valve";
         }

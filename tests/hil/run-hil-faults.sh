@@ -1,21 +1,35 @@
 #!/usr/bin/env bash
-# Host side of the HIL fault suite: runs tests/hil/hil_faults.sh where a vcan0 is (the host's, or
-# user-mode-linux when installed, else the qemu VM at 250 Hz), and keeps the table the checker
+# Host side of the HIL fault suite: runs tests/hil/hil_faults.sh where a vcan0 is (the host's, else
+# the qemu VM at 250 Hz; --harness uml for user-mode-linux), and keeps the table the checker
 # prints between markers as OUT/hil-faults.json and OUT/hil-faults.md.
+#   bash tests/hil/run-hil-faults.sh [--build DIR]      by hand: the binaries of DIR (build/),
+#                                                       the table to out/, the VM cache DIR/vcan_vm
 #   run-hil-faults.sh --out DIR [--harness uml|qemu] [--cache DIR] --file F...   (ctest passes these)
 # Env: HIL_RATE_HZ overrides the loop rate (default: 1000 on the host and in UML, 250 in qemu).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-out="" harness=${VCAN_VM_HARNESS:-} args=()
+src=$(cd "$here/../.." && pwd)
+out="" harness=${VCAN_VM_HARNESS:-} args=() build=""
 while [ $# -gt 0 ]; do
   case $1 in
     --out) out=$2; shift 2 ;;
     --harness) harness=$2; shift 2 ;;
+    --build) build=$(cd "$2" && pwd); shift 2 ;;
     *) args+=("$1"); shift ;;
   esac
 done
+if [ ${#args[@]} -eq 0 ] || [ -n "$build" ]; then  # by hand: everything from the build tree
+  b=${build:-$src/build}
+  out=${out:-$src/out}
+  args+=(--cache "$b/vcan_vm")
+  for f in "$b/daemon/spray-rigd" "$b/tools/rig_sim/spray-rig-sim" "$b/tools/spray_telemetry/spray-telemetry" \
+           "$b/tests/hil/hil_faults_check" "$src/config/rig-a.toml" "$src/config/rig-a.dbc" \
+           "$here/hil_faults.sh" "$here/faults.toml" "$here/resume.toml" $(command -v chrt || true); do
+    args+=(--file "$f")
+  done
+fi
 if [ -z "$harness" ]; then
-  if command -v linux.uml >/dev/null; then harness=uml; else harness=qemu; fi
+  harness=qemu  # user-mode-linux does not keep the loops on time (tools/vcan_vm/README.md)
 fi
 rate=${HIL_RATE_HZ:-}
 if [ -z "$rate" ]; then
