@@ -32,7 +32,7 @@ stale_ms=$(( 5000 / rate_hz ))
 [ "$stale_ms" -ge 5 ] || stale_ms=5
 daemon_set="$rate --set supervisor.pressure_stale_ms=$stale_ms --set supervisor.pressure_invalid_ms=$stale_ms
   --set can.status.period_ms=10 --set dds.enabled=true --set dds.interface=lo
-  --set supervisor.overrun_streak_limit=100"
+  --set supervisor.overrun_streak_limit=100 --set dds.commands_enabled=true"
 # overrun_streak (10 late cycles: Safe, latched) is a row about the host's timing, tested
 # in-process (tests/supervisor_faults) and on the host (tests/realtime). The emulated VM stalls
 # for up to 85 ms (platform.md), which would latch Safe and hide every bus row after it.
@@ -109,27 +109,39 @@ done
 t0=$(up)
 say "rig, daemon (loops at $rate_hz Hz, DDS on lo), candump and spray-telemetry running on $can"
 
-after 42
+# The operator clears the latched rows: spraying off, then on, over DDS (in the background: a
+# participant takes a while to start in the VM; the pair keeps its order).
+operator_cycle() {
+  ( $OTHER ./spray-telemetry --send spray off --timeout 10 >> "$out/operator.log" 2>&1
+    sleep 0.3
+    $OTHER ./spray-telemetry --send spray on --timeout 10 >> "$out/operator.log" 2>&1 ) &
+}
+after 39.3
+operator_cycle; say "operator: spray off, on (DDS Command)"
+
+after 44
 # One canplayer for the burst, its marker first: 50 stuff errors, the controller's RX passive.
 { echo "(0.000000) $can 7F1#0301"; k=0
   while [ $k -lt 50 ]; do echo "(0.000000) $can 20000088#0000040000000000"; k=$((k + 1)); done
   echo "(0.000000) $can 20000004#0010000000000000"; } > "$out/burst.log"
 canplayer -t -I "$out/burst.log"
-after 42.5
+after 44.5
 cansend "$can" 20000004#0040000000000000   # controller: back to error active
 mark 3 0
 say "error-frame burst: 50 stuff errors, RX passive for 0.5 s, active again"
 
-after 45
+after 47
 if [ "$(id -u)" = 0 ]; then
   mark 4 1; ip link set dev "$can" down; say "$can down"
   sleep 0.5
   ip link set dev "$can" up; mark 4 0; say "$can up"
+  after 48.5
+  operator_cycle; say "operator: spray off, on (DDS Command)"
 else
   say "not root: $can down/up skipped"
 fi
 
-after 50
+after 53
 mark 5 1; kill -KILL "$(cat "$out/daemon.pid")"; event "sigkill"; say "SIGKILL spray-rigd"
 # The floods and SIGTERM meet the restarted daemon once it sprays again: its report (written at
 # SIGTERM) holds the counters the flood rows need.
@@ -162,6 +174,7 @@ cat "$out/events.log"
 echo "--- spray-rig-sim"; cat "$out/sim.log"
 for f in "$out"/daemon*.log; do echo "--- $f (supervisor events)"; grep -E "supervisor|fault|state|exit" "$f" | tail -60; done
 echo "--- spray-telemetry"; tail -5 "$out/telemetry.log"
+echo "--- operator commands"; cat "$out/operator.log" 2>/dev/null
 rc=0
 [ "$rig_rc" = 0 ] || { echo "hil-faults: spray-rig-sim exited $rig_rc"; rc=1; }
 ./hil_faults_check --dir "$out" --dbc ./rig-a.dbc --loop-rate-hz "$rate_hz" \
