@@ -106,6 +106,9 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.last_command.accepted = in.last_command.accepted;
   copy_bounded(out.last_command.reason,
                bounded_view(in.last_command.reason.data(), in.last_command.reason.size()));
+  out.setpoint_status = in.setpoint_status;
+  out.hold_speed_min_mps = in.hold_speed_min_mps;
+  out.hold_speed_max_mps = in.hold_speed_max_mps;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -82,6 +83,24 @@ TEST(SampleConversion, StatusListsEveryFaultWithActiveFlagCountAndStateName) {
   EXPECT_EQ(d.last_command.sequence_no, 99u);
   EXPECT_FALSE(d.last_command.accepted);
   EXPECT_STREQ(d.last_command.reason, "nope");
+}
+
+TEST(SampleConversion, StatusCarriesSetpointWindowAndHoldSpeedRange) {
+  StatusSnapshot unknown;  // defaults: ok, range unknown
+  spray_rig_Status d{};
+  d.hold_speed_min_mps = 1.0;
+  to_dds(unknown, {"rig-a", "", ""}, d);
+  EXPECT_EQ(d.setpoint_status, 0);
+  EXPECT_TRUE(std::isnan(d.hold_speed_min_mps));
+  EXPECT_TRUE(std::isnan(d.hold_speed_max_mps));
+  StatusSnapshot s;
+  s.setpoint_status = 2;
+  s.hold_speed_min_mps = 1.25;
+  s.hold_speed_max_mps = 3.5;
+  to_dds(s, {"rig-a", "", ""}, d);
+  EXPECT_EQ(d.setpoint_status, 2);
+  EXPECT_EQ(d.hold_speed_min_mps, 1.25);
+  EXPECT_EQ(d.hold_speed_max_mps, 3.5);
 }
 
 TEST(SampleConversion, CommandRoundTripsAndKeepsUnknownKindNumber) {

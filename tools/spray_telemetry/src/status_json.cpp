@@ -1,5 +1,7 @@
 #include "spray/telemetry_tool/status_json.hpp"
 
+#include <cmath>
+
 #include "spray/dds/sample_conversion.hpp"
 
 namespace spray::daemon {
@@ -8,6 +10,11 @@ namespace {
 template <std::size_t N>
 std::string str(const char (&s)[N]) {
   return std::string(bounded_view(s, N));
+}
+
+// JSON has no NaN: an unknown value is null.
+nlohmann::ordered_json number_or_null(double v) {
+  return std::isnan(v) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(v);
 }
 
 }  // namespace
@@ -48,7 +55,10 @@ nlohmann::ordered_json status_to_json(const spray_rig_Status& s) {
                           {"p_set_bar", s.p_set_bar},
                           {"spray_on", s.spray_on},
                           {"manual_pressure", s.manual_pressure},
-                          {"controller", str(s.controller)}};
+                          {"controller", str(s.controller)},
+                          {"setpoint_status", s.setpoint_status},
+                          {"hold_speed_min_mps", number_or_null(s.hold_speed_min_mps)},
+                          {"hold_speed_max_mps", number_or_null(s.hold_speed_max_mps)}};
   j["last_command"] = {{"sequence", s.last_command.sequence_no},
                        {"accepted", s.last_command.accepted},
                        {"reason", str(s.last_command.reason)}};

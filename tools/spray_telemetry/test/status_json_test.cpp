@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 namespace spray::daemon {
@@ -32,6 +33,17 @@ TEST(StatusJson, CarriesOperatingPointFaultsAndLastCommand) {
   EXPECT_EQ(j["loop"]["cycles"], 10);
   EXPECT_EQ(j["last_command"]["sequence"], 9);
   EXPECT_EQ(j["last_command"]["reason"], "ok");
+}
+
+TEST(StatusJson, HoldSpeedRangeIsNullWhenUnknown) {
+  spray_rig_Status s{};
+  s.setpoint_status = 1;
+  s.hold_speed_min_mps = std::nan("");
+  s.hold_speed_max_mps = 4.5;
+  const auto j = status_to_json(s);
+  EXPECT_EQ(j["operating_point"]["setpoint_status"], 1);
+  EXPECT_TRUE(j["operating_point"]["hold_speed_min_mps"].is_null());
+  EXPECT_EQ(j["operating_point"]["hold_speed_max_mps"], 4.5);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // these; non-RT threads turn them into DDS samples, CSV rows and log lines. No heap, fixed sizes.
 #include <array>
 #include <cstdint>
+#include <limits>
 
 namespace spray::daemon {
 
@@ -68,6 +69,11 @@ struct StatusSnapshot {
   bool spray_on = false, manual_pressure = false;
   ShortName controller{};
   CommandResult last_command{};
+  // set point versus the nozzle window: 0 ok, 1 below window, 2 above window, 3 no speed
+  uint8_t setpoint_status = 0;
+  // speed range in which the present target rate can be held; NaN when unknown
+  double hold_speed_min_mps = std::numeric_limits<double>::quiet_NaN();
+  double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace spray::daemon
