@@ -7,7 +7,7 @@ packages=(
   cmake ninja-build g++ pkg-config git
   libeigen3-dev libspdlog-dev libfmt-dev libtomlplusplus-dev libcli11-dev
   libreaderwriterqueue-dev libsystemd-dev libfuzzylite-dev nlohmann-json3-dev
-  cyclonedds-dev cyclonedds-tools
+  cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   can-utils rt-tests iproute2 systemd
   python3 python3-matplotlib python3-numpy python3-canmatrix

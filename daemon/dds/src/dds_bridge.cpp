@@ -22,9 +22,17 @@ QosPtr make_qos() {
   return q;
 }
 
+// Plain XCDR1, said explicitly: it is what Cyclone 0.10 picks for these @final types anyway, and
+// the only encoding Fast DDS 2.x (ROS 2's default middleware) reads (docs/dds-interop.md).
+void set_xcdr1(dds_qos_t* q) {
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &xcdr1);
+}
+
 // Telemetry: newest sample wins, never blocks the io thread.
 QosPtr telemetry_writer_qos() {
   auto q = make_qos();
+  set_xcdr1(q.get());
   dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
@@ -34,6 +42,7 @@ QosPtr telemetry_writer_qos() {
 // Status: late joiners need RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1 on both sides (platform.md).
 QosPtr status_writer_qos() {
   auto q = make_qos();
+  set_xcdr1(q.get());
   dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(10));
   dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
