@@ -132,10 +132,10 @@ def check_telemetry(received, daemon_csv):
     n_values = len(received) * (len(DOUBLE_COLUMNS) + len(INT_COLUMNS) + 1)
     print(f"ok: all {len(received)} received Telemetry samples equal their CSV rows "
           f"({n_values} values; the CSV has {len(csv_rows)} rows)", flush=True)
-    return offset, {int(r["t_ns"]) - offset: r for r in received}
+    return offset, {int(r["t_ns"]) - offset: r for r in received}, csv_us
 
 
-def check_rate(received):
+def check_rate(received, offset, csv_us):
     n = len(received)
     if n < 2:
         fail(f"only {n} Telemetry samples received")
@@ -145,10 +145,12 @@ def check_rate(received):
     span_a = (a[-1] - a[0]) * 1e-9
     rate_t = (n - 1) / span_t
     rate_a = (n - 1) / span_a
-    published = round(span_t * RATE_HZ) + 1
+    # What the daemon produced over the same span: its CSV rows (it writes every sample).
+    lo, hi = round((t[0] - offset) / 1000) - 1, round((t[-1] - offset) / 1000) + 1
+    produced = bisect.bisect_right(csv_us, hi) - bisect.bisect_left(csv_us, lo)
     print(f"rate: {n} samples over {span_t:.3f} s of loop time = {rate_t:.2f} Hz; over "
-          f"{span_a:.3f} s of arrival time = {rate_a:.2f} Hz; {n}/{published} of the published "
-          f"samples in that span ({100.0 * n / published:.1f} %)", flush=True)
+          f"{span_a:.3f} s of arrival time = {rate_a:.2f} Hz; received {n} of the {produced} "
+          f"samples the daemon produced in that span ({100.0 * n / produced:.1f} %)", flush=True)
     if span_t < 0.5 * DURATION_S:
         fail(f"received only {span_t:.1f} s of a {DURATION_S} s run")
     for name, rate in (("loop time", rate_t), ("arrival", rate_a)):
@@ -226,7 +228,14 @@ def main():
         "--telemetry-out", files["rx_t"], "--status-out", files["rx_s"],
         "--ready-file", files["ready"], "--timeout", str(DURATION_S + 15)]
     print("$ " + " ".join(sub_cmd), flush=True)
-    sub = subprocess.Popen(sub_cmd)
+    sub_env = dict(os.environ)
+    if "ASAN_OPTIONS" in sub_env:
+        # Under tools/sanitize.sh: Debian's libfastrtps 2.9.1 itself deletes a
+        # StatisticsReaderImpl (64 B) as an RTPSReader (56 B) in delete_datareader, which ASan
+        # reports as new-delete-type-mismatch. That one check is off for this process only;
+        # the rest (leaks, UBSan) stays on.
+        sub_env["ASAN_OPTIONS"] += ":new_delete_type_mismatch=0"
+    sub = subprocess.Popen(sub_cmd, env=sub_env)
     deadline = time.monotonic() + 10
     while not os.path.exists(files["ready"]):
         if sub.poll() is not None:
@@ -269,8 +278,8 @@ def main():
         statuses = [json.loads(line) for line in f if line.strip()]
     with open(files["report"]) as f:
         report = json.load(f)
-    offset, by_rel = check_telemetry(received, files["csv"])
-    check_rate(received)
+    offset, by_rel, csv_us = check_telemetry(received, files["csv"])
+    check_rate(received, offset, csv_us)
     check_status(statuses, report, rig_id, by_rel, offset)
     shutil.rmtree(tmp, ignore_errors=True)
     print("PASS", flush=True)
