@@ -3,6 +3,7 @@
 // these; non-RT threads turn them into DDS samples, CSV rows and log lines. No heap, fixed sizes.
 #include <array>
 #include <cstdint>
+#include <limits>
 
 namespace spray::daemon {
 
@@ -69,9 +70,11 @@ struct StatusSnapshot {
   ShortName controller{};
   CommandResult last_command{};
   // Whether the target rate is held (control::SetpointStatus: 0 ok, 1 below the nozzle window,
-  // 2 above it, 3 no speed) and the ground-speed range in which it would be.
+  // 2 above it, 3 no speed, 4 invalid rate) and the ground-speed range in which it would be
+  // (NaN when unknown).
   uint8_t setpoint_status = 0;
-  double hold_speed_min_mps = 0, hold_speed_max_mps = 0;
+  double hold_speed_min_mps = std::numeric_limits<double>::quiet_NaN();
+  double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace spray::daemon
