@@ -1,0 +1,137 @@
+// Judges tests/tune_bus/tune_bus.sh: spray-tune --can against spray-rig-sim on vcan.
+//   identify: the bus run's c0, c1, h_up, h_down and K_m within --tolerance-pct of the simulated
+//             rig's truth ([sim.rig_a] of the config), next to the --sim run of the same tool;
+//   abort:    the abort run's report says over_pressure, and the last ValveCommand the tool put on
+//             the bus (candump -L) is released: 0 V, enable off.
+// Prints a table, and the figures as one JSON between TUNE-BUS-JSON-BEGIN/END lines (the VM's
+// files are gone after it powers off). Exit 1 if any check fails.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+#include <string>
+
+#include "spray/can/candump_log.hpp"
+#include "spray/can/dbc_parser.hpp"
+#include "spray/can/signal_codec.hpp"
+
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open");
+  return nlohmann::json::parse(f);
+}
+
+// NaN when the report lacks it (a plain double: GCC 12 warns on std::optional<double> here).
+double identified(const nlohmann::json& report, const char* key) {
+  const auto* id = report.contains("identified") ? &report["identified"] : nullptr;
+  if (id == nullptr || !id->contains("identification")) return NAN;
+  const auto& v = (*id)["identification"];
+  if (!v.contains(key) || !v[key].contains("value") || !v[key]["value"].is_number()) return NAN;
+  return v[key]["value"].get<double>();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config, dbc, sim_report, bus_report, abort_report, abort_log;
+  double tol = 5.0;
+  int abort_rc = -1;
+  CLI::App app{"tune_bus_check: spray-tune --can against the simulated rig's truth"};
+  app.add_option("--config", config)->required();
+  app.add_option("--dbc", dbc)->required();
+  app.add_option("--sim-report", sim_report);
+  app.add_option("--bus-report", bus_report)->required();
+  app.add_option("--abort-report", abort_report);
+  app.add_option("--abort-candump", abort_log);
+  app.add_option("--abort-rc", abort_rc);
+  app.add_option("--tolerance-pct", tol);
+  CLI11_PARSE(app, argc, argv);
+  bool ok = true;
+  nlohmann::json out;
+  try {
+    const toml::table cfg = toml::parse_file(config);
+    const auto truth = [&](const char* k) { return cfg["sim"]["rig_a"][k].value<double>().value(); };
+    struct Row { const char* name; const char* key; double truth; };
+    const Row rows[] = {{"c0_v", "c0_v", truth("c0_v")},
+                        {"c1_v", "c1_v", truth("c1_v")},
+                        {"h_up_s", "h_up_s", truth("delay_up_s")},
+                        {"h_down_s", "h_down_s", truth("delay_down_s")},
+                        {"k_m_deg_per_vs", "k_m_deg_per_vs", truth("k_m_deg_per_vs")}};
+    const nlohmann::json bus = read_json(bus_report);
+    const std::optional<nlohmann::json> sim =
+        sim_report.empty() ? std::nullopt : std::optional<nlohmann::json>(read_json(sim_report));
+    std::printf("tune_bus: spray-tune --can (%s) against spray-rig-sim, truth from [sim.rig_a]\n",
+                bus.value("mode", "?").c_str());
+    if (bus.contains("session"))
+      std::printf("  bus session: %s\n", bus["session"].dump().c_str());
+    if (bus.contains("failed") || bus.contains("aborted")) {
+      std::printf("  FAIL the bus run did not finish: %s\n",
+                  (bus.contains("failed") ? bus["failed"] : bus["aborted"]).dump().c_str());
+      ok = false;
+    }
+    std::printf("  %-16s %9s %9s %9s %9s  %s\n", "parameter", "truth", "--sim", "--can", "can-truth", "");
+    out["rows"] = nlohmann::json::array();
+    for (const Row& r : rows) {
+      const double b = identified(bus, r.key);
+      const double s = sim ? identified(*sim, r.key) : NAN;
+      const double err = 100.0 * (b - r.truth) / r.truth;
+      const bool pass = std::isfinite(b) && std::fabs(err) <= tol;
+      ok = ok && pass;
+      const std::string s_text = std::isfinite(s) ? fmt::format("{:.4f}", s) : "-";
+      const std::string b_text = std::isfinite(b) ? fmt::format("{:.4f}", b) : "missing";
+      const std::string verdict = pass ? "PASS" : fmt::format("FAIL (> {} %)", tol);
+      std::printf("  %-16s %9.4f %9s %9s %+8.2f%%  %s\n", r.name, r.truth, s_text.c_str(), b_text.c_str(), err,
+                  verdict.c_str());
+      out["rows"].push_back({{"name", r.name}, {"truth", r.truth}, {"sim", std::isfinite(s) ? nlohmann::json(s) : nlohmann::json()},
+                             {"bus", std::isfinite(b) ? nlohmann::json(b) : nlohmann::json()}, {"err_pct", err}, {"ok", pass}});
+    }
+    out["bus_session"] = bus.value("session", nlohmann::json());
+    if (!abort_report.empty()) {
+      const nlohmann::json ab = read_json(abort_report);
+      const std::string reason = ab.contains("aborted") ? ab["aborted"].value("reason", "") : "none";
+      const bool rc_ok = abort_rc == 4;
+      const bool reason_ok = reason == "over_pressure";
+      // The last valve command on the bus: released (0 V, enable off).
+      const auto db = spray::can::load_dbc_file(dbc);
+      const auto msg = spray::can::resolve_message(db, "ValveCommand");
+      const auto volt = spray::can::resolve_signal(db, "ValveCommand", "MotorVoltageCommand");
+      const auto en = spray::can::resolve_signal(db, "ValveCommand", "CommandEnable");
+      std::optional<spray::can::CanFrame> last;
+      std::size_t commands = 0, released = 0;
+      for (const auto& e : spray::can::CandumpReader::read_all(abort_log)) {
+        if (!msg.matches(e.frame)) continue;
+        ++commands;
+        last = e.frame;
+        if (spray::can::decode(en, e.frame).value == 0.0) ++released;
+      }
+      const bool released_ok = last && spray::can::decode(volt, *last).value == 0.0 &&
+                               spray::can::decode(en, *last).value == 0.0 && released > 0;
+      ok = ok && rc_ok && reason_ok && released_ok;
+      const std::string msg_text = ab.contains("aborted") ? ab["aborted"].value("message", "") : "";
+      std::printf("  abort: exit %d (want 4) %s; reason %s %s; %zu valve commands on the bus, last %s, %zu released "
+                  "frames %s\n    %s\n",
+                  abort_rc, rc_ok ? "PASS" : "FAIL", reason.c_str(), reason_ok ? "PASS" : "FAIL", commands,
+                  last ? fmt::format("{:+.3f} V enable {}", decode(volt, *last).value, decode(en, *last).value).c_str()
+                       : "none",
+                  released, released_ok ? "PASS" : "FAIL", msg_text.c_str());
+      out["abort"] = fmt::format("exit {}, reason {}, {} ({} valve commands, {} released at the end, the last {:+.3f} V "
+                                 "enable {}): {}", abort_rc, reason, rc_ok && reason_ok && released_ok ? "pass" : "FAIL",
+                                 commands, released, last ? decode(volt, *last).value : NAN,
+                                 last ? decode(en, *last).value : NAN, msg_text);
+    }
+  } catch (const std::exception& e) {
+    std::printf("tune_bus: %s\n", e.what());
+    ok = false;
+  }
+  out["passed"] = ok;
+  std::printf("TUNE-BUS-JSON-BEGIN\n%s\nTUNE-BUS-JSON-END\n", out.dump().c_str());
+  std::printf("tune_bus: %s\n", ok ? "PASS" : "FAIL");
+  return ok ? 0 : 1;
+}
