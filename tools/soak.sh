@@ -12,7 +12,8 @@
 #   - the daemon's CAN counters (report can.tx / can.rx) equal the candump log frame for frame:
 #     tx = frames with ids the DBC gives to SprayRigD, rx = frames its kernel filters pass (the
 #     other nodes' ids, extended ones ignoring the source address); candump reports no drop;
-#   - no supervisor fault while the rig runs (fault raised at t < the scenario's length; the rig
+#   - no supervisor fault while the rig runs (fault raised at t < the scenario's length, other
+#     than speed_below_minimum, which is the "holding" at each pass's stop; the rig
 #     stops 1.5 s before the daemon so that every rig frame meets an open socket, and the
 #     daemon's faults in that tail are listed as expected);
 #   - both processes exit 0.
@@ -21,13 +22,14 @@
 # out/soak-console.log). Takes minutes + ~1 min (boot, payload).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-minutes=10 rate="" build=$root/build out=$root/out
+minutes=10 rate="" build=$root/build out=$root/out analyse_only=0
 while [ $# -gt 0 ]; do
   case $1 in
     --minutes) minutes=$2; shift 2 ;;
     --rate-hz) rate=$2; shift 2 ;;
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --analyse-only) analyse_only=1; shift ;;  # judge out/soak-console.log of an earlier run again
     -h|--help) sed -n 2,24p "$0"; exit 0 ;;
     *) echo "soak.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -79,6 +81,8 @@ cp "$build/daemon/spray-rigd" "$build/tools/rig_sim/spray-rig-sim" "$root/config
 
 echo "soak: $passes field passes ($dur s) at $rate Hz over vcan0 ($where), $(uname -n), $(date -u +%FT%TZ)"
 t0=$(date +%s)
+rc=0
+if [ "$analyse_only" -eq 0 ]; then
 set +e
 VCAN_VM_CACHE=${VCAN_VM_CACHE:-$build/vcan_vm} bash "$root/tools/vcan_vm/run-on-vcan.sh" --name soak \
   --cache "${VCAN_VM_CACHE:-$build/vcan_vm}" --timeout $((dur + 180)) --smp 2 \
@@ -86,7 +90,10 @@ VCAN_VM_CACHE=${VCAN_VM_CACHE:-$build/vcan_vm} bash "$root/tools/vcan_vm/run-on-
   -- sh ./soak-guest.sh ./field-pass-repeat.toml "$dur" "$rate" > "$out/soak-console.log" 2>&1
 rc=$?
 set -e
+fi
 wall=$(( $(date +%s) - t0 ))
+[ "$analyse_only" -eq 0 ] || wall=$(sed -n 's/.*VM total (prepare + boot + run) \([0-9]*\) ms/\1/p' "$out/soak-console.log" | awk '{ print int($1 / 1000) }')
+wall=${wall:-0}
 grep -a '^SOAK-START\|^SOAK-EXIT\|exit\|VM total' "$out/soak-console.log" | grep -v '^SOAK-ID' | tail -5 || true
 
 /usr/bin/python3 - "$out/soak-console.log" "$root/config/rig-a.dbc" "$out/soak.json" "$rc" "$where" \
@@ -185,9 +192,14 @@ if s:
 during, tail = [], []
 for l in lines:
     m = re.search(r"supervisor t=([0-9.]+)s: fault raised: (\w+)", l)
-    if m:
+    # speed_below_minimum is the supervisor's "holding" at each pass's stop: not a failure.
+    if m and m.group(2) != "speed_below_minimum":
         (during if float(m.group(1)) < dur else tail).append(f"{m.group(2)} at {m.group(1)} s")
-check("no_supervisor_fault", not during and d is not None, during=during, after_rig_stopped=tail)
+counts = {}
+for f in during:
+    counts[f.split()[0]] = counts.get(f.split()[0], 0) + 1
+check("no_supervisor_fault", not during and d is not None, raised=counts,
+      first=during[:3], last=during[-1:], after_rig_stopped=tail)
 res["passed"] = ok
 json.dump(res, open(dst, "w"), indent=2)
 c = res["checks"]

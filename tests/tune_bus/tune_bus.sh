@@ -37,13 +37,25 @@ rig() {  # start the rig; it holds its clock until it hears the tool
   sleep 0.3
 }
 
+# The largest gap between frames of each of the rig's ids and the tool's valve command (a stall
+# of either process in the emulated VM shows here), and the injected frames.
+gaps() {
+  awk '/^\(/ { split($3, a, "#"); id = a[1]; t = substr($1, 2, length($1) - 2) + 0;
+         if (id in last && t - last[id] > gap[id]) gap[id] = t - last[id]; last[id] = t; n[id]++;
+         if ($3 == "190#0000A041") { inj++; if (!fi) fi = t; li = t } }
+       END { for (id in n) printf "  %s: %d frames, largest gap %.0f ms\n", id, n[id], 1000 * gap[id];
+             if (inj) printf "  injected 20 bar frames: %d over %.2f s\n", inj, li - fi }' "$1" | sort
+}
+
 rig identify
+candump -L "$can" > "$out/identify.candump" 2>/dev/null &
+dump=$!
 # shellcheck disable=SC2086
 ./spray-tune --config ./rig-a.toml $tool_sets --can "$can" --experiments "$exps" --out "$out/bus.toml" \
   --report "$out/bus.json" > "$out/bus.log" 2>&1
 bus_rc=$?
-kill "$rig_pid" 2>/dev/null; wait "$rig_pid" 2>/dev/null
-say "spray-tune --can $can exit $bus_rc"; cat "$out/bus.log"
+kill "$rig_pid" "$dump" 2>/dev/null; wait "$rig_pid" 2>/dev/null; wait "$dump" 2>/dev/null
+say "spray-tune --can $can exit $bus_rc"; cat "$out/bus.log"; gaps "$out/identify.candump"
 
 rig abort
 candump -L "$can" > "$out/abort.candump" 2>/dev/null &
@@ -53,15 +65,16 @@ dump=$!
   --report "$out/abort.json" > "$out/abort.log" 2>&1 &
 tool=$!
 sleep 3
-# REAL32 20.0 bar little-endian on PressureTransducerTPDO1 (0x190), 1 ms apart, 1.5 s.
-cangen "$can" -I 190 -L 4 -D 0000A041 -g 1 -n 1500 &
+# REAL32 20.0 bar little-endian on PressureTransducerTPDO1 (0x190), 1 ms apart, until the tool
+# has stopped (at most 20 s).
+cangen "$can" -I 190 -L 4 -D 0000A041 -g 1 -n 20000 &
 inj=$!
 say "injecting 20 bar pressure frames on 0x190"
 wait "$tool"; abort_rc=$?
 kill "$inj" 2>/dev/null; wait "$inj" 2>/dev/null
 sleep 0.2
 kill "$rig_pid" "$dump" 2>/dev/null; wait "$rig_pid" 2>/dev/null; wait "$dump" 2>/dev/null
-say "spray-tune --can $can with the injection: exit $abort_rc"; cat "$out/abort.log"
+say "spray-tune --can $can with the injection: exit $abort_rc"; cat "$out/abort.log"; gaps "$out/abort.candump"
 
 ./tune_bus_check --config ./rig-a.toml --dbc ./rig-a.dbc --sim-report "$out/sim.json" \
   --bus-report "$out/bus.json" --abort-report "$out/abort.json" --abort-candump "$out/abort.candump" \

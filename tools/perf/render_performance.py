@@ -187,9 +187,10 @@ if sc:
     if unsupported:
         w("")
         w(f"64 sections: **NOT MET**, refused by the configuration check (`{unsupported[0]['error'].strip()}`). "
-          "The limit is 16: the shipped DBC's SectionCommand/SectionFeedback carry a 16-bit mask (2 bytes), "
-          "and `SectionValves` and the supervisor's section masks are `uint16_t`. 64 sections would need an "
-          "8-byte mask message and 64-bit masks through the codec, supervisor, status and DDS.")
+          "The limit is 16: `nozzles.per_section` takes 1 to 16 sections, the shipped DBC's "
+          "SectionCommand/SectionFeedback carry a 16-bit mask (2 bytes) and the section codec "
+          "(`SectionValves`) works on `uint16_t` masks; the loop, supervisor and DDS masks are 32-bit. "
+          "64 sections would need an 8-byte mask message and 64-bit masks through all of them.")
 else:
     w("(not run)")
 w("")
@@ -248,8 +249,8 @@ if tb:
     w("| parameter | truth | --sim | --can vcan0 | bus vs truth | within 5 % |")
     w("|---|---|---|---|---|---|")
     for r in tb.get("rows", []):
-        w(f"| {r['name']} | {r['truth']:.4g} | {num(r.get('sim'), '{:.4g}')} | {r['bus']:.4g} | "
-          f"{r['err_pct']:+.2f} % | {mark(r['ok'])} |")
+        w(f"| {r['name']} | {r['truth']:.4g} | {num(r.get('sim'), '{:.4g}')} | {num(r.get('bus'), '{:.4g}')} | "
+          f"{num(r.get('err_pct'), '{:+.2f}')} % | {mark(r['ok'])} |")
     ab = tb.get("abort")
     if ab:
         w("")
