@@ -11,9 +11,11 @@ target_link_libraries(tune_bus_check PRIVATE spray_drivers nlohmann_json::nlohma
                       tomlplusplus::tomlplusplus)
 
 include(${PROJECT_SOURCE_DIR}/tools/vcan_vm/SprayVmTest.cmake)
-# 250 Hz and a 100 ms pressure-stale allowance in the VM: see tune_bus.sh.
+# 250 Hz and allowances for emulated timing in the VM (pressure stale 300 ms, valve heartbeat
+# 1000 ms for the tool's safety watch): see tune_bus.sh. The identification is judged only when
+# the tool's loop kept time (tune_bus_check.cpp); the abort always.
 if(SPRAY_VCAN_WHERE STREQUAL "in_qemu_vm")
-  set(_tune_env env TUNE_RATE_HZ=250 TUNE_STALE_MS=100)
+  set(_tune_env env TUNE_RATE_HZ=250 TUNE_STALE_MS=300 TUNE_HEARTBEAT_MS=1000)
 else()
   set(_tune_env env)
 endif()

@@ -244,7 +244,15 @@ tb = load(os.path.join(a.out, "tune-bus.json"))
 w("### spray-tune on a bus")
 w("")
 if tb:
-    w(f"`{tb.get('command', 'ctest -R tune_bus')}` — {tb.get('where', '')}; {tb.get('date', '')}")
+    w(f"`{tb.get('command', 'ctest -R tune_bus')}` — {tb.get('where', '')}; {tb.get('date', '')}, "
+      f"{tb.get('machine', '')}; test {tb.get('test_result', '?')}.")
+    w("")
+    judged = tb.get("identification_judged", True)
+    w(f"The tool's loop missed {num(tb.get('bus_overrun_pct'))} % of its cycles: identification "
+      + ("judged." if judged else "**not judged** (the bus did not keep time: in the emulated VM on this loaded "
+         "host both processes stop for 100-400 ms at a time; the 5 % goal is **NOT MET** here, i.e. not shown)."))
+    if tb.get("bus_session"):
+        w(f"Session: {json.dumps(tb['bus_session'])}")
     w("")
     w("| parameter | truth | --sim | --can vcan0 | bus vs truth | within 5 % |")
     w("|---|---|---|---|---|---|")

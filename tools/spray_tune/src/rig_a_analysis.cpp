@@ -62,10 +62,14 @@ BreakawayResult analyze_breakaway(const Segment& ramp, double delay_s, const Rig
   op.fit_hi_fraction = 0.7;  // the departure before the stop, not the corner where it ends
   op.baseline_before_departure = true;
   const auto onset = find_onset(ramp.rec.t_s, x, ramp.t_cmd_s, ramp.direction, op);
-  if (!onset)
+  if (!onset) {
+    // The ramp's peak: at t_end_s the command is already back at 0 V.
+    double peak = 0.0;
+    for (double c : ramp.rec.command) peak = std::max(peak, std::fabs(c));
     throw std::invalid_argument(fmt::format("dead-zone ramp ({}): the pressure never left its rest level "
                                             "(ramp up to {:.2f} V)",
-                                            dir_name(ramp.direction), command_at(ramp.rec, ramp.t_end_s)));
+                                            dir_name(ramp.direction), peak));
+  }
   BreakawayResult r;
   r.direction = ramp.direction;
   r.ramp_v_per_s = ramp.amplitude;
