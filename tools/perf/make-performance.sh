@@ -11,22 +11,29 @@
 #                      out/dashboard-figures.json (the dashboard's figures), out/tune-bus.json
 #                      (ctest -R tune_bus)
 #
-#   bash tools/perf/make-performance.sh [--build build] [--out out] [--skip-scaling]
-# --skip-scaling reuses out/scaling.json. Needs root for SCHED_FIFO (as the daemon on the vehicle).
+#   bash tools/perf/make-performance.sh [--build build] [--out out] [--skip-scaling] [--render-only]
+# --skip-scaling reuses out/scaling.json; --render-only reuses every quick figure of the last run
+# (out/perf/) and only takes in the long runs' JSON again. Needs root for SCHED_FIFO (as the daemon on the vehicle).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-build=$root/build out=$root/out skip_scaling=0
+build=$root/build out=$root/out skip_scaling=0 render_only=0
 while [ $# -gt 0 ]; do
   case $1 in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --out) out=$2; shift 2 ;;
     --skip-scaling) skip_scaling=1; shift ;;
+    --render-only) render_only=1; shift ;;
     -h|--help) sed -n 2,17p "$0"; exit 0 ;;
     *) echo "make-performance.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 mkdir -p "$out/perf"
 out=$(cd "$out" && pwd)
+if [ "$render_only" -eq 1 ]; then
+  python3 "$root/tools/perf/render_performance.py" --root "$root" --out "$out" > "$root/PERFORMANCE.md"
+  echo "make-performance: wrote $root/PERFORMANCE.md (quick figures of $(date -u -r "$out/perf/realtime.json" +%FT%TZ))"
+  exit 0
+fi
 d=$build/daemon/spray-rigd
 bench=$build/tools/bench/spray-bench-control-step
 for f in "$d" "$bench"; do
