@@ -59,6 +59,12 @@ w("only on one machine in one run, so latency is also given as a ratio to `cycli
 w("")
 w(f"- generated: {now}, commit `{git('rev-parse', '--short', 'HEAD')}` ({git('log', '-1', '--format=%s')[:80]})")
 w(f"- machine: {machine}; load average at the end {load_avg} (a shared 2-core VM: other builds ran)")
+try:
+    t_quick = datetime.datetime.utcfromtimestamp(os.path.getmtime(os.path.join(P, "realtime.json")))
+    w(f"- quick measurements (real-time run, cyclictest, control step) taken {t_quick:%Y-%m-%d %H:%M} UTC; "
+      "the long runs below carry their own dates")
+except OSError:
+    pass
 w("")
 
 # --- real-time run ---------------------------------------------------------------------------
