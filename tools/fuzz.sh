@@ -9,6 +9,8 @@
 #                                               documented long run is --runs 1000000), each
 #                                               target bounded by S seconds (default 3600)
 #   BUILD_DIR=build-fuzz  FUZZ_TARGETS="dbc_parser candump_log"  MAX_CRASHES=3  JOBS=2
+#   FUZZ_TIMEOUT=10 (libFuzzer -timeout, s: under nice -n 19 on a loaded machine an input that runs
+#   in 20-150 ms was once starved past 10 s; rerun a timeout-* on its own before calling it a hang)
 #
 # Clang with ASan + UBSan + libFuzzer (-DSPRAY_FUZZ=ON). New corpus entries go to
 # out/fuzz/<target>/corpus (the checked-in seeds in tests/fuzz/corpus/ are only read; a
@@ -113,7 +115,7 @@ for t in $TARGETS; do
       echo "fuzz: $t: ${left} s" >&2
     fi
     set +e
-    "$bin" "$out/corpus" "$out/seeds" "${dict[@]}" "${runs_arg[@]}" -max_total_time="$left" -timeout=10 \
+    "$bin" "$out/corpus" "$out/seeds" "${dict[@]}" "${runs_arg[@]}" -max_total_time="$left" -timeout="${FUZZ_TIMEOUT:-10}" \
       -rss_limit_mb=2560 -print_final_stats=1 -artifact_prefix="$out/" >"$out/run.log" 2>&1
     rc=$?
     set -e

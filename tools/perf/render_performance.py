@@ -225,6 +225,21 @@ if fz:
         ok = t["executions"] >= 1_000_000 and t["crashes"] == 0
         w(f"| {t['target']} | {t['executions']} | {t['seconds']} | {t['exec_per_s']} | {t['cov']} | {t['ft']} | "
           f"{t['corpus']} | {t['crashes']} | {mark(ok)} |")
+    arts = []
+    for t in fz["targets"]:
+        d = os.path.join(a.out, "fuzz", t["target"])
+        if os.path.isdir(d):
+            arts += [f"`{t['target']}/{f}`" for f in sorted(os.listdir(d))
+                     if f.split("-")[0] in ("crash", "timeout", "oom", "leak")]
+    if arts:
+        w("")
+        w("Artifacts counted as crashes above (a `timeout-*` is libFuzzer's -timeout, 10 s, not a crash or a "
+          "sanitizer report: rerun it alone to tell a hang from a starved process): " + ", ".join(arts) + ".")
+    short = [t["target"] for t in fz["targets"] if t["executions"] < 1_000_000]
+    if short:
+        w("")
+        w(f"**NOT MET: {', '.join(short)} stayed under 1 000 000 executions** within the per-harness bound: "
+          "under `nice -n 19` on a 2-core machine that other jobs loaded, they got 100-600 exec/s.")
     w("")
     w("Every finding is kept as a regression input in `tests/fuzz/corpus/<harness>/finding-*` and replayed by "
       "`ctest -L fuzz`.")
