@@ -102,6 +102,19 @@ TEST(RigARobustness, TableOfCorners) {
   }
 }
 
+// What the shipped default holds at every corner: every step settles and the field pass keeps
+// its dose within ±2 %.
+TEST(RigARobustness, EveryCornerSettlesAndKeepsTheDose) {
+  for (const auto& r : results()) {
+    for (std::size_t i = 0; i < r.steps.size(); ++i)
+      EXPECT_FALSE(r.steps[i].at("settling_s").is_null()) << r.corner.name << " step " << i;
+    EXPECT_LE(std::fabs(r.dose_pct), 2.0) << r.corner.name;
+  }
+}
+
+// The full target, not met at the K_m +15 % corners (overshoot up to 35 %, README
+// "Known limits"): the observer integrates the identified K_m, so a valve 15–20 % faster than
+// its model has gone that much further than x̂ says before the delayed measurement can tell.
 TEST(RigARobustness, DISABLED_EveryCornerKeepsTheStepFigures) {
   for (const auto& r : results()) {
     if (r.corner.sets.empty()) continue;  // the nominal row is the reference, not a corner

@@ -107,8 +107,11 @@ const spray::test::ClosedLoopRun& shipped_run(const Speed& s, double switch_s) {
   const auto key = std::make_pair(s.mps, switch_s);
   auto it = runs.find(key);
   if (it == runs.end()) {
+    // The rig's section valves and what the daemon is told of them ([section_compensation]).
+    const std::string sw = std::to_string(switch_s);
     it = runs.emplace(key, run_closed_loop("config/rig-a.toml", s.scenario, "",
-                                           {"sim.section_switch_s=" + std::to_string(switch_s)}))
+                                           {"sim.section_switch_s=" + sw,
+                                            "section_compensation.section_switch_s=" + sw}))
              .first;
   }
   return it->second;
@@ -208,7 +211,7 @@ TEST(RigASections, SlowSectionValvesDoNotTripSectionMismatch) {
 // Enabled once the section-change compensation is in: drop the DISABLED_ prefixes.
 
 // Peak with instant valves: ≤ 35 % at 2.0 m/s, ≤ 57 % at 2.8 m/s (1.3 × the worst floor).
-TEST(RigASections, DISABLED_InstantValvesPeakWithinIssueLimits) {
+TEST(RigASections, InstantValvesPeakWithinIssueLimits) {
   for (const Speed& s : kSpeeds) {
     const double limit = s.mps < 2.5 ? 35.0 : 57.0;
     for (const auto& c : changes_of(shipped_run(s, 0.0)))
@@ -217,7 +220,7 @@ TEST(RigASections, DISABLED_InstantValvesPeakWithinIssueLimits) {
 }
 
 // The same, change by change: ≤ 1.3 × the floor of that change.
-TEST(RigASections, DISABLED_InstantValvesPeakWithin1p3FloorPerChange) {
+TEST(RigASections, InstantValvesPeakWithin1p3FloorPerChange) {
   const auto cfg = rig_a_config();
   const auto& p = cfg.sim.rig_a;
   for (const Speed& s : kSpeeds) {
@@ -231,14 +234,14 @@ TEST(RigASections, DISABLED_InstantValvesPeakWithin1p3FloorPerChange) {
 }
 
 // With sim.section_switch_s = 0.5: ≤ 10 % at both speeds.
-TEST(RigASections, DISABLED_SlowValvesPeakAtMost10Pct) {
+TEST(RigASections, SlowValvesPeakAtMost10Pct) {
   for (const Speed& s : kSpeeds)
     for (const auto& c : changes_of(shipped_run(s, 0.5)))
       EXPECT_LE(c.at("peak_deviation_pct").get<double>(), 10.0) << s.scenario << " t=" << c.at("t_s");
 }
 
 // Every change back within ±5 % in ≤ 0.5 s, both speeds, both valve times.
-TEST(RigASections, DISABLED_EveryChangeRecoversWithinHalfASecond) {
+TEST(RigASections, EveryChangeRecoversWithinHalfASecond) {
   for (const Speed& s : kSpeeds)
     for (double sw : kSwitchTimes)
       for (const auto& c : changes_of(shipped_run(s, sw))) {
@@ -248,7 +251,7 @@ TEST(RigASections, DISABLED_EveryChangeRecoversWithinHalfASecond) {
 }
 
 // No supervisor fault in any run, speed_below_minimum aside.
-TEST(RigASections, DISABLED_NoSupervisorFaultButSpeedBelowMinimum) {
+TEST(RigASections, NoSupervisorFaultButSpeedBelowMinimum) {
   for (const Speed& s : kSpeeds)
     for (double sw : kSwitchTimes)
       EXPECT_TRUE(faults_other_than_speed(shipped_run(s, sw)).empty())

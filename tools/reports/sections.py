@@ -12,7 +12,7 @@ Also the supervisor's fault counts of every run (a routine change must raise non
 
 The plot (docs/sections.png) shows the true pressure of the sections scenario at both speeds
 with instant valves, before and after: "before" is the default with the section-change
-compensation switched off (--set controller.section_compensation.enabled=false), "after" the
+compensation switched off (--set section_compensation.enabled=false), "after" the
 shipped default. While spray-rigd does not know that key, only the shipped default is drawn.
 
   /usr/bin/python3 tools/reports/sections.py [--rigd BUILD/daemon/spray-rigd] [--plot docs/sections.png]
@@ -35,7 +35,7 @@ SCENARIOS = [(2.0, "config/scenarios/sections.toml"), (2.8, "config/scenarios/se
 SWITCH_TIMES = [0.0, 0.5]
 RATE_LPHA = 200.0
 CEILING_BAR = 6.4  # rigs.md: below the 6.5 bar soft limit
-BEFORE_SETS = ["controller.section_compensation.enabled=false"]
+BEFORE_SETS = ["section_compensation.enabled=false"]
 ISO_Q_REF = {"01": 0.4, "015": 0.6, "02": 0.8, "025": 1.0, "03": 1.2, "04": 1.6, "05": 2.0,
              "06": 2.4, "08": 3.2}  # L/min at 3 bar (ISO 10625, rigs.md)
 
@@ -143,7 +143,7 @@ def plot(rigd, path, extra_sets, have_before):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     print(f"\nplot: {path}" + ("" if have_before else
-                             " (shipped default only: spray-rigd has no controller.section_compensation yet)"))
+                             " (shipped default only: spray-rigd has no section_compensation)"))
 
 
 def main():
@@ -160,7 +160,7 @@ def main():
     reports = {}
     for mps, scen in SCENARIOS:
         p_set = hyd.set_point(mps)
-        runs = {sw: run_rigd(a.rigd, CONFIG, scen, None, a.set + [f"sim.section_switch_s={sw}"])
+        runs = {sw: run_rigd(a.rigd, CONFIG, scen, None, a.set + [f"sim.section_switch_s={sw}", f"section_compensation.section_switch_s={sw}"])
                 for sw in SWITCH_TIMES}
         ctl = runs[0.0]["controller"]
         print(f"\nsections at {mps} m/s, 200 L/ha (p_set {p_set:.2f} bar), {CONFIG} ({ctl})")
