@@ -55,6 +55,10 @@ ActuatorCommand MotorVoltageActuator::drive(const ActuatorDemand& d, double dt_s
       shaper_.reset(c.voltage_v);
       c.enable = true;
       break;
+    case ActuatorMode::Rest:
+      c.enable = true;
+      shaper_.reset(0.0);
+      break;
     case ActuatorMode::Hold:
       shaper_.reset(0.0);
       break;
@@ -87,9 +91,11 @@ ActuatorCommand TimeProportioningActuator::drive(const ActuatorDemand& d, double
       applied_ = out.aperture_estimate_pct;
       break;
     }
+    case ActuatorMode::Rest:
     case ActuatorMode::Hold:
       applied_ = tp_.aperture_estimate_pct();
       tp_.reset(applied_);
+      c.enable = d.mode == ActuatorMode::Rest;
       break;
   }
   return c;

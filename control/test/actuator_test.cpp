@@ -37,6 +37,9 @@ TEST(MotorVoltageActuator, HoldStopsTheMotorAndReliefDrivesAtTheSupervisorsVolta
   EXPECT_DOUBLE_EQ(c.voltage_v, 0.0);
   EXPECT_FALSE(c.enable);
   EXPECT_DOUBLE_EQ(a.applied(), 0.0);
+  c = a.drive({.mode = ActuatorMode::Rest}, kDt);  // resting under control: node stays enabled
+  EXPECT_DOUBLE_EQ(c.voltage_v, 0.0);
+  EXPECT_TRUE(c.enable);
 }
 
 TEST(MotorVoltageActuator, FeedforwardMovesExactlyToTheTargetAtFullSpeedThenStops) {

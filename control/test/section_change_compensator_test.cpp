@@ -109,7 +109,7 @@ TEST(SectionChangeCompensator, TheApertureMapOfRigBPlansTheSameWay) {
   SectionChangeCompensator c({.max_lead_s = 2.0, .ceiling_bar = 16.0, .delay_raise_s = 0.5, .delay_lower_s = 0.5},
                              std::make_unique<ApertureMapModel>(map, SectionBalanceParams{
                                  .pump_flow_lpm = 40.0, .nominal_nozzles = 10}));
-  ASSERT_TRUE(c.begin(0.0, 10, 5, 9.0, 45.0, 5.0, -1));
+  ASSERT_TRUE(c.begin(0.0, 10, 5, 9.0, 45.0, 50.0, -1));  // a fast valve: the split is reached within the lead
   EXPECT_GT(c.plan().x_to, 45.0);
   EXPECT_NEAR(c.plan().p_before_switch_bar / 9.0 - 1.0, -(c.plan().p_after_switch_bar / 9.0 - 1.0), 2e-3);
   EXPECT_THROW(ApertureMapModel({}, {}), std::invalid_argument);

@@ -246,6 +246,8 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   } else if (comp.active) {
     demand.mode = control::ActuatorMode::Feedforward;
     demand.position_target = comp.position_target;
+  } else if (resting) {
+    demand.mode = control::ActuatorMode::Rest;  // under control, at rest: the node stays enabled
   } else if (!law_may_run && d.drive_to_relief) {
     demand.mode = control::ActuatorMode::Relief;
     demand.relief_voltage_v = d.relief_voltage_v;

@@ -152,7 +152,7 @@ try {
   }
   const after = await chartState();
   for (let i = 0; i < after.length; i++)
-    if (!(after[i][1] > before[i][1] + 2 && after[i][0] > 50))
+    if (!(after[i][1] > before[i][1] + 1 && after[i][0] > 50))  // six looks 250 ms apart
       await fail(`chart ${i} did not advance: ${before[i]} -> ${after[i]}`);
   ok(`pressure figure follows the newest sample (${[...seen].join(', ')} bar), all 4 charts advance (${after[0][0]} points)`);
   if (await page.getAttribute('#conn', 'class') !== 'badge conn-live') await fail('not shown as live');

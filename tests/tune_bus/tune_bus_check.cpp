@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -78,13 +79,14 @@ int main(int argc, char** argv) {
     std::printf("tune_bus: spray-tune --can (%s) against spray-rig-sim, truth from [sim.rig_a]\n",
                 bus.value("mode", "?").c_str());
     double overrun_pct = 100.0;
+    double hz = 0.0;
     if (bus.contains("session")) {
       std::printf("  bus session: %s\n", bus["session"].dump().c_str());
       const auto& ss = bus["session"];
       // Cycles that should have run in the experiment's wall time and did not (skipped after
       // a missed deadline; "overruns" counts the events, not the cycles).
-      const double cycles = ss.value("cycles", 0.0), t = ss.value("experiment_time_s", 0.0),
-                   hz = ss.value("loop_rate_hz", 0.0);
+      const double cycles = ss.value("cycles", 0.0), t = ss.value("experiment_time_s", 0.0);
+      hz = ss.value("loop_rate_hz", 0.0);
       if (t > 0 && hz > 0) overrun_pct = std::max(0.0, 100.0 * (1.0 - cycles / (t * hz)));
     }
     const bool judged = strict || overrun_pct <= max_overrun_pct;
@@ -104,7 +106,11 @@ int main(int argc, char** argv) {
       const double b = identified(bus, r.key);
       const double s = sim ? identified(*sim, r.key) : NAN;
       const double err = 100.0 * (b - r.truth) / r.truth;
-      const bool pass = std::isfinite(b) && std::fabs(err) <= tol;
+      // A delay is measured in whole loop periods: at the VM's 250 Hz one period is 4 % of
+      // 0.1 s, so a delay may also be off by up to two periods.
+      const bool is_delay = std::string_view(r.key).rfind("h_", 0) == 0;
+      const bool within_periods = is_delay && hz > 0 && std::fabs(b - r.truth) <= 2.0 / hz;
+      const bool pass = std::isfinite(b) && (std::fabs(err) <= tol || within_periods);
       id_ok = id_ok && pass;
       const std::string s_text = std::isfinite(s) ? fmt::format("{:.4f}", s) : "-";
       const std::string b_text = std::isfinite(b) ? fmt::format("{:.4f}", b) : "missing";

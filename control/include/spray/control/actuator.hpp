@@ -17,7 +17,8 @@ enum class ActuatorMode : uint8_t {
   Control,      // the law's output u (in the law's unit)
   Feedforward,  // move the valve toward position_target (section-change compensation)
   Relief,       // drive toward relief at relief_voltage_v (supervisor)
-  Hold,         // motor stop: the valve stays where it is
+  Rest,         // the loop rests the valve under control: 0 V, node enabled
+  Hold,         // motor stop (supervisor): 0 V, node disabled, the valve stays where it is
 };
 
 struct ActuatorDemand {
