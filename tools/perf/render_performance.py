@@ -307,11 +307,19 @@ else:
 w("")
 
 hil = load(os.path.join(a.out, "hil-faults.json"))
+hil_md = os.path.join(a.out, "hil-faults.md")
 w("### Fault suite over vcan")
 w("")
-if hil:
-    w(f"From `out/hil-faults.json` ({hil.get('command', 'ctest -R hil_faults -V')}; {hil.get('date', '')}, "
-      f"{hil.get('machine', '')}):")
+if hil and os.path.exists(hil_md):
+    # The checker's own table (tests/hil/hil_faults_check), as `bash tests/hil/run-hil-faults.sh` wrote it.
+    with open(hil_md) as f:
+        body = f.read().splitlines()
+    w("From `bash tests/hil/run-hil-faults.sh` (out/hil-faults.md):")
+    w("")
+    for line in body:
+        w(("##" + line) if line.startswith("# ") else line)
+elif hil:
+    w(f"From `out/hil-faults.json` ({hil.get('command', 'ctest -R hil_faults -V')}):")
     w("")
     rows = hil.get("rows") or hil.get("cases") or []
     if rows and isinstance(rows, list) and isinstance(rows[0], dict):
