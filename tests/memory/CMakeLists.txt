@@ -1,7 +1,9 @@
 # The daemon's memory with DDS on: a 6-s real-time run, max RSS asserted <= 20 MiB (issue 9),
 # VmLck, thread stacks and sensor-to-command latency printed (ctest -L memory -V to see them).
 # RESOURCE_LOCK rt: real-time runs are not run side by side.
-if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray-rigd)
+# Not under a sanitizer: ASan's shadow memory and allocator are most of the RSS there (60 MB),
+# and the daemon does not lock its memory in such a build (rt_setup).
+if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray-rigd OR SPRAY_SANITIZE)
   return()
 endif()
 add_test(NAME memory_rss_dds_6s
