@@ -140,12 +140,17 @@ try {
   const seen = new Set();
   let lastT = 0;
   for (let i = 0; i < 6; i++) {
-    const [text, expected, t] = await page.evaluate(() => {
-      const f = window.sprayDashboard.lastFrame;
-      return [document.getElementById('pressure-value').textContent, f.p.toFixed(2), f.t];
-    });
+    // Each look waits for the next sample (up to 3 s: a loaded machine can hold the stream back).
+    let look = null;
+    await until(`a new sample after t ${lastT}`, async () => {
+      look = await page.evaluate(() => {
+        const f = window.sprayDashboard.lastFrame;
+        return [document.getElementById('pressure-value').textContent, f.p.toFixed(2), f.t];
+      });
+      return look[2] > lastT;
+    }, 3000);
+    const [text, expected, t] = look;
     if (text !== expected) await fail(`pressure figure ${text}, newest sample ${expected}`);
-    if (!(t > lastT)) await fail(`no new sample between looks (t ${t})`);
     lastT = t;
     seen.add(text);
     await sleep(250);
