@@ -225,10 +225,9 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   const bool law_may_run = d.allow_control && have_pressure_;
   schedule_sections(wanted, law_may_run, p_set, now);
   control::CompensationStep comp{};
-  if (compensating_) {
+  if (compensating()) {
     comp = compensator_->step(static_cast<double>(now) * 1e-9);
     if (comp.switch_sections) sections_cmd_ = sections_wanted_;
-    compensating_ = comp.active;
   }
   const bool resting = law_may_run && !comp.active && clamp_rest(sp, p_set, p_filt);
   control::PressureController& law = laws_.active();
@@ -304,8 +303,7 @@ void ControlLoop::schedule_sections(uint32_t wanted, bool law_may_run, double p_
   // No compensation from or to a closed boom, nor while the law may not run: the supervisor's
   // own reactions (closing everything, unloading the pump) take the sections as they are.
   if (!compensator_ || !law_may_run || wanted == 0u || sections_cmd_ == 0u) {
-    if (compensating_) compensator_->cancel();
-    compensating_ = false;
+    if (compensating()) compensator_->cancel();
     sections_cmd_ = sections_wanted_ = wanted;
     return;
   }
@@ -313,11 +311,11 @@ void ControlLoop::schedule_sections(uint32_t wanted, bool law_may_run, double p_
   sections_wanted_ = wanted;
   // A new request, also in the middle of a move: plan from the sections commanded now and the
   // valve's position estimate (a move under way continues from where it got to).
-  compensating_ = compensator_->begin(
+  const bool planned = compensator_->begin(
       static_cast<double>(now) * 1e-9, open_nozzles(sections_cmd_, cfg_.nozzles_per_section),
       open_nozzles(wanted, cfg_.nozzles_per_section), p_set, actuator_->position_estimate(),
       actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage());
-  if (!compensating_) sections_cmd_ = wanted;
+  if (!planned) sections_cmd_ = wanted;
 }
 
 bool ControlLoop::clamp_rest(const control::SetpointResult& sp, double p_set,
@@ -436,8 +434,7 @@ void ControlLoop::publish_status(int64_t now_ns) noexcept {
 }
 
 void ControlLoop::command_safe_stop(int64_t now_ns) noexcept {
-  if (compensating_) compensator_->cancel();
-  compensating_ = false;
+  if (compensating()) compensator_->cancel();
   sections_cmd_ = sections_wanted_ = 0u;
   io_.send_valve(0.0, false);
   io_.send_sections(0u, now_ns);

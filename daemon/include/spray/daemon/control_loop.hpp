@@ -131,6 +131,7 @@ class ControlLoop {
   // section-change move holds it back. Starts or re-plans the compensation on a new request.
   void schedule_sections(uint32_t wanted, bool law_may_run, double p_set, int64_t now) noexcept;
   bool clamp_rest(const control::SetpointResult& sp, double p_set, double p_filt) noexcept;
+  bool compensating() const noexcept { return compensator_ && compensator_->active(); }
 
   ControlLoopConfig cfg_;
   ControllerBank& laws_;
@@ -154,7 +155,6 @@ class ControlLoop {
   bool was_controlling_ = false;     // the law ran last cycle (else it restarts bumplessly)
   uint32_t sections_cmd_ = 0;        // what the section valves are commanded
   uint32_t sections_wanted_ = 0;     // the latest request the compensation works toward
-  bool compensating_ = false;
   bool clamp_resting_ = false;
   double p_true_bar_ = -1.0;
   int64_t telemetry_period_ns_, status_period_ns_;
