@@ -27,6 +27,8 @@ DelayedStateObserverParams validated(const DelayedStateObserverParams& p) {
   require(in_range(p.h_hat_s), "h_hat_s must lie in [0, h_max_s]");
   require(in_range(p.h_hat_open_s), "h_hat_open_s must lie in [0, h_max_s]");
   require(in_range(p.h_hat_close_s), "h_hat_close_s must lie in [0, h_max_s]");
+  require(std::isfinite(p.ripple_margin_deg) && p.ripple_margin_deg >= 0.0,
+          "ripple_margin_deg must be >= 0");
   require(std::isfinite(p.delay_uncertainty_frac) && p.delay_uncertainty_frac >= 0.0 &&
               p.delay_uncertainty_frac < 1.0,
           "delay_uncertainty_frac must lie in [0, 1)");
@@ -58,7 +60,8 @@ double DelayedStateObserver::correction(double x_meas_deg) const noexcept {
   const double h = h_hat_now_s();
   const DelayLine::Range span =
       history_.range(h * (1.0 - p_.delay_uncertainty_frac), h * (1.0 + p_.delay_uncertainty_frac));
-  return p_.e_per_s * (x_meas_deg - std::clamp(x_meas_deg, span.lo, span.hi));
+  const double m = std::min(p_.ripple_margin_deg, span.hi - span.lo);
+  return p_.e_per_s * (x_meas_deg - std::clamp(x_meas_deg, span.lo - m, span.hi + m));
 }
 
 void DelayedStateObserver::update(double u_applied_v, double x_meas_deg, double dt_s) noexcept {
@@ -67,7 +70,7 @@ void DelayedStateObserver::update(double u_applied_v, double x_meas_deg, double 
   const double f = dead_zone_v(u_applied_v, p_.c0_v, p_.c1_v);
   // The correction uses x̂(t−ĥ) with the ĥ of the direction the plant was moving in.
   const double corr = correction(x_meas_deg);
-  x_hat_deg_ += dt_s * (p_.k_m_deg_per_vs * f + corr);  // 002 eq. 3, forward Euler
+  x_hat_deg_ += dt_s * (p_.k_m_deg_per_vs * gain_scale_ * f + corr);  // 002 eq. 3, forward Euler
   // Direction follows actual motor rotation (f_d ≠ 0): inside the dead zone nothing turns, so the
   // plant's delay does not switch either.
   if (f > 0.0) direction_ = 1;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -97,4 +98,24 @@ TEST(DelayedStateObserver, RejectsBadParameters) {
   p = {};
   p.k_m_deg_per_vs = 0.0;
   EXPECT_THROW(DelayedStateObserver{p}, std::invalid_argument);
+}
+
+// While the valve moves, a measurement just beyond the delay span (the pump's ripple) is not
+// corrected; at rest the span is a point and the correction is 002's.
+TEST(DelayedStateObserver, RippleMarginActsOnlyWhileMoving) {
+  spray::control::DelayedStateObserverParams p;
+  p.e_per_s = 3.0;
+  p.h_hat_s = 0.1;
+  p.h_max_s = 0.2;
+  p.delay_uncertainty_frac = 0.25;
+  p.ripple_margin_deg = 1.0;
+  spray::control::DelayedStateObserver o(p);
+  o.reset(70.0);
+  EXPECT_DOUBLE_EQ(o.correction(70.5), 3.0 * 0.5);  // at rest: 002 eq. 3
+  const double nan = std::numeric_limits<double>::quiet_NaN();  // open loop while moving
+  for (int i = 0; i < 200; ++i) o.update(12.0, nan, 1e-3);     // at K_m·9.28 ≈ 15.9 °/s
+  // The span over [0.075, 0.125] s ago is ≈ 0.8° wide: up to 0.8° beyond it is ripple.
+  const double top = o.x_hat_deg() - 15.87 * 0.075;
+  EXPECT_DOUBLE_EQ(o.correction(top + 0.5), 0.0);
+  EXPECT_GT(o.correction(top + 2.0), 0.0);
 }

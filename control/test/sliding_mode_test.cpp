@@ -17,7 +17,8 @@ namespace {
 // opening (x rising), 0.2 s while closing; check valve at 7 bar. Independent of DelayLine.
 class MiniRigA {
  public:
-  explicit MiniRigA(double p0_bar) : x_(map_.angle_deg(p0_bar)), hist_(400, x_) {}
+  explicit MiniRigA(double p0_bar, double k_m = 1.71, double c0 = 2.72, double c1 = 3.0)
+      : k_m_(k_m), c0_(c0), c1_(c1), x_(map_.angle_deg(p0_bar)), hist_(400, x_) {}
   double pressure_bar() const {
     const double h = dir_ >= 0 ? 0.1 : 0.2;
     const auto k = static_cast<std::size_t>(h / kDt + 0.5);
@@ -25,10 +26,10 @@ class MiniRigA {
     return std::min(map_.pressure_bar(x_delayed), 7.0);
   }
   void step(double u_v) {
-    const double f = dead_zone_v(u_v, 2.72, 3.0);
+    const double f = dead_zone_v(u_v, c0_, c1_);
     if (f > 0) dir_ = 1;
     if (f < 0) dir_ = -1;
-    x_ = std::clamp(x_ + kDt * 1.71 * f, 0.0, 90.0);
+    x_ = std::clamp(x_ + kDt * k_m_ * f, 0.0, 90.0);
     head_ = (head_ + 1) % hist_.size();
     hist_[head_] = x_;
   }
@@ -36,6 +37,7 @@ class MiniRigA {
 
  private:
   ValveMap map_;
+  double k_m_, c0_, c1_;
   double x_;
   std::vector<double> hist_;
   std::size_t head_ = 0;
@@ -320,4 +322,143 @@ TEST(SlidingModeSections, DesiredAndMeasuredAnglesUseTheOpenNozzleCount) {
   nominal.reset(0.0);
   in.open_nozzles = -1;
   EXPECT_NEAR(nominal.step(in).diag.observer_xd_deg, map.angle_deg(3.0), 1e-12);
+}
+
+namespace {
+
+// The shipped smc2 of config/rig-a.toml, less the section map.
+SlidingModeParams shipped_smc2() {
+  SlidingModeParams p;
+  p.observer.e_per_s = 3.0;
+  p.observer.follow_direction = true;
+  p.observer.h_hat_open_s = 0.1;
+  p.observer.h_hat_close_s = 0.2;
+  p.observer.delay_uncertainty_frac = 0.25;
+  p.observer.ripple_margin_deg = 1.0;
+  p.a_per_s = 30.0;
+  p.u_d_v = 7.0;
+  p.boundary_layer_deg = 0.02;
+  p.rest_enter_pct = 0.1;
+  p.rest_release_pct = 0.6;
+  p.rest_release_min_bar = 0.02;
+  p.rest_min_rate_deg_s = 1.0;
+  p.setpoint_rate_lowpass_hz = 3.0;
+  p.correction_lowpass_hz = 3.0;
+  p.zero_inside_dead_zone = true;
+  p.ramp_dead_zone_feedforward = true;
+  p.ramp_boundary_layer_deg = 0.2;
+  p.gain.enabled = true;
+  return p;
+}
+
+// Set points (t_s, bar) held until the next; returns the pressure every ms.
+std::vector<double> run_steps(PressureController& law, MiniRigA& rig,
+                              const std::vector<std::pair<double, double>>& steps, double t_end_s) {
+  std::vector<double> p;
+  law.reset(0.0);
+  double u = 0.0;
+  for (int k = 0; k < static_cast<int>(t_end_s / MiniRigA::kDt); ++k) {
+    const double t = k * MiniRigA::kDt;
+    ControlInput in;
+    in.dt_s = MiniRigA::kDt;
+    for (const auto& [ts, bar] : steps)
+      if (t >= ts) in.p_set_bar = bar;
+    in.p_bar = in.p_raw_bar = rig.pressure_bar();
+    in.u_applied_prev = u;
+    u = law.step(in).u;
+    rig.step(u);
+    p.push_back(in.p_bar);
+  }
+  return p;
+}
+
+double overshoot_pct(const std::vector<double>& p, double t0, double t1, double from, double to) {
+  const auto b = p.begin() + static_cast<long>(t0 / MiniRigA::kDt);
+  const auto e = p.begin() + static_cast<long>(t1 / MiniRigA::kDt);
+  const double past = to > from ? *std::max_element(b, e) - to : to - *std::min_element(b, e);
+  return 100.0 * std::max(past, 0.0) / std::fabs(to - from);
+}
+
+}  // namespace
+
+// Robustness (issue 8): a valve 15 % faster than its model. With the gain measured online the
+// first step stops short (caution) and the later ones land; with 002's fixed K_m each overshoots
+// by about the gain error.
+TEST(SlidingModeGainAdaptation, AFasterRigDoesNotOvershoot) {
+  const std::vector<std::pair<double, double>> steps{{0.0, 2.0}, {1.0, 4.0}, {4.0, 3.0}, {7.0, 5.0}};
+  const auto worst = [&](bool adapt) {
+    auto p = shipped_smc2();
+    p.gain.enabled = adapt;
+    SlidingModeLaw2 law(p);
+    MiniRigA rig(2.0, 1.15 * 1.71);
+    const auto tr = run_steps(law, rig, steps, 10.0);
+    double w = 0.0;
+    for (std::size_t i = 1; i < steps.size(); ++i)
+      w = std::max(w, overshoot_pct(tr, steps[i].first, i + 1 < steps.size() ? steps[i + 1].first : 10.0,
+                                    steps[i - 1].second, steps[i].second));
+    if (adapt) {
+      EXPECT_NEAR(law.gain_estimator().gain_scale(), 1.15, 0.03);
+    }
+    return w;
+  };
+  const double fixed = worst(false), adapted = worst(true);
+  std::printf("K_m +15 %%: worst overshoot %.1f %% with 002's K_m, %.1f %% measured online\n", fixed, adapted);
+  EXPECT_GT(fixed, 8.0);
+  EXPECT_LT(adapted, 5.0);
+}
+
+// A command inside the model's dead zone is 0 V: on a rig whose dead zone is narrower it would
+// turn the motor while x̂ stands still.
+TEST(SlidingModeLaw, NoCommandInsideTheModelsDeadZone) {
+  auto p = shipped_smc2();
+  p.rest_release_pct = p.rest_enter_pct = 0.0;  // no rest band: the law drives on any s
+  p.rest_release_min_bar = 0.0;
+  p.boundary_layer_deg = 1.0;  // a small s gives a small command
+  for (bool zero : {false, true}) {
+    p.zero_inside_dead_zone = zero;
+    SlidingModeLaw2 law(p);
+    law.reset(0.0);
+    ControlInput in;
+    in.dt_s = 1e-3;
+    in.p_bar = in.p_raw_bar = 3.0;
+    in.p_set_bar = 3.0;
+    law.step(in);         // x̂ starts at the measurement
+    in.p_set_bar = 3.01;  // s ≈ −0.016°: u_d·s/φ/K_m ≈ 0.07 V
+    const double u = law.step(in).u;
+    if (zero) {
+      EXPECT_EQ(u, 0.0);
+    } else {
+      EXPECT_GT(u, 0.0);
+      EXPECT_LT(u, 3.0);
+    }
+  }
+}
+
+// On a speed ramp the tracking term goes through the dead zone's inverse: with the same inputs,
+// the command differs by exactly c0·sign(ẋ̂_d) while the set point moves, and not at all on a
+// steady set point.
+TEST(SlidingModeLaw, RampFeedForwardInvertsTheDeadZone) {
+  auto p = shipped_smc2();
+  p.gain.enabled = false;
+  p.zero_inside_dead_zone = false;
+  p.u_max_v = 100.0;  // no saturation: the difference is the term itself
+  auto with = p, without = p;
+  with.ramp_dead_zone_feedforward = true;
+  without.ramp_dead_zone_feedforward = false;
+  SlidingModeLaw2 a(with), b(without);
+  a.reset(0.0);
+  b.reset(0.0);
+  for (int k = 0; k < 1500; ++k) {
+    const double t = k * 1e-3;
+    ControlInput in;
+    in.dt_s = 1e-3;
+    in.p_set_bar = t < 0.5 ? 3.0 : 3.0 - 1.0 * (t - 0.5);  // −1 bar/s from 0.5 s
+    in.p_bar = in.p_raw_bar = 3.0;  // the same measurement for both, motor reported stopped
+    const double ua = a.step(in).u, ub = b.step(in).u;
+    if (t < 0.5) {
+      EXPECT_DOUBLE_EQ(ua, ub) << "t=" << t;
+    } else if (t > 1.0) {
+      EXPECT_NEAR(ua - ub, -p.observer.c0_v, 1e-9) << "t=" << t;
+    }
+  }
 }

@@ -81,6 +81,7 @@ void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt
   o.h_max_s = v.get_or<double>("h_max_s", o.h_max_s, {0, 2, true, false});
   o.delay_uncertainty_frac =
       v.get_or<double>("delay_uncertainty_frac", o.delay_uncertainty_frac, {0, 1, false, true});
+  o.ripple_margin_deg = v.get_or<double>("ripple_margin_deg", o.ripple_margin_deg, Range::closed(0, 10));
   p.a_per_s = v.get_or<double>("a_per_s", p.a_per_s, Range::non_negative());
   p.u_d_v = v.get_or<double>("u_d_v", p.u_d_v, Range::non_negative());
   p.u_max_v = v.get_or<double>("u_max_v", p.u_max_v, Range::positive());
@@ -91,6 +92,11 @@ void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt
   p.setpoint_rate_lowpass_hz =
       v.get_or<double>("setpoint_rate_lowpass_hz", p.setpoint_rate_lowpass_hz, Range::closed(0, 500));
   p.rest_min_rate_deg_s = v.get_or<double>("rest_min_rate_deg_s", p.rest_min_rate_deg_s, Range::closed(0, 100));
+  p.zero_inside_dead_zone = v.get_or<bool>("zero_inside_dead_zone", p.zero_inside_dead_zone);
+  p.ramp_dead_zone_feedforward =
+      v.get_or<bool>("ramp_dead_zone_feedforward", p.ramp_dead_zone_feedforward);
+  p.ramp_boundary_layer_deg =
+      v.get_or<double>("ramp_boundary_layer_deg", p.ramp_boundary_layer_deg, Range::closed(0, 10));
   p.rest_enter_pct = v.get_or<double>("rest_enter_pct", p.rest_enter_pct, {0, 50, false, true});
   p.rest_release_pct = v.get_or<double>("rest_release_pct", p.rest_release_pct, {0, 50, false, true});
   p.rest_release_min_bar =
@@ -99,6 +105,13 @@ void read_smc(const ConfigView& v, control::SlidingModeParams& p, double loop_dt
   p.dead_zone_compensation = v.get_or<bool>("dead_zone_compensation", p.dead_zone_compensation);
   p.observer_uses_raw_pressure =
       v.get_or<bool>("observer_uses_raw_pressure", p.observer_uses_raw_pressure);
+  auto& g = p.gain;
+  g.enabled = v.get_or<bool>("gain_adaptation", g.enabled);
+  g.caution_frac = v.get_or<double>("gain_caution_frac", g.caution_frac, {0, 1, false, true});
+  g.limit_frac = v.get_or<double>("gain_limit_frac", g.limit_frac, {0, 1, false, true});
+  g.min_travel_deg = v.get_or<double>("gain_min_travel_deg", g.min_travel_deg, {0, 90, true, false});
+  g.settle_s = v.get_or<double>("gain_settle_s", g.settle_s, {0, 10, true, false});
+  g.blend = v.get_or<double>("gain_blend", g.blend, {0, 1, true, false});
   p.map.alpha_sqrtpa_per_deg = v.get_or<double>("map_alpha", p.map.alpha_sqrtpa_per_deg);
   p.map.beta_sqrtpa = v.get_or<double>("map_beta", p.map.beta_sqrtpa);
   p.map.gamma_deg = v.get_or<double>("map_gamma", p.map.gamma_deg);

@@ -4,7 +4,7 @@
 // the sensor noise ×1.5, through --set sim.rig_a.* overrides, on step-rig-a and field-pass.
 // The table (ctest -R RigARobustness -V) has one row per corner: settling / overshoot / SSE per
 // step and the field-pass dose error. The targets (every step settles ≤ 1.5 s, overshoot ≤ 10 %,
-// SSE ≤ 1 %, dose within ±2 %) are a DISABLED_ test until the robust default lands.
+// SSE ≤ 1 %, dose within ±2 %) are EveryCornerKeepsTheStepFigures.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -112,10 +112,10 @@ TEST(RigARobustness, EveryCornerSettlesAndKeepsTheDose) {
   }
 }
 
-// The full target, not met at the K_m +15 % corners (overshoot up to 35 %, README
-// "Known limits"): the observer integrates the identified K_m, so a valve 15–20 % faster than
-// its model has gone that much further than x̂ says before the delayed measurement can tell.
-TEST(RigARobustness, DISABLED_EveryCornerKeepsTheStepFigures) {
+// The full target. With 002's fixed K_m the K_m +15 % corners overshot up to 35 %: the
+// observer integrated the identified K_m, so a valve 15–20 % faster than its model had gone that
+// much further than x̂ said. The default measures the gain online (valve_gain_estimator.hpp).
+TEST(RigARobustness, EveryCornerKeepsTheStepFigures) {
   for (const auto& r : results()) {
     if (r.corner.sets.empty()) continue;  // the nominal row is the reference, not a corner
     for (std::size_t i = 0; i < r.steps.size(); ++i) {

@@ -96,8 +96,9 @@ TEST(RigAStability, Law2StaysBoundedAtGain30) {
 
 TEST(RigAStability, TunedDefaultNeedsTheorem1WithDirectionDelay) {
   // The default's ĥ follows the motor direction (up to 0.2 s), so its observer is bound by
-  // Theorem 1 (E < 7.85): just below it, it settles; at E = 30 the estimate diverges. This is why
-  // config/rig-a.toml keeps E = 3.
+  // Theorem 1 (E < 7.85): just below it, it settles; at E = 30 it does not: the estimate swings
+  // across the valve's travel and the pressure with it (0–6 bar). This is why config/rig-a.toml
+  // keeps E = 3.
   const ClosedLoopRun ok = run_closed_loop("config/rig-a.toml", kStep, "smc2",
                                            {"controller.smc2.E=7.5"});
   print("default smc2 E=7.5", ok);
@@ -106,7 +107,7 @@ TEST(RigAStability, TunedDefaultNeedsTheorem1WithDirectionDelay) {
   const ClosedLoopRun bad = run_closed_loop("config/rig-a.toml", kStep, "smc2",
                                             {"controller.smc2.E=30"});
   print("default smc2 E=30", bad);
-  EXPECT_FALSE(observer_within_travel(bad));
+  EXPECT_GT(max_step_tail_p2p(bad), 1.0);
 }
 
 }  // namespace

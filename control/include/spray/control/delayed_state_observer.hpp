@@ -30,6 +30,11 @@ struct DelayedStateObserverParams {
   // correction is 002's. Without it, a plant delay 25 % longer than ĥ reads as "x̂ ran ahead"
   // right after every move and the E-term pushes the valve past the set point. 0 = 002 eq. 3.
   double delay_uncertainty_frac = 0.0;
+  // While the valve moves, the span is widened by up to this many degrees on either side (never
+  // more than its own width, so that at rest the correction is 002's): at the span's end, the
+  // pump ripple on the raw pressure (±1° at ×1.5 pulsation) would otherwise be corrected on one
+  // side only, and push x̂ back toward where the move started. 0 = off.
+  double ripple_margin_deg = 0.0;
   double dt_s = 1e-3;       // nominal loop period: sample period of the history
 };
 
@@ -46,6 +51,10 @@ class DelayedStateObserver {
   // correction (open-loop prediction); a non-finite u is taken as 0 (motor stopped).
   void update(double u_applied_v, double x_meas_deg, double dt_s) noexcept;
 
+  // The observer integrates K_m·scale (ValveGainEstimator: the rig's gain measured online).
+  void set_gain_scale(double scale) noexcept { gain_scale_ = scale > 0.0 ? scale : 1.0; }
+  double gain_scale() const noexcept { return gain_scale_; }
+
   double x_hat_deg() const noexcept { return x_hat_deg_; }
   // x̂(t − ĥ) with the ĥ now in force.
   double delayed_estimate_deg() const noexcept { return history_.at(h_hat_now_s()); }
@@ -59,6 +68,7 @@ class DelayedStateObserver {
   DelayedStateObserverParams p_;
   DelayLine history_;
   double x_hat_deg_ = 0.0;
+  double gain_scale_ = 1.0;
   int direction_ = 0;
 };
 

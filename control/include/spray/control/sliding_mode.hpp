@@ -16,6 +16,7 @@
 
 #include "spray/control/delayed_state_observer.hpp"
 #include "spray/control/pressure_controller.hpp"
+#include "spray/control/valve_gain_estimator.hpp"
 #include "spray/control/valve_map.hpp"
 
 namespace spray::control {
@@ -53,6 +54,17 @@ struct SlidingModeParams {
   // law does not rest. 0 = off (the paper).
   double setpoint_rate_lowpass_hz = 0.0;
   double rest_min_rate_deg_s = 0.2;
+  // While the set point moves (|ẋ̂_d| > rest_min_rate_deg_s): the tracking term through the dead
+  // zone's inverse, ẋ̂_d/K_m + c0·sign(ẋ̂_d), so that the valve runs at the set point's rate on its
+  // own, and a boundary layer this wide on the switching term, so that the law trims that speed
+  // instead of flipping ±u_d/K_m around it (on a speed ramp the motor otherwise pulses between
+  // rest and drive: most of the field pass's total variation). 0 = as elsewhere on the surface.
+  bool ramp_dead_zone_feedforward = false;
+  // A command inside the model's dead zone (0 < |u| < c1) moves nothing in the observer (002
+  // eq. 2), but on a rig whose dead zone is narrower it turns the motor unseen, and the valve
+  // runs past the set point. Send 0 V there instead.
+  bool zero_inside_dead_zone = false;
+  double ramp_boundary_layer_deg = 0.0;
   // Add c0·sign(u) so that f_d(u') = u wherever |u| ≥ c1 − c0 (exact inverse of 002 eq. 2).
   bool dead_zone_compensation = false;
   // Observer fed from ControlInput::p_raw_bar instead of the filtered p_bar (no filter lag added
@@ -62,6 +74,9 @@ struct SlidingModeParams {
   // x(t−h) recovered from the measurement use p0 = the map's nominal pressure, so a section
   // switch does not move the valve angle the law aims at. pump_flow_lpm = 0: the paper's map.
   SectionBalanceParams sections{};
+  // K_m measured online from whole moves (valve_gain_estimator.hpp): the observer integrates and
+  // the law inverts the rig's gain, not the identified one. Off = 002's fixed K_m.
+  ValveGainEstimatorParams gain{};
 };
 
 // Design conditions of 002 that the paper's own Table 1 numbers do not all meet (rigs.md):
@@ -91,6 +106,7 @@ class SlidingModeLaw : public PressureController {
   const DelayedStateObserver& observer() const noexcept { return observer_; }
   const ValveMap& map() const noexcept { return map_; }
   const SectionBalance& balance() const noexcept { return balance_; }
+  const ValveGainEstimator& gain_estimator() const noexcept { return gain_; }
   const SlidingModeParams& params() const noexcept { return p_; }
 
  protected:
@@ -104,8 +120,11 @@ class SlidingModeLaw : public PressureController {
   ValveMap map_;
   SectionBalance balance_;
   DelayedStateObserver observer_;
+  ValveGainEstimator gain_;
   bool init_pending_ = true;
   bool resting_ = false;
+  bool cautious_move_ = false;
+  double rest_s_ = 0.0;  // time since the law came to rest  // a set-point step under way (ValveGainEstimator's caution)
   int drive_sign_ = 0;
   double correction_filt_ = 0.0;
   bool correction_init_ = false;
