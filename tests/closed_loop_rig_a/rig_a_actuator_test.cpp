@@ -1,8 +1,8 @@
 // Issue 8, "a valve that rests": the report's actuator activity (benchmarks.md, counted at the loop
 // rate: reversals per second of spraying, total variation of the command, the valve's travel) for
 // the shipped default on the field pass and the step scenario, and, per step, the reversals in
-// its last 2 s. ctest -R RigAActuator -V prints them. The issue's targets are DISABLED_ tests until
-// the resting valve lands.
+// its last 2 s. ctest -R RigAActuator -V prints them. The field pass's two unmet targets are a
+// DISABLED_ test.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,9 +58,10 @@ TEST(RigAActuator, FieldPassValveRests) {
   EXPECT_LE(std::fabs(c.at("dose_error_pct").get<double>()), 1.0);
 }
 
-// Not met by the shipped default (measured 49 V/s and 90.9 %, README "Known limits"): most of
-// the remaining variation and off-rate distance is in the speed ramps (start, headland, stop),
-// where the set point moves and the valve must. Run with --gtest_also_run_disabled_tests.
+// Not met by the shipped default (measured 44.0 V/s and 91.2 %, README "Known limits"): the
+// limit is the wheel speed's slip. tools/reports/field_pass_limits.py sweeps the speed estimator
+// (no setting meets both) and runs the same default without the slip (93.3 %, 22.9 V/s).
+// Run with --gtest_also_run_disabled_tests.
 TEST(RigAActuator, DISABLED_FieldPassTotalVariationAndOnRate) {
   const auto& c = field_pass().report.at("control");
   EXPECT_LE(c.at("actuator").at("total_variation_v_per_s").get<double>(), 40.0);

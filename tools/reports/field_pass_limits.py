@@ -105,8 +105,10 @@ def main():
             f.write(text.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"))
         for play in (0.0, sp["speed_play_mps"]):
             row(play, sp["speed_kalman_jerk_psd"], clean, "none (radar/GNSS)")
-    print(f"\nWith the wheel's slip no setting in the sweep meets both targets: {'no — one does' if met_with_slip else 'confirmed'}."
-          " Without the slip the rows above show what a ground-based speed source gives.")
+    verdict = ("a setting in the sweep meets both targets" if met_with_slip
+               else "no setting in the sweep meets both targets")
+    print(f"\nWith the wheel's slip {verdict}. Without it (last rows) the same default shows what a "
+          "ground-based speed source gives.")
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"ceiling_pct": ceil, "rows": rows}, f, indent=2)
