@@ -22,6 +22,10 @@ SpeedFilter::SpeedFilter(const SpeedFilterParams& params) : params_(params) {
   require_non_negative(params.initial_accel_sigma_mps2, "initial_accel_sigma_mps2");
   require_non_negative(params.accel_deadband_mps2, "accel_deadband_mps2");
   require_non_negative(params.play_mps, "play_mps");
+  require_non_negative(params.steady_q, "steady_q");
+  require_non_negative(params.cusum_drift_sigma, "cusum_drift_sigma");
+  require_non_negative(params.cusum_threshold_sigma, "cusum_threshold_sigma");
+  require_non_negative(params.steady_after_s, "steady_after_s");
   if (!std::isnan(params.lead_decel_s)) require_non_negative(params.lead_decel_s, "lead_decel_s");
   if (!std::isfinite(params.measurement_noise_mps) || !(params.measurement_noise_mps > 0.0))
     throw std::invalid_argument("speed_filter.measurement_noise_mps must be finite and > 0");
@@ -34,6 +38,10 @@ void SpeedFilter::reset(double speed_mps) noexcept {
   p00_ = r * r;
   p01_ = 0.0;
   p11_ = params_.initial_accel_sigma_mps2 * params_.initial_accel_sigma_mps2;
+  v_steady_ = v;
+  p_steady_ = r * r;
+  cusum_pos_ = cusum_neg_ = calm_s_ = 0.0;
+  last_.ramp = false;
   initialised_ = true;
 }
 
@@ -42,6 +50,35 @@ double SpeedFilter::preview(double filtered, double accel) const noexcept {
   const double a = std::copysign(std::max(0.0, std::fabs(accel) - band), accel);
   const double lead = a < 0.0 && !std::isnan(params_.lead_decel_s) ? params_.lead_decel_s : params_.lead_s;
   return std::max(0.0, filtered + lead * a);
+}
+
+double SpeedFilter::two_model(double v, double dt_s, bool fresh, double ramp_estimate) noexcept {
+  const double r = params_.measurement_noise_mps;
+  if (std::isfinite(dt_s) && dt_s > 0.0) p_steady_ += params_.steady_q * dt_s;
+  if (fresh) {
+    const double s = p_steady_ + r * r;
+    const double innovation = v - v_steady_;
+    const double z = innovation / std::sqrt(s);
+    v_steady_ += p_steady_ / s * innovation;
+    p_steady_ *= r * r / s;
+    // Page's CUSUM, both signs: a run of innovations of one sign is a ramp, not slip.
+    cusum_pos_ = std::max(0.0, cusum_pos_ + z - params_.cusum_drift_sigma);
+    cusum_neg_ = std::max(0.0, cusum_neg_ - z - params_.cusum_drift_sigma);
+    if (!last_.ramp && std::max(cusum_pos_, cusum_neg_) > params_.cusum_threshold_sigma) {
+      last_.ramp = true;
+      calm_s_ = 0.0;
+    }
+  }
+  if (last_.ramp) {
+    calm_s_ = std::fabs(last_.accel_mps2) < params_.accel_deadband_mps2 ? calm_s_ + dt_s : 0.0;
+    if (calm_s_ >= params_.steady_after_s) {  // the ramp is over: the slow filter takes over
+      last_.ramp = false;
+      v_steady_ = last_.filtered_mps;
+      p_steady_ = p00_;
+      cusum_pos_ = cusum_neg_ = 0.0;
+    }
+  }
+  return last_.ramp ? ramp_estimate : v_steady_;
 }
 
 void SpeedFilter::kalman_step(double v, double dt_s, bool fresh) noexcept {
@@ -98,8 +135,12 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
   last_.using_reference = params_.use_reference_in_band && std::isfinite(reference_mps) &&
                           reference_mps > 0.0 &&
                           std::fabs(reference_mps - last_.filtered_mps) <= params_.reference_band_mps;
-  const double estimate =
+  double estimate =
       last_.using_reference ? reference_mps : preview(last_.filtered_mps, last_.accel_mps2);
+  if (params_.mode == SpeedFilterMode::Kalman && params_.steady_q > 0.0 && was_initialised &&
+      !last_.using_reference) {
+    estimate = two_model(v, dt_s, fresh, estimate);
+  }
   if (params_.play_mps > 0.0 && was_initialised)
     held_mps_ = std::clamp(held_mps_, estimate - params_.play_mps, estimate + params_.play_mps);
   else

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 using namespace spray::control;
 
@@ -197,4 +199,80 @@ TEST(SpeedFilterKalman, HeldFramesAreNotReCountedAndBadInputIsRejected) {
   bad = kalman();
   bad.lead_decel_s = -0.1;
   EXPECT_THROW(SpeedFilter{bad}, std::invalid_argument);
+}
+
+namespace {
+
+SpeedFilterParams two_models() {
+  SpeedFilterParams p = kalman();
+  p.accel_deadband_mps2 = 0.2;
+  p.steady_q = 0.005;
+  p.cusum_drift_sigma = 0.5;
+  p.cusum_threshold_sigma = 3.0;
+  p.steady_after_s = 0.5;
+  return p;
+}
+
+// The field's soil noise: ±0.1 m/s uniform draws every 0.2 s, linear in between, on 100 ms
+// frames; the filter runs every 1 ms with the last frame held. speed(t) is the true speed.
+template <class Speed>
+std::vector<double> run_frames(SpeedFilter& f, Speed speed, int frames, std::vector<bool>* ramp = nullptr) {
+  unsigned seed = 4242u;
+  auto uniform = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return (static_cast<double>(seed >> 8) / 16777216.0) * 2.0 - 1.0;
+  };
+  double a = 0.1 * uniform(), b = 0.1 * uniform();
+  std::vector<double> out;
+  for (int i = 0; i < frames; ++i) {
+    if (i % 2 == 0 && i > 0) { a = b; b = 0.1 * uniform(); }
+    const double v = speed(0.1 * i) + ((i % 2 == 0) ? a : 0.5 * (a + b));
+    out.push_back(f.update(v, 1e-3, std::nan(""), true).speed_mps);
+    for (int k = 1; k < 100; ++k) f.update(v, 1e-3, std::nan(""), false);
+    if (ramp) ramp->push_back(f.last().ramp);
+  }
+  return out;
+}
+
+}  // namespace
+
+// Two models: at a held speed the set point sees the random-walk filter, which has no
+// acceleration state to be pushed around by the slip; the CUSUM rarely takes it for a ramp.
+TEST(SpeedFilterTwoModels, AveragesTheSlipWhileTheSpeedHolds) {
+  double ramp_share = 0.0;
+  const auto rms = [&ramp_share](const SpeedFilterParams& p) {
+    SpeedFilter f(p);
+    std::vector<bool> ramp;
+    const auto est = run_frames(f, [](double) { return 2.0; }, 600, &ramp);
+    double sq = 0.0;
+    int in_ramp = 0;
+    for (std::size_t i = 50; i < est.size(); ++i) {
+      sq += (est[i] - 2.0) * (est[i] - 2.0);
+      in_ramp += ramp[i] ? 1 : 0;
+    }
+    ramp_share = static_cast<double>(in_ramp) / static_cast<double>(est.size() - 50);
+    return std::sqrt(sq / static_cast<double>(est.size() - 50));
+  };
+  const double one = rms(kalman()), two = rms(two_models());
+  std::printf("held 2 m/s with ±0.1 m/s slip: rms error %.4f m/s one filter, %.4f two models "
+              "(%.0f %% of the time taken for a ramp)\n", one, two, 100.0 * ramp_share);
+  EXPECT_LT(two, 0.85 * one);
+  EXPECT_LT(ramp_share, 0.2);
+}
+
+// A ramp is seen within a few frames, followed without the slow filter's lag, and once it has
+// ended the slow filter takes over again from where the ramp filter is.
+TEST(SpeedFilterTwoModels, SeesARampAndReturnsToTheSlowFilterAfterIt) {
+  SpeedFilter f(two_models());
+  const auto speed = [](double t) { return t < 10.0 ? 2.8 : (t < 13.0 ? 2.8 - 0.8 * (t - 10.0) : 0.4); };
+  std::vector<bool> ramp;
+  const auto est = run_frames(f, speed, 200, &ramp);
+  int first = -1;
+  for (int i = 0; i < 200; ++i)
+    if (ramp[i] && first < 0) first = i;
+  ASSERT_GE(first, 100);      // not before the ramp (slip alone does not trip it)
+  EXPECT_LE(first, 100 + 5);  // within 0.5 s of its start
+  EXPECT_NEAR(est[125], speed(12.5), 0.15);  // on the ramp: no slow-filter lag
+  EXPECT_FALSE(ramp[199]);    // 7 s after it ended: the slow filter again
+  EXPECT_NEAR(est[199], 0.4, 0.06);
 }

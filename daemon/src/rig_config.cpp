@@ -278,6 +278,11 @@ void read_process(const ConfigView& root, RigConfig& c) {
       sp.get_or<double>("speed_kalman_noise_mps", sf.measurement_noise_mps, {0, 10, true, false});
   sf.lead_decel_s = sp.get_or<double>("speed_lead_decel_s", sf.lead_s, {0, 2});
   sf.accel_deadband_mps2 = sp.get_or<double>("speed_accel_deadband_mps2", 0.0, {0, 10});
+  sf.steady_q = sp.get_or<double>("speed_steady_q", sf.steady_q, {0, 100});
+  sf.cusum_drift_sigma = sp.get_or<double>("speed_ramp_cusum_drift_sigma", sf.cusum_drift_sigma, {0, 10});
+  sf.cusum_threshold_sigma =
+      sp.get_or<double>("speed_ramp_cusum_threshold_sigma", sf.cusum_threshold_sigma, {0, 100});
+  sf.steady_after_s = sp.get_or<double>("speed_steady_after_s", sf.steady_after_s, {0, 10});
   sf.play_mps = sp.get_or<double>("speed_play_mps", 0.0, {0, 1});
 
   // operator defaults and limits

@@ -1,7 +1,7 @@
 // Issue 8, "a valve that rests": the report's actuator activity (benchmarks.md, counted at the loop
 // rate: reversals per second of spraying, total variation of the command, the valve's travel) for
 // the shipped default on the field pass and the step scenario, and, per step, the reversals in
-// its last 2 s. ctest -R RigAActuator -V prints them. The field pass's two unmet targets are a
+// its last 2 s. ctest -R RigAActuator -V prints them. The field pass's unmet on-rate target is a
 // DISABLED_ test.
 #include <gtest/gtest.h>
 
@@ -55,16 +55,16 @@ TEST(RigAActuator, ReportCountsActivityAtTheLoopRate) {
 TEST(RigAActuator, FieldPassValveRests) {
   const auto& c = field_pass().report.at("control");
   EXPECT_LE(c.at("actuator").at("reversals_per_s").get<double>(), 5.0);
+  EXPECT_LE(c.at("actuator").at("total_variation_v_per_s").get<double>(), 40.0);
   EXPECT_LE(std::fabs(c.at("dose_error_pct").get<double>()), 1.0);
 }
 
-// Not met by the shipped default (measured 44.0 V/s and 91.2 %, README "Known limits"): the
-// limit is the wheel speed's slip. tools/reports/field_pass_limits.py sweeps the speed estimator
-// (no setting meets both) and runs the same default without the slip (93.3 %, 22.9 V/s).
+// Not met by the shipped default (measured 91.7 %, README "Known limits"): the limit is the
+// wheel speed's slip. tools/reports/field_pass_limits.py runs six soil seeds (87.5–91.7 %, more
+// spread than any setting moves it) and the same pass without the slip (93.3 %).
 // Run with --gtest_also_run_disabled_tests.
-TEST(RigAActuator, DISABLED_FieldPassTotalVariationAndOnRate) {
+TEST(RigAActuator, DISABLED_FieldPassOnRate) {
   const auto& c = field_pass().report.at("control");
-  EXPECT_LE(c.at("actuator").at("total_variation_v_per_s").get<double>(), 40.0);
   EXPECT_GE(c.at("on_rate_distance_pct").get<double>(), 92.0);
 }
 

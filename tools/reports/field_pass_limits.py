@@ -1,18 +1,22 @@
 #!/usr/bin/python3
-"""Field pass: what limits the total variation and the on-rate distance (issue 8).
+"""Field pass: what limits the on-rate distance (issue 8), on the same model.
 
-The targets are total variation <= 40 V/s and on-rate distance >= 92 %. The shipped default
-misses both (README "Known limits"). This report shows why, on the same model:
+The targets are dose within +/-1 %, on-rate distance >= 92 %, reversals <= 5 /s and total
+variation <= 40 V/s. The shipped default meets all of them except the on-rate distance
+(README "Known limits"). This report shows why:
 
-1. The ceiling: with the pressure exactly at the rate's pressure wherever the nozzle window
+1. The ceiling. With the pressure exactly at the rate's pressure wherever the nozzle window
    allows it, the only off-rate metres are where the vehicle is slower than the 1 bar floor's
-   speed (start and stop). The ceiling is computed from the scenario's speed profile.
-2. The speed estimate against the wheel slip: every setting of the speed play and of the Kalman
-   filter's jerk density in the sweep trades one figure for the other. Smoothing the slip (a wider
-   play, a smaller jerk density) rests the valve but lags the ramps. Following the ramps lets
-   the slip through to the set point, and then the valve. Each row is one spray-rigd run.
-3. What would change it: the same default on the same pass without the slip noise (a radar or
-   GNSS speed, ISO 11783-7 ground-based speed, instead of the wheel's) meets both.
+   speed (start and stop). It is computed from the scenario's speed profile.
+2. The wheel slip decides the rest. The same pass is run with six soil-noise seeds (the shipped
+   one is 2024), for the shipped speed estimator and for its alternatives:
+   - one Kalman filter instead of two models (speed_steady_q = 0);
+   - more preview while speeding up (speed_lead_s);
+   - no speed play.
+   On-rate moves by +/-2 % from seed to seed, more than any setting moves it. The settings that
+   raise it do so by over-dosing, or by driving the valve more.
+3. What would change it. The same default on the same pass without the slip: a radar or GNSS
+   speed, ISO 11783-7 ground-based speed, instead of the wheel's.
 
   /usr/bin/python3 tools/reports/field_pass_limits.py [--rigd BUILD/daemon/spray-rigd] [--json out.json]
 """
@@ -64,6 +68,9 @@ def figures(rep):
             c["actuator"]["reversals_per_s"])
 
 
+SEEDS = (2024, 1, 2, 3, 4, 5)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     add_rigd_argument(ap)
@@ -77,41 +84,53 @@ def main():
     print(f"Field pass, {CONFIG} (simulated time, true pressure and speed)")
     print(f"Ceiling with an ideal pressure: {ceil:.1f} % on-rate ({off_m:.2f} m below {v_min:.2f} m/s, "
           f"where the {cfg['nozzles']['p_min_bar']:g} bar floor over-doses by more than 5 %)\n")
-    print("| speed play m/s | Kalman jerk m²/s⁵ | wheel slip | on-rate % | TV V/s | dose % | reversals /s | meets both |")
-    print("|---|---|---|---|---|---|---|---|")
-    rows = []
-
-    def row(play, jerk, scenario, slip):
-        rep = run_rigd(a.rigd, CONFIG, scenario, None,
-                       [f"setpoint.speed_play_mps={play}", f"setpoint.speed_kalman_jerk_psd={jerk}"])
-        on, tv, dose, rev = figures(rep)
-        ok = on >= ON_RATE_MIN and tv <= TV_MAX
-        shipped = play == sp["speed_play_mps"] and jerk == sp["speed_kalman_jerk_psd"] and slip == "±0.1 m/s"
-        name = f"{play:g}" + (" (shipped)" if shipped else "")
-        print(f"| {name} | {jerk:g} | {slip} | {on:.1f} | {tv:.1f} | {dose:+.2f} | {rev:.2f} | {'yes' if ok else 'no'} |")
-        rows.append({"play_mps": play, "jerk_psd": jerk, "slip": slip, "on_rate_pct": on,
-                     "total_variation_v_per_s": tv, "dose_error_pct": dose, "reversals_per_s": rev})
-        return ok
-
-    met_with_slip = False
-    for play in (0.0, 0.03, sp["speed_play_mps"], 0.1):
-        for jerk in (0.03, sp["speed_kalman_jerk_psd"], 0.3):
-            met_with_slip |= row(play, jerk, FIELD, "±0.1 m/s")
+    with open(os.path.join(ROOT, FIELD)) as f:
+        text = f.read()
+    variants = [
+        ("shipped", []),
+        ("one Kalman filter (speed_steady_q = 0)", ["setpoint.speed_steady_q=0"]),
+        ("speed_lead_s 0.15", ["setpoint.speed_lead_s=0.15"]),
+        ("speed_lead_s 0.2", ["setpoint.speed_lead_s=0.2"]),
+        ("no speed play", ["setpoint.speed_play_mps=0"]),
+    ]
+    out = {"ceiling_pct": ceil, "seeds": list(SEEDS), "variants": {}}
+    print("on-rate % / total variation V/s / dose % per soil-noise seed (target: >= 92 / <= 40 / +/-1)\n")
+    print("| speed estimator | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean on-rate | worst TV | worst dose |")
+    print("|---|" + "---|" * (len(SEEDS) + 3))
     with tempfile.TemporaryDirectory() as d:
-        with open(os.path.join(ROOT, FIELD)) as f:
-            text = f.read()
+        paths = {}
+        for s in SEEDS:
+            paths[s] = os.path.join(d, f"field-pass-seed-{s}.toml")
+            with open(paths[s], "w") as f:
+                f.write(text.replace("seed = 2024", f"seed = {s}"))
+        for name, sets in variants:
+            rows = []
+            for s in SEEDS:
+                on, tv, dose, rev = figures(run_rigd(a.rigd, CONFIG, paths[s], None, sets))
+                rows.append({"seed": s, "on_rate_pct": on, "total_variation_v_per_s": tv,
+                             "dose_error_pct": dose, "reversals_per_s": rev})
+            out["variants"][name] = rows
+            cells = [f"{r['on_rate_pct']:.1f} / {r['total_variation_v_per_s']:.0f} / {r['dose_error_pct']:+.2f}"
+                     for r in rows]
+            mean_on = sum(r["on_rate_pct"] for r in rows) / len(rows)
+            worst_tv = max(r["total_variation_v_per_s"] for r in rows)
+            worst_dose = max(abs(r["dose_error_pct"]) for r in rows)
+            print(f"| {name} | " + " | ".join(cells) + f" | {mean_on:.2f} | {worst_tv:.1f} | {worst_dose:.2f} |")
         clean = os.path.join(d, "field-pass-no-slip.toml")
         with open(clean, "w") as f:
             f.write(text.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"))
-        for play in (0.0, sp["speed_play_mps"]):
-            row(play, sp["speed_kalman_jerk_psd"], clean, "none (radar/GNSS)")
-    verdict = ("a setting in the sweep meets both targets" if met_with_slip
-               else "no setting in the sweep meets both targets")
-    print(f"\nWith the wheel's slip {verdict}. Without it (last rows) the same default shows what a "
-          "ground-based speed source gives.")
+        print("\nWithout the wheel slip (soil_noise_mps = 0: a ground-based speed source):")
+        for name, sets in (("shipped", []),
+                           ("for a ground speed: no play, one Kalman filter",
+                            ["setpoint.speed_play_mps=0", "setpoint.speed_steady_q=0"])):
+            on, tv, dose, rev = figures(run_rigd(a.rigd, CONFIG, clean, None, sets))
+            out[f"no slip, {name}"] = {"on_rate_pct": on, "total_variation_v_per_s": tv,
+                                       "dose_error_pct": dose, "reversals_per_s": rev}
+            print(f"  {name}: on-rate {on:.1f} %, total variation {tv:.1f} V/s, dose {dose:+.2f} %, "
+                  f"reversals {rev:.2f} /s")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"ceiling_pct": ceil, "rows": rows}, f, indent=2)
+            json.dump(out, f, indent=2)
 
 
 if __name__ == "__main__":

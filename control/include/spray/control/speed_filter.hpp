@@ -40,6 +40,17 @@ struct SpeedFilterParams {
   // the set point follows the filter's residual ±1–3 % and the valve never rests. On a ramp the
   // play costs a lag of play/slope (≈ 30 ms at 0.9 m/s² for 0.03 m/s). 0 = off.
   double play_mps = 0.0;
+  // Kalman mode, two models: while the vehicle holds its speed the set point uses a slow
+  // random-walk filter of the speed (process noise steady_q, m²/s³), which averages the wheel
+  // slip over seconds; a CUSUM on that filter's innovations (in units of measurement_noise_mps,
+  // drift k, threshold h) detects a ramp, and from then on the constant-acceleration filter and
+  // its preview are used, until |â| has stayed below accel_deadband_mps2 for steady_after_s.
+  // Why: one filter cannot both average the slip and follow a ramp without lag (field pass:
+  // tools/reports/field_pass_limits.py). steady_q = 0: one filter, as before.
+  double steady_q = 0.0;
+  double cusum_drift_sigma = 0.5;
+  double cusum_threshold_sigma = 4.0;
+  double steady_after_s = 0.5;
 };
 
 struct SpeedEstimate {
@@ -48,6 +59,7 @@ struct SpeedEstimate {
   bool using_reference = false;
   bool measurement_valid = true;  // false: the last input was not finite and was ignored
   double accel_mps2 = 0.0;        // slope estimate (used by the lead)
+  bool ramp = false;              // two-model mode: a ramp is under way (the CA filter is used)
 };
 
 class SpeedFilter {
@@ -67,12 +79,15 @@ class SpeedFilter {
  private:
   void kalman_step(double v, double dt_s, bool fresh) noexcept;
   double preview(double filtered, double accel) const noexcept;
+  double two_model(double v, double dt_s, bool fresh, double ramp_estimate) noexcept;
 
   SpeedFilterParams params_;
   bool initialised_ = false;
   SpeedEstimate last_{};
   double p00_ = 0.0, p01_ = 0.0, p11_ = 0.0;  // Kalman covariance of (v, a)
   double held_mps_ = 0.0;  // output of the play operator
+  double v_steady_ = 0.0, p_steady_ = 0.0;  // random-walk filter of the two-model mode
+  double cusum_pos_ = 0.0, cusum_neg_ = 0.0, calm_s_ = 0.0;
 };
 
 }  // namespace spray::control
