@@ -96,7 +96,7 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
   if (!std::isfinite(motor_v_)) motor_v_ = 0.0;
 
   plant_.set_sections(section_cmd_);
-  plant_.step(motor_v_, dt_s);
+  plant_.step(faults_.valve_stuck ? 0.0 : motor_v_, dt_s);
   distance_m_ += std::fabs(wheel_speed_mps) * dt_s;
 
   // 3. Frames that are due.

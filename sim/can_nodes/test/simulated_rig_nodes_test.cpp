@@ -77,6 +77,23 @@ TEST_F(NodesTest, ValveNodeStopsTheMotorAfterTheCommandTimeout) {
   EXPECT_EQ(nodes.stats().command_timeouts, 1u);
 }
 
+TEST_F(NodesTest, AStuckValveTakesAndReportsTheCommandButDoesNotMove) {
+  tick();
+  nodes.faults().valve_stuck = true;
+  const double x0 = plant.valve_angle_deg();
+  for (int i = 0; i < 500; ++i) {
+    command(12.0);
+    tick();
+  }
+  EXPECT_TRUE(nodes.motor_enabled());
+  EXPECT_DOUBLE_EQ(nodes.motor_voltage_v(), 12.0);  // what its ValveStatus reports
+  EXPECT_EQ(plant.valve_angle_deg(), x0);
+  nodes.faults().valve_stuck = false;
+  command(12.0);
+  tick();
+  EXPECT_GT(plant.valve_angle_deg(), x0);
+}
+
 TEST_F(NodesTest, FaultsShowUpAsTheDecoderRejectsThem) {
   tick();
   nodes.faults().pressure_nan = true;

@@ -67,12 +67,10 @@ FaultBus::FaultBus(can::CanBus& inner, const can::DbcDatabase& db) : inner_(inne
   // Names of the shipped DBC files (rig-a.dbc, rig-b.dbc): the HIL suite's message set.
   const can::MessageRef p = can::resolve_message(db, "PressureTransducerTPDO1");
   pressure_id_ = p.id;
-  valve_cmd_id_ = can::resolve_message(db, "ValveCommand").id;
   for (const char* n : {"WheelBasedSpeedDist", "GroundBasedSpeedDist", "MachineSelectedSpeed"}) {
     if (const can::DbcMessage* m = db.find_message(n)) speed_ids_.push_back(m->id & ~0xFFu);
   }
   pressure_signal_ = can::resolve_signal(db, "PressureTransducerTPDO1", "PressureValue");
-  valve_voltage_signal_ = can::resolve_signal(db, "ValveCommand", "MotorVoltageCommand");
 }
 
 can::SendResult FaultBus::send(const can::CanFrame& frame) {
@@ -102,18 +100,7 @@ can::SendResult FaultBus::send(const can::CanFrame& frame) {
   return inner_.send(f);
 }
 
-std::size_t FaultBus::receive(std::span<can::CanFrame> out) {
-  const std::size_t n = inner_.receive(out);
-  if (!valve_stuck) return n;
-  for (std::size_t i = 0; i < n; ++i) {
-    can::CanFrame& f = out[i];
-    // The node takes the command (enable, alive counter) but the jammed motor does not turn.
-    if (!f.error && !f.extended && f.id == valve_cmd_id_) {
-      can::insert_bits(valve_voltage_signal_.field, 0, f.data);
-    }
-  }
-  return n;
-}
+std::size_t FaultBus::receive(std::span<can::CanFrame> out) { return inner_.receive(out); }
 
 void RigFaultSchedule::apply(double t_s, sim::SimulatedRigFaults& nf, FaultBus& bus,
                              can::CanBus& marker_bus) noexcept {
@@ -133,7 +120,7 @@ void RigFaultSchedule::apply(double t_s, sim::SimulatedRigFaults& nf, FaultBus& 
       case RigFaultKind::SpeedError: bus.speed_error = on; break;
       case RigFaultKind::SpeedWrongSource: nf.speed_source_address = on ? kWrongSourceAddress : -1; break;
       case RigFaultKind::ValveHeartbeatLost: nf.valve_heartbeat_silent = on; break;
-      case RigFaultKind::ValveStuck: bus.valve_stuck = on; break;
+      case RigFaultKind::ValveStuck: nf.valve_stuck = on; break;
       case RigFaultKind::SectionMismatch:
         nf.section_stuck_mask = on ? static_cast<int>(kSectionMismatchMask) : -1;
         break;

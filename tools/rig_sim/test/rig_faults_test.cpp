@@ -97,20 +97,6 @@ TEST_F(FaultBusTest, RewritesPressureAndSpeedFramesOnlyWhenOn) {
   EXPECT_EQ(r.data[7], 0x01);
 }
 
-TEST_F(FaultBusTest, StuckValveTakesTheCommandWithoutItsVoltage) {
-  can::CanFrame c{};
-  c.id = 0x220;
-  c.dlc = 4;
-  c.data = {0x70, 0x17, 0x31, 0, 0, 0, 0, 0};  // 6.0 V, enable, alive 3
-  daemon_end.send(c);
-  fb.valve_stuck = true;
-  std::array<can::CanFrame, 8> rx{};
-  ASSERT_EQ(fb.receive(rx), 1u);
-  EXPECT_EQ(rx[0].data[0], 0);
-  EXPECT_EQ(rx[0].data[1], 0);
-  EXPECT_EQ(rx[0].data[2], 0x31);  // enable and alive counter kept: the node takes commands
-}
-
 TEST_F(FaultBusTest, ScheduleSwitchesFaultsAndSendsMarkers) {
   RigFaultSchedule sched({parse_rig_fault("pressure_silent@1:0.5"), parse_rig_fault("valve_stuck@2")});
   sim::SimulatedRigFaults nf{};
@@ -136,7 +122,7 @@ TEST_F(FaultBusTest, ScheduleSwitchesFaultsAndSendsMarkers) {
   EXPECT_FALSE(nf.pressure_silent);
   EXPECT_EQ(markers(), (std::vector<std::pair<int, int>>{{1, 0}}));
   sched.apply(100.0, nf, fb, rig_end);
-  EXPECT_TRUE(fb.valve_stuck);
+  EXPECT_TRUE(nf.valve_stuck);  // the node's fault: it takes and reports commands, the valve stays
   EXPECT_EQ(markers(), (std::vector<std::pair<int, int>>{{static_cast<int>(RigFaultKind::ValveStuck) + 1, 1}}));
   EXPECT_EQ(sched.transitions(), 3u);
 }

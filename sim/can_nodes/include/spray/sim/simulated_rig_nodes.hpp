@@ -40,6 +40,8 @@ struct SimulatedRigFaults {
   int speed_source_address = -1;      // >= 0: send from this (wrong) source address
   bool valve_heartbeat_silent = false;
   bool valve_ignores_commands = false;  // motor node dead: no motion, no status
+  bool valve_stuck = false;           // the node takes commands and drives (its status says so),
+                                      // but the valve does not move: jammed, or a broken coupling
   int section_stuck_mask = -1;        // >= 0: feedback forced to this mask
 };
 

@@ -30,7 +30,7 @@ enum class RigFaultKind : uint8_t {
   SpeedError,        // J1939 error indicator 0xFE00
   SpeedWrongSource,  // the speed PGN from SA 0x42 instead of the configured one
   ValveHeartbeatLost,
-  ValveStuck,        // the node takes commands (status, heartbeat) but the motor does not turn
+  ValveStuck,        // the node takes commands and drives (status, heartbeat), the valve does not move
   SectionMismatch,   // section feedback reports section 4 closed whatever the command
   Count
 };
@@ -48,7 +48,7 @@ struct RigFaultSpec {
 RigFaultSpec parse_rig_fault(std::string_view text);
 
 // A CanBus in front of the rig's socket: rewrites what the simulated devices send or receive for
-// the faults SimulatedRigFaults has no switch for (range, DLC, speed error, stuck valve). RT-safe.
+// the faults SimulatedRigFaults has no switch for (range, DLC, speed error). RT-safe.
 class FaultBus final : public can::CanBus {
  public:
   FaultBus(can::CanBus& inner, const can::DbcDatabase& db);
@@ -58,12 +58,12 @@ class FaultBus final : public can::CanBus {
   const can::CanBusStats& stats() const override { return inner_.stats(); }
   void service(int64_t now_ns) override { inner_.service(now_ns); }
 
-  bool pressure_range = false, pressure_dlc = false, speed_error = false, valve_stuck = false;
+  bool pressure_range = false, pressure_dlc = false, speed_error = false;
 
  private:
   can::CanBus& inner_;
-  uint32_t pressure_id_, valve_cmd_id_;
-  can::SignalRef pressure_signal_, valve_voltage_signal_;
+  uint32_t pressure_id_;
+  can::SignalRef pressure_signal_;
   std::vector<uint32_t> speed_ids_;  // extended ids of the speed PGNs (any source address)
 };
 
