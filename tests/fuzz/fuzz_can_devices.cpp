@@ -257,7 +257,8 @@ void received(Rig& rig, const CanFrame& f) {
     RigStatus out;
     const DecodeResult r = rig.status->decode(f, out);
     if (r == DecodeResult::Accepted) {
-      if (out.controller_state > 15 || out.fault_bits > 4095) fail(rig, "status field beyond its bits");
+      // ControllerState has 4 bits; FaultBits 16, all of RigStatus::fault_bits.
+      if (out.controller_state > 15) fail(rig, "status field beyond its bits");
       for (const double x : {out.set_point_bar, out.measured_bar, out.target_rate_lpha})
         if (!(std::isnan(x) || (std::isfinite(x) && x >= 0))) fail(rig, "status value neither NaN nor a finite value >= 0");
     } else if (r != DecodeResult::NotMine && r != DecodeResult::WrongDlc) {
