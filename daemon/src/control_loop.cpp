@@ -8,6 +8,8 @@
 namespace spray::daemon {
 namespace {
 
+static_assert(kFaultCount <= 16, "RigStatus FaultBits (config/rig-*.dbc) carries 16 fault bits");
+
 template <std::size_t N>
 void copy_name(std::array<char, N>& out, std::string_view in) noexcept {
   const std::size_t n = std::min(in.size(), N - 1);
@@ -67,6 +69,10 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
       setpoint_(config.setpoint),
       actuator_(make_actuator(config)),
       compensator_(make_section_compensator(config)),
+      valve_monitor_(config.valve_monitor_enabled
+                         ? std::make_unique<control::ValveResponseMonitor>(config.valve_monitor,
+                                                                           1.0 / config.rate_hz)
+                         : nullptr),
       dt_s_(1.0 / config.rate_hz),
       telemetry_period_ns_(static_cast<int64_t>(1e9 / std::max(config.telemetry_rate_hz, 1e-3))),
       status_period_ns_(static_cast<int64_t>(1e9 / std::max(config.status_rate_hz, 1e-3))) {
@@ -74,6 +80,7 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
   op_.target_rate_lpha = config.target_rate_lpha;
   op_.sections_mask = all_sections(config.nozzles_per_section);
   last_command_ = result(0, true, "no command yet");
+  valve_trace_.enabled = valve_monitor_ != nullptr;
 }
 
 uint32_t ControlLoop::valid_sections_mask() const noexcept {
@@ -195,7 +202,27 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   }
   const double applied_rate = setpoint_.applied_rate_lpha(p_filt, v_est);
 
-  // 3. Supervisor.
+  // 3. Supervisor. The valve's response to what the node drove it with last cycle, at the nozzle
+  // count those sections gave.
+  control::ValveResponseStatus valve{};
+  if (valve_monitor_) {
+    const bool good = have_pressure_ && in.pressure_valid &&
+                      in.pressure_age_ns < supervisor_.config().pressure_stale_ns;
+    valve = valve_monitor_->step(last_.valve_enabled ? last_.valve_cmd_v : 0.0,
+                                 good ? p_filt : control::kNaN,
+                                 open_nozzles(sections_cmd_, cfg_.nozzles_per_section));
+    ValveMonitorTrace& t = valve_trace_;
+    ++t.cycles;
+    if (valve.response != control::ValveResponse::NotJudged) ++t.judged;
+    if (valve.commanded_deg != 0.0) ++t.driven;
+    t.max_commanded_deg = std::max(t.max_commanded_deg, std::fabs(valve.commanded_deg));
+    if (valve.response == control::ValveResponse::NotResponding) {
+      ++t.not_responding;
+      t.longest_not_responding = std::max(t.longest_not_responding, ++t.current_run);
+    } else {
+      t.current_run = 0;  // as the supervisor's deadline counts: a run of "not responding"
+    }
+  }
   const uint32_t sections_fb = in.sections_fb_mask;
   SupervisorInputs si{};
   si.now_ns = now;
@@ -213,6 +240,8 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   si.applied_rate_lpha = op_.manual ? 0.0 : applied_rate;
   si.target_rate_lpha = op_.manual ? 0.0 : op_.target_rate_lpha;
   si.spray_requested = op_.spray_on;
+  si.valve_response_judged = valve.response != control::ValveResponse::NotJudged;
+  si.valve_not_responding = valve.response == control::ValveResponse::NotResponding;
   const SupervisorDecision& d = supervisor_.step(si);
 
   double p_set = sp.p_set_bar;
@@ -263,7 +292,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   rs.measured_bar = p_filt;
   rs.target_rate_lpha = op_.manual ? 0.0 : op_.target_rate_lpha;
   rs.controller_state = static_cast<uint8_t>(d.state);
-  rs.fault_bits = static_cast<uint16_t>(d.active_faults & 0xFFFu);
+  rs.fault_bits = static_cast<uint16_t>(d.active_faults & 0xFFFFu);  // FaultBits: 16 bits
   io_.send_status(rs, now);
 
   // 5. Record.
@@ -282,6 +311,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   last_.sections_cmd_mask = sections_cmd_;
   last_.setpoint_status = sp.status;
   last_.diag = out.diag;
+  last_.valve_response = valve;
 
   const std::size_t n_events = supervisor_.drain_events(events_);
   for (std::size_t i = 0; i < n_events; ++i) ch_.events.try_enqueue(events_[i]);

@@ -296,6 +296,19 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                                   {"ti_min_s", g.ti_min_s}, {"ti_max_s", g.ti_max_s},
                                   {"td_min_s", g.td_min_s}, {"td_max_s", g.td_max_s}};
   report["supervisor"] = {{"transitions", supervisor.transitions()}};
+  if (const ValveMonitorTrace& v = loop.valve_monitor_trace(); v.enabled) {
+    // How close normal operation came to valve_not_responding: the longest run of cycles the
+    // monitor said "not responding", against the deadline.
+    const double ms_per_cycle = 1e3 / cfg.loop_rate_hz;
+    report["supervisor"]["valve_monitor"] = {
+        {"cycles", v.cycles},
+        {"judged", v.judged},
+        {"driven", v.driven},
+        {"not_responding", v.not_responding},
+        {"longest_not_responding_ms", static_cast<double>(v.longest_not_responding) * ms_per_cycle},
+        {"deadline_ms", static_cast<double>(cfg.supervisor.valve_not_responding_ns) / 1e6},
+        {"max_commanded_deg", v.max_commanded_deg}};
+  }
   for (std::size_t i = 0; i < kFaultCount; ++i)
     report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =
         supervisor.fault_counts()[i];

@@ -503,6 +503,65 @@ void read_section_compensation(const ConfigView& root, RigConfig& c) {
   });
 }
 
+// [valve_monitor]: a valve that is driven but does not move (control/valve_response_monitor.hpp).
+// Its valve model is the identified one [controller.smc2] carries (K_m, c0, c1, map, balance:
+// what spray-tune writes); K_m and the dead zone can be set here instead. Its response delays
+// default to that law's delay bound h_max with its uncertainty plus the filters' lag (longest),
+// and its shortest delay estimate less that uncertainty (shortest); its
+// hold-off after a section change to the section valves' switching time
+// ([section_compensation] section_switch_s) plus that delay. Motor-voltage valves (Rig A) only.
+void read_valve_monitor(const ConfigView& root, RigConfig& c) {
+  auto& l = c.loop;
+  auto& m = l.valve_monitor;
+  const control::SlidingModeParams& id = c.controllers.smc2;
+  m.k_m_deg_per_vs = id.observer.k_m_deg_per_vs;
+  m.c0_v = id.observer.c0_v;
+  m.c1_v = id.observer.c1_v;
+  m.map = id.map;
+  m.sections = id.sections;
+  constexpr double kFilterLagS = 0.05;  // notches + 8 Hz Butterworth: ~30 ms, rounded up
+  const auto& o = id.observer;
+  m.response_delay_s = o.h_max_s * (1.0 + o.delay_uncertainty_frac) + kFilterLagS;
+  const double h_short = o.follow_direction ? std::min(o.h_hat_open_s, o.h_hat_close_s) : o.h_hat_s;
+  m.response_delay_min_s = std::min(h_short * (1.0 - o.delay_uncertainty_frac), m.response_delay_s);
+  const bool motor = l.actuator == ActuatorKind::MotorVoltage;
+  l.valve_monitor_enabled = motor;
+  const auto t = root.optional_table("valve_monitor");
+  if (t) {
+    const ConfigView& v = *t;
+    l.valve_monitor_enabled = v.get_or<bool>("enabled", motor);
+    if (l.valve_monitor_enabled && !motor)
+      v.fail("enabled", "the valve monitor models a motor-voltage valve (actuator.kind = "
+                        "\"motor_voltage\", Rig A) only");
+    m.k_m_deg_per_vs = v.get_or<double>("k_m_deg_per_vs", m.k_m_deg_per_vs, Range::positive());
+    m.c0_v = v.get_or<double>("c0_v", m.c0_v, Range::non_negative());
+    m.c1_v = v.get_or<double>("c1_v", m.c1_v, Range::non_negative());
+    m.model_margin_frac =
+        v.get_or<double>("model_margin_pct", m.model_margin_frac * 100.0, {0, 100, false, true}) / 100.0;
+    m.response_delay_s =
+        v.get_or<double>("response_delay_ms", m.response_delay_s * 1e3, Range::closed(0, 10000)) / 1e3;
+    m.response_delay_min_s =
+        v.get_or<double>("response_delay_min_ms", m.response_delay_min_s * 1e3, Range::closed(0, 10000)) / 1e3;
+    m.window_s = v.get_or<double>("window_ms", m.window_s * 1e3, {0, 60000, true, false}) / 1e3;
+    m.min_travel_deg = v.get_or<double>("min_travel_deg", m.min_travel_deg, Range::positive());
+    m.min_response_frac =
+        v.get_or<double>("min_response_pct", m.min_response_frac * 100.0, {0, 100, false, true}) / 100.0;
+    m.min_bar = v.get_or<double>("min_bar", m.min_bar, Range::non_negative());
+    m.max_bar = v.get_or<double>("max_bar", m.max_bar, Range::positive());
+    if (m.c0_v > m.c1_v) v.fail("c0_v", "the dead zone needs c0 <= c1 (002 eq. 2)");
+    if (m.max_bar <= m.min_bar) v.fail("max_bar", "must be above min_bar");
+    if (m.response_delay_min_s > m.response_delay_s)
+      v.fail("response_delay_min_ms", "must be at most response_delay_ms");
+  }
+  m.hold_off_s = l.compensation.section_switch_s + m.response_delay_s;
+  if (l.valve_monitor_enabled) {
+    checked(t ? *t : root, "", [&] {
+      control::ValveResponseMonitor probe(m, 1.0 / c.loop_rate_hz);
+      return 0;
+    });
+  }
+}
+
 void read_dds(const ConfigView& root, RigConfig& c) {
   const ConfigView v = root.table("dds");
   auto& d = c.dds;
@@ -628,6 +687,7 @@ RigConfig load_rig_config(const ConfigDocument& doc) {
   read_controllers(root, c);
   c.supervisor = load_supervisor_config(root.table("supervisor"));
   read_section_compensation(root, c);
+  read_valve_monitor(root, c);
   read_dds(root, c);
   read_sim(root, c);
   c.io.sections.section_count = static_cast<int>(c.loop.nozzles_per_section.size());

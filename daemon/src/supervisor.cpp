@@ -16,7 +16,8 @@ constexpr std::size_t idx(FaultId f) { return static_cast<std::size_t>(f); }
 // Priority of the faults that decide the state, highest first.
 constexpr std::array kSafeFaults{FaultId::OverPressureHard, FaultId::CanBusOff,
                                  FaultId::OverrunStreak};
-constexpr std::array kFaultFaults{FaultId::ValveHeartbeatLost, FaultId::PressureStale,
+constexpr std::array kFaultFaults{FaultId::ValveHeartbeatLost, FaultId::ValveNotResponding,
+                                  FaultId::PressureStale,
                                   FaultId::PressureInvalid,    FaultId::OverPressure,
                                   FaultId::SpeedStale,         FaultId::SpeedInvalid,
                                   FaultId::SectionMismatch};
@@ -50,6 +51,8 @@ void validate(const SupervisorConfig& c) {
   non_negative("section_mismatch_clear_ns", c.section_mismatch_clear_ns);
   non_negative("bus_clear_ns", c.bus_clear_ns);
   non_negative("overrun_clear_ns", c.overrun_clear_ns);
+  non_negative("valve_not_responding_ns", c.valve_not_responding_ns);
+  non_negative("valve_not_responding_clear_ns", c.valve_not_responding_clear_ns);
   non_negative("off_rate_ns", c.off_rate_ns);
   non_negative("off_rate_clear_ns", c.off_rate_clear_ns);
   non_negative("startup_grace_ns", c.startup_grace_ns);
@@ -253,6 +256,10 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
     }
   }
 
+  update(FaultId::ValveNotResponding,
+         judged(in.valve_response_judged ? cond(in.valve_not_responding) : Cond::Unknown),
+         c.valve_not_responding_ns, c.valve_not_responding_clear_ns, true, in);
+
   update(FaultId::CanBusOff, cond(in.bus_state == BusState::BusOff || in.bus_state == BusState::Down),
          0, c.bus_clear_ns, true, in);
   update(FaultId::CanErrorPassive, cond(in.bus_state == BusState::ErrorPassive), 0,
@@ -283,8 +290,8 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
     if (active(f)) deciding |= fault_bit(f);
   }
   const uint32_t safe_bits = deciding;
-  for (FaultId f : {FaultId::ValveHeartbeatLost, FaultId::PressureStale, FaultId::PressureInvalid,
-                    FaultId::OverPressure}) {
+  for (FaultId f : {FaultId::ValveHeartbeatLost, FaultId::ValveNotResponding,
+                    FaultId::PressureStale, FaultId::PressureInvalid, FaultId::OverPressure}) {
     if (active(f)) deciding |= fault_bit(f);
   }
   if (speed_stop) deciding |= decision_.active_faults & (fault_bit(FaultId::SpeedStale) |
@@ -345,6 +352,12 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
     // The sections were just closed and nothing regulates: unload the pump.
     relief = pressure_good ? p > c.relief_release_bar : true;
     if (!relief) stop = true;
+  }
+  if (active(FaultId::ValveNotResponding)) {
+    // A valve that does not move cannot relieve either: no drive into its stalled motor. The
+    // check valve and over_pressure_hard's closing remain.
+    relief = false;
+    stop = true;
   }
 
   SupervisorDecision& d = decision_;
@@ -407,6 +420,12 @@ constexpr std::array<FaultTableRow, kFaultCount> kTable{{
      &C::overrun_clear_ns, "motor stop, close the sections", S::Safe, true},
     {FaultId::OffRate, "abs(applied - target) > off_rate_tolerance_pct of target while spraying",
      &C::off_rate_ns, &C::off_rate_clear_ns, "alarm only", S::Spraying, false},
+    {FaultId::ValveNotResponding,
+     "driven, and the pressure does not follow: a window's commands guarantee > min_travel_deg "
+     "of travel, the map's angle moved < min_response_pct of it ([valve_monitor], Rig A only)",
+     &C::valve_not_responding_ns, &C::valve_not_responding_clear_ns,
+     "motor stop (no law, feed-forward or relief drive); sections as they are; alarm",
+     S::Fault, true},
 }};
 }  // namespace
 

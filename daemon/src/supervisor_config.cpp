@@ -50,6 +50,8 @@ SupervisorConfig load_supervisor_config(const ConfigView& v, const SupervisorCon
   c.overrun_streak_limit = static_cast<uint32_t>(
       v.get_or<int64_t>("overrun_streak_limit", c.overrun_streak_limit, Range::closed(1, 1e6)));
   read_ms(v, "overrun_clear", c.overrun_clear_ns, ms_range);
+  read_ms(v, "valve_not_responding", c.valve_not_responding_ns, ms_range);
+  read_ms(v, "valve_not_responding_clear", c.valve_not_responding_clear_ns, ms_range);
   c.off_rate_tolerance_pct =
       v.get_or<double>("off_rate_tolerance_pct", c.off_rate_tolerance_pct, {0, 100, true, false});
   read_ms(v, "off_rate", c.off_rate_ns, ms_range);

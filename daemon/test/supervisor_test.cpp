@@ -35,6 +35,7 @@ class Bench {
   uint32_t overrun_streak = 0;
   double target_lpha = 200, applied_lpha = 200;
   bool spray = true;
+  bool valve_judged = true, valve_stuck = false;  // the valve response monitor's verdict
 
   Supervisor sup;
   int64_t t = 0;  // time of the next step
@@ -70,6 +71,8 @@ class Bench {
     in.target_rate_lpha = target_lpha;
     in.applied_rate_lpha = applied_lpha;
     in.spray_requested = spray;
+    in.valve_response_judged = valve_judged;
+    in.valve_not_responding = valve_stuck;
     t += ms(1);
     return sup.step(in);
   }
@@ -536,6 +539,7 @@ const std::map<FaultId, Inducer>& inducers() {
       {FaultId::CanErrorPassive, [](Bench& b) { b.bus = BusState::ErrorPassive; return b.t; }},
       {FaultId::OverrunStreak, [](Bench& b) { b.overrun_streak = 10; return b.t; }},
       {FaultId::OffRate, [](Bench& b) { b.applied_lpha = 150; return b.t; }},
+      {FaultId::ValveNotResponding, [](Bench& b) { b.valve_stuck = true; return b.t; }},
   };
   return m;
 }
@@ -571,6 +575,69 @@ INSTANTIATE_TEST_SUITE_P(AllFaults, FaultRowTest, ::testing::Range<std::size_t>(
 
 namespace spray::daemon {
 namespace {
+
+// A valve that is driven and does not move: the motor stops (no law, no relief drive into it),
+// the sections stay as they are, the operator is told; it stays latched until spraying is
+// switched off and on, which retries the valve.
+TEST(SupervisorTest, ValveNotRespondingStopsTheMotorKeepsTheSectionsAndLatches) {
+  Bench b;
+  b.run_for(ms(1100));
+  b.valve_stuck = true;
+  auto d = b.run_for(SupervisorConfig{}.valve_not_responding_ns + ms(1));
+  ASSERT_TRUE(b.active(FaultId::ValveNotResponding));
+  EXPECT_EQ(d.state, SupervisorState::Fault);
+  EXPECT_EQ(d.cause, FaultId::ValveNotResponding);
+  EXPECT_TRUE(d.motor_stop);
+  EXPECT_FALSE(d.allow_control);
+  EXPECT_FALSE(d.drive_to_relief);
+  EXPECT_FALSE(d.close_sections);
+  // With the motor stopped nothing is driven: the monitor says "fine" again, but it is latched.
+  b.valve_stuck = false;
+  d = b.run_for(ms(3000));
+  EXPECT_TRUE(b.active(FaultId::ValveNotResponding));
+  EXPECT_TRUE(d.motor_stop);
+  b.spray = false;
+  b.run_for(ms(10));
+  EXPECT_FALSE(b.active(FaultId::ValveNotResponding));
+  b.spray = true;
+  expect_control(b.run_for(ms(10)));
+}
+
+TEST(SupervisorTest, ValveNotRespondingIsNeitherRaisedNorClearedWhenNotJudged) {
+  Bench b;
+  b.run_for(ms(1100));
+  b.valve_stuck = true;
+  b.valve_judged = false;  // e.g. the pressure outside the map's band
+  b.run_for(ms(2000));
+  EXPECT_FALSE(b.active(FaultId::ValveNotResponding));
+  b.valve_judged = true;
+  b.run_for(SupervisorConfig{}.valve_not_responding_ns + ms(1));
+  ASSERT_TRUE(b.active(FaultId::ValveNotResponding));
+  b.valve_stuck = false;
+  b.valve_judged = false;
+  b.spray = false;
+  b.run_for(ms(3000));
+  EXPECT_TRUE(b.active(FaultId::ValveNotResponding)) << "an unknown condition does not clear";
+}
+
+TEST(SupervisorTest, AValveThatDoesNotRespondIsNotDrivenTowardRelief) {
+  Bench b;
+  b.run_for(ms(1100));
+  b.valve_stuck = true;
+  b.run_for(SupervisorConfig{}.valve_not_responding_ns + ms(1));
+  b.p_bar = 6.8;  // over the soft limit: would drive toward relief
+  auto d = b.run_for(ms(100));
+  EXPECT_TRUE(b.active(FaultId::OverPressure));
+  EXPECT_FALSE(d.drive_to_relief);
+  EXPECT_TRUE(d.motor_stop);
+  // Spraying off closes the sections: no unload drive either.
+  b.spray = false;
+  b.p_bar = 7.0;
+  d = b.run_for(ms(50));
+  EXPECT_TRUE(d.close_sections);
+  EXPECT_FALSE(d.drive_to_relief);
+  EXPECT_TRUE(d.motor_stop);
+}
 
 // Closing every section with a constant-flow pump sends the pressure to the check valve at once:
 // the supervisor unloads (relief) instead of latching a hard over-pressure it caused itself.

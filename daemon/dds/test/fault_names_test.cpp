@@ -13,6 +13,7 @@ TEST(FaultNames, OneNamePerFaultIdInOrder) {
   static_assert(names.size() == kFaultCount);
   EXPECT_EQ(names[0], "pressure_stale");
   EXPECT_EQ(names[static_cast<std::size_t>(FaultId::OffRate)], "off_rate");
+  EXPECT_EQ(names[static_cast<std::size_t>(FaultId::ValveNotResponding)], "valve_not_responding");
   for (auto n : names) EXPECT_NE(n, "?");
 }
 

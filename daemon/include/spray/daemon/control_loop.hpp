@@ -13,6 +13,7 @@
 #include "spray/control/section_change_compensator.hpp"
 #include "spray/control/setpoint.hpp"
 #include "spray/control/speed_filter.hpp"
+#include "spray/control/valve_response_monitor.hpp"
 #include "spray/daemon/controller_bank.hpp"
 #include "spray/daemon/cycle_scheduler.hpp"
 #include "spray/daemon/loop_channels.hpp"
@@ -44,6 +45,9 @@ struct ControlLoopConfig {
   control::ValveMapParams compensation_angle_map{};
   control::StaticMapFeedforwardParams compensation_aperture_map{};
   control::SectionBalanceParams compensation_balance{};
+  // A valve that is driven but does not move ([valve_monitor]): motor-voltage valves only.
+  bool valve_monitor_enabled = false;
+  control::ValveResponseMonitorParams valve_monitor{};
   // While the set point is clamped at the nozzle window the valve rests once the pressure is
   // within this band of it (% of p_set), and drives again beyond twice the band. 0 = off.
   double clamp_rest_band_pct = 0.0;
@@ -78,6 +82,7 @@ struct CycleResult {
   uint32_t sections_cmd_mask = 0;
   control::SetpointStatus setpoint_status = control::SetpointStatus::NoSpeed;
   control::ControlDiagnostics diag{};
+  control::ValveResponseStatus valve_response{};  // NotJudged when the rig has no monitor
 };
 
 // Range of the active law's gains (ControlDiagnostics kp/ti/td) over the cycles it ran, and the
@@ -86,6 +91,15 @@ struct GainTrace {
   uint64_t samples = 0;   // cycles with finite gains
   uint64_t changes = 0;   // of those, cycles whose kp, ti or td differs from the previous one
   double kp_min = 0, kp_max = 0, ti_min_s = 0, ti_max_s = 0, td_min_s = 0, td_max_s = 0;
+};
+
+// What the valve response monitor said over the run, in cycles: how close the normal operation
+// came to the valve_not_responding deadline (the longest run of "not responding").
+struct ValveMonitorTrace {
+  bool enabled = false;
+  uint64_t cycles = 0, judged = 0, driven = 0, not_responding = 0;
+  uint64_t longest_not_responding = 0, current_run = 0;
+  double max_commanded_deg = 0;  // largest |guaranteed travel| of a window
 };
 
 // Builds the actuator ControlLoopConfig::actuator names. Throws std::invalid_argument.
@@ -119,6 +133,7 @@ class ControlLoop {
   const ControllerBank& laws() const noexcept { return laws_; }
   uint64_t telemetry_dropped() const noexcept { return telemetry_dropped_; }
   const GainTrace& gain_trace() const noexcept { return gains_; }
+  const ValveMonitorTrace& valve_monitor_trace() const noexcept { return valve_trace_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
@@ -143,6 +158,7 @@ class ControlLoop {
   control::SetpointCalculator setpoint_;
   std::unique_ptr<control::Actuator> actuator_;
   std::unique_ptr<control::SectionChangeCompensator> compensator_;
+  std::unique_ptr<control::ValveResponseMonitor> valve_monitor_;  // null: not monitored
   double dt_s_;
   OperatorState op_{};
   CycleResult last_{};
@@ -167,6 +183,7 @@ class ControlLoop {
   uint64_t telemetry_dropped_ = 0;
   bool backpressure_ = false;
   GainTrace gains_{};
+  ValveMonitorTrace valve_trace_{};
   control::ControlDiagnostics gains_prev_{};
   // loop statistics mirrored into the Status topic
   uint64_t cycles_ = 0, overruns_ = 0, skipped_ = 0, heap_allocations_ = 0;

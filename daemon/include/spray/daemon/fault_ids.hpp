@@ -21,6 +21,7 @@ enum class FaultId : uint8_t {
   CanErrorPassive,
   OverrunStreak,
   OffRate,            // applied rate off target for 5 s: alarm only
+  ValveNotResponding, // driven, but the pressure does not follow (a stuck valve): motor stop
   Count
 };
 
@@ -53,6 +54,7 @@ constexpr std::string_view to_string(FaultId f) {
     case FaultId::CanErrorPassive: return "can_error_passive";
     case FaultId::OverrunStreak: return "overrun_streak";
     case FaultId::OffRate: return "off_rate";
+    case FaultId::ValveNotResponding: return "valve_not_responding";
     case FaultId::Count: break;
   }
   return "?";

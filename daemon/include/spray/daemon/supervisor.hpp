@@ -59,6 +59,11 @@ struct SupervisorConfig {
   // Loop.
   uint32_t overrun_streak_limit = 10;
   int64_t overrun_clear_ns = 1000 * kNsPerMs;
+  // Valve not responding (control/valve_response_monitor.hpp, Rig A): driven, and the pressure
+  // does not follow, for this long. Latched: the motor stays stopped until the operator switches
+  // spraying off and on, which is also the retry.
+  int64_t valve_not_responding_ns = 500 * kNsPerMs;
+  int64_t valve_not_responding_clear_ns = 1000 * kNsPerMs;
   // Dose: applied rate off the target while spraying.
   double off_rate_tolerance_pct = 5.0;
   int64_t off_rate_ns = 5000 * kNsPerMs;
@@ -95,6 +100,11 @@ struct SupervisorInputs {
   double applied_rate_lpha = 0;
   double target_rate_lpha = 0;
   bool spray_requested = false;    // operator / task controller
+  // The valve response monitor, when the rig has one: judged = it could tell this cycle (false:
+  // no monitor, pressure not good or outside the map's band while driven, holding off after a
+  // section change); not_responding = driven, and the pressure does not follow.
+  bool valve_response_judged = false;
+  bool valve_not_responding = false;
 };
 
 // What the loop must do this cycle. Exactly one of allow_control, motor_stop, drive_to_relief
