@@ -4,6 +4,7 @@ if(NOT SPRAY_BUILD_TESTS OR NOT TARGET spray_daemon)
   return()
 endif()
 
-foreach(t rig_a_default rig_a_stability rig_a_sections rig_a_robustness rig_a_actuator)
+foreach(t rig_a_default rig_a_stability rig_a_sections rig_a_robustness rig_a_actuator
+        rig_a_valve_monitor)
   spray_closed_loop_test(${t}_test SOURCES ${t}_test.cpp)
 endforeach()

@@ -668,6 +668,52 @@ Row section_mismatch_close() {
   return row;
 }
 
+// The valve jams at 5.0 s (the node takes and reports the commands, the valve does not move) with
+// the law resting at 3 bar; from 5.3 s the speed rises to 2.8 m/s, so the law must drive it toward
+// 5.9 bar. Raised once the law has driven it: within response delay + window + deadline of the
+// first command the valve must have moved on. Reaction: motor stop, sections as they were,
+// latched until the operator's spray off/on (latched_spec()).
+Row valve_not_responding() {
+  Row row{"valve_not_responding (valve jammed 5-7 s; 2 -> 2.8 m/s from 5.3 s)", kInjectMs / 1e3};
+  ScenarioSpec spec = latched_spec();
+  spec.speed = {{0.0, 2.0}, {5.3, 2.0}, {5.6, 2.8}, {spec.duration_s, 2.8}};
+  const auto inj = inject([](SimWorld& w, bool a) { w.nodes().faults().valve_stuck = a; }, kInjectMs,
+                          kInjectMs + 2000);
+  const Run r = run("valve-stuck", spec, inj);
+  const auto& vm = rig_a().loop.valve_monitor;
+  const double c1 = vm.c1_v * (1.0 + vm.model_margin_frac);
+  const auto drive = r.first(inj.on_ms, inj.off_ms, [&](const Sample& x) {
+    return x.motor_enabled && std::fabs(x.motor_v) >= c1;
+  });
+  const auto det = r.raised_ms(FaultId::ValveNotResponding, inj.on_ms);
+  EXPECT_TRUE(drive.has_value()) << "the law never drove the jammed valve";
+  EXPECT_TRUE(det.has_value()) << r.events_text();
+  if (!drive || !det) return row;
+  const int64_t bound = std::llround((vm.response_delay_s + vm.window_s) * 1e3) +
+                        ms_i(sup().valve_not_responding_ns);
+  row.detected_ms = static_cast<double>(*det - inj.on_ms);
+  row.deadline_note = fmt::format("{:.0f} after >= {} ms driven (<= {} ms from the first drive at +{} ms)",
+                                  ms(sup().valve_not_responding_ns), std::llround(vm.response_delay_s * 1e3),
+                                  bound, *drive - inj.on_ms);
+  EXPECT_GE(*det, *drive + ms_i(sup().valve_not_responding_ns)) << r.events_text();
+  EXPECT_LE(*det - *drive, bound) << r.events_text();
+  EXPECT_EQ(r.count(SupervisorEvent::Kind::FaultRaised, FaultId::ValveNotResponding, 0, inj.on_ms), 0);
+  EXPECT_EQ(r.state_at(*det), SupervisorState::Fault) << r.events_text();
+  EXPECT_TRUE(r.all(*det + kBusLagMs, kSprayOffMs, stopped)) << "a valve that does not move is driven";
+  EXPECT_TRUE(r.all(inj.on_ms, kSprayOffMs, open)) << "sections stay as they are";
+  // Latched: the valve is free again from 7 s, but the motor stays stopped until spray off/on.
+  EXPECT_EQ(r.count(SupervisorEvent::Kind::FaultCleared, FaultId::ValveNotResponding, 0, kSprayOffMs), 0)
+      << r.events_text();
+  const auto clr = r.cleared_ms(FaultId::ValveNotResponding, kSprayOffMs);
+  EXPECT_TRUE(clr && *clr <= kSprayOffMs + ms_i(sup().valve_not_responding_clear_ns)) << r.events_text();
+  const std::string rec = expect_recovery(r, kSprayOffMs, kSprayOnMs, "valve_not_responding");
+  row.reaction = fmt::format("fault; 0 V/off at +{} ms, sections open (as commanded)",
+                             *det + kBusLagMs - inj.on_ms);
+  row.recovered = fmt::format("latched: cleared {} ms after spray off, {}",
+                              clr ? *clr - kSprayOffMs : -1, rec);
+  return row;
+}
+
 // Bus state faults act in the cycle they are seen (deadline 0).
 Row bus_off(bool link_down) {
   Row row{link_down ? "can_bus_off (link down)" : "can_bus_off (bus-off)", kInjectMs / 1e3};
@@ -846,6 +892,7 @@ TEST(SupervisorFaults, CanLinkDown) { bus_off(true); }
 TEST(SupervisorFaults, CanErrorPassive) { error_passive(); }
 TEST(SupervisorFaults, OverrunStreakRealTime) { overrun_streak(); }
 TEST(SupervisorFaults, OffRateAlarm) { off_rate(); }
+TEST(SupervisorFaults, ValveNotRespondingStopsTheMotorAndLatches) { valve_not_responding(); }
 
 // Every case again, for the table (each TEST above runs in its own process under ctest).
 TEST(SupervisorFaults, Table) {
@@ -859,6 +906,7 @@ TEST(SupervisorFaults, Table) {
   rows.push_back(error_passive());
   rows.push_back(overrun_streak());
   rows.push_back(off_rate());
+  rows.push_back(valve_not_responding());
   std::printf("\n%s\n", table_text(rows).c_str());
 }
 

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -59,10 +60,12 @@ inline Telemetry read_csv(const std::string& path) {
   return t;
 }
 
-// config and scenario are relative to the source tree.
-inline ClosedLoopRun run_closed_loop(const std::string& config, const std::string& scenario,
-                                     const std::string& controller,
-                                     const std::vector<std::string>& sets = {}) {
+// config and scenario are relative to the source tree. `script` runs in the loop thread before
+// every cycle with the simulated time (fault injection; must not allocate).
+inline ClosedLoopRun run_closed_loop(
+    const std::string& config, const std::string& scenario, const std::string& controller,
+    const std::vector<std::string>& sets = {},
+    std::function<void(double t_s, sim::SimWorld& world)> script = {}) {
   static int n = 0;
   const auto csv = std::filesystem::temp_directory_path() /
                    ("spray-closed-loop-a-" + std::to_string(getpid()) + "-" + std::to_string(++n) +
@@ -78,6 +81,7 @@ inline ClosedLoopRun run_closed_loop(const std::string& config, const std::strin
   o.quiet = true;
   o.print_summary = false;
   o.telemetry_csv = csv.string();
+  o.sim_script = std::move(script);
   const daemon::DaemonOutcome out = daemon::run_daemon(o);
   if (out.exit_code != 0) throw std::runtime_error("run_daemon exit code " + std::to_string(out.exit_code));
   ClosedLoopRun r{out.report, read_csv(csv.string()), out.events};
