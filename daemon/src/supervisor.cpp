@@ -144,6 +144,7 @@ void Supervisor::update(FaultId f, Cond c, int64_t detect_ns, int64_t clear_ns, 
   switch (c) {
     case Cond::Present:
       t.absent_run = false;
+      t.acknowledged = false;  // an acknowledgement given before the condition came back is void
       if (!t.present_run) {
         t.present_run = true;
         t.present_since = now;
@@ -163,10 +164,14 @@ void Supervisor::update(FaultId f, Cond c, int64_t detect_ns, int64_t clear_ns, 
         t.absent_run = true;
         t.absent_since = now;
       }
-      // A latched fault also needs spraying switched off once its condition has cleared.
-      if (t.active && now - t.absent_since >= clear_ns && !(t.latched && in.spray_requested)) {
+      // A latched fault also needs spraying switched off once its condition has gone. The spray
+      // off counts whenever it comes after that, also before the clear time has passed and with
+      // spraying switched on again meanwhile (an operator's quick off/on).
+      if (t.active && t.latched && !in.spray_requested) t.acknowledged = true;
+      if (t.active && now - t.absent_since >= clear_ns && !(t.latched && !t.acknowledged)) {
         t.active = false;
         t.latched = false;
+        t.acknowledged = false;
         decision_.active_faults &= ~fault_bit(f);
         push({SupervisorEvent::Kind::FaultCleared, now, decision_.state, decision_.state, f,
               decision_.active_faults});

@@ -576,6 +576,45 @@ INSTANTIATE_TEST_SUITE_P(AllFaults, FaultRowTest, ::testing::Range<std::size_t>(
 namespace spray::daemon {
 namespace {
 
+// The operator acknowledges a latched fault by switching spraying off once its condition has gone.
+// A quick off/on within the clear time counts: the fault clears when the clear time has passed.
+TEST(SupervisorTest, AQuickOffOnAfterTheConditionWentClearsALatchedFaultAtItsClearTime) {
+  Bench b;
+  b.run_for(ms(1100));
+  b.bus = BusState::BusOff;
+  b.run_for(ms(100));
+  ASSERT_TRUE(b.active(FaultId::CanBusOff));
+  b.bus = BusState::Active;
+  const int64_t back = b.t;
+  b.run_for(ms(200));
+  b.spray = false;  // off for 50 ms, then on again, 250 ms after the bus came back
+  b.run_for(ms(50));
+  b.spray = true;
+  b.step_to(back + SupervisorConfig{}.bus_clear_ns - ms(2));
+  EXPECT_TRUE(b.active(FaultId::CanBusOff)) << "not before its clear time";
+  b.step_to(back + SupervisorConfig{}.bus_clear_ns + ms(1));
+  EXPECT_FALSE(b.active(FaultId::CanBusOff));
+  expect_control(b.run_for(ms(10)));
+}
+
+TEST(SupervisorTest, AnOffOnWhileTheConditionLastsDoesNotAcknowledgeALatchedFault) {
+  Bench b;
+  b.run_for(ms(1100));
+  b.bus = BusState::BusOff;
+  b.run_for(ms(100));
+  b.spray = false;  // while still bus-off
+  b.run_for(ms(50));
+  b.spray = true;
+  b.run_for(ms(100));
+  b.bus = BusState::Active;
+  auto d = b.run_for(SupervisorConfig{}.bus_clear_ns + ms(500));
+  EXPECT_TRUE(b.active(FaultId::CanBusOff)) << "acknowledged before the condition went";
+  EXPECT_EQ(d.state, SupervisorState::Safe);
+  b.spray = false;
+  b.run_for(ms(5));
+  EXPECT_FALSE(b.active(FaultId::CanBusOff));
+}
+
 // A valve that is driven and does not move: the motor stops (no law, no relief drive into it),
 // the sections stay as they are, the operator is told; it stays latched until spraying is
 // switched off and on, which retries the valve.

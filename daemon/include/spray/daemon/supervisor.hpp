@@ -172,6 +172,7 @@ class Supervisor {
     bool absent_run = false;
     bool active = false;
     bool latched = false;       // clearing also needs the operator's spray off
+    bool acknowledged = false;  // spray off seen since the condition went (latched faults)
   };
 
   void update(FaultId f, Cond c, int64_t detect_ns, int64_t clear_ns, bool latching,
