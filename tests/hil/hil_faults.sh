@@ -68,8 +68,8 @@ $OTHER ./spray-rig-sim --config ./rig-a.toml $rate --can "$can" --scenario ./fau
   --fault pressure_silent@3:0.3 --fault pressure_nan@5:0.3 --fault pressure_range@7:0.3 \
   --fault pressure_dlc@9:0.3 --fault speed_silent@11:1.6 --fault speed_not_available@15:0.6 \
   --fault speed_error@17:0.6 --fault speed_wrong_source@19:0.6 \
-  --fault valve_heartbeat_lost@25:0.8 --fault valve_stuck@28:6.5 \
-  --fault section_mismatch@36.5:2.5 > "$out/sim.log" 2>&1 &
+  --fault valve_heartbeat_lost@25:0.8 --fault section_mismatch@27:2.5 \
+  --fault valve_stuck@37:6.5 > "$out/sim.log" 2>&1 &
 rig=$!
 sleep 0.3
 
@@ -110,38 +110,64 @@ t0=$(up)
 say "rig, daemon (loops at $rate_hz Hz, DDS on lo), candump and spray-telemetry running on $can"
 
 # The operator clears the latched rows: spraying off, then on, over DDS (in the background: a
-# participant takes a while to start in the VM; the pair keeps its order).
+# participant takes a while to start in the VM; the pair keeps its order). Each answer (the Status
+# that carries the command) is dated on the bus, 0x7F1 [7, 1] spray off, [7, 0] spray on ([8, 1]:
+# the spray off about to be sent): the
+# checker times a latched row's recovery against it, since in a loaded VM a command can take
+# seconds to arrive. operator.log dates them on the scenario clock too.
 operator_cycle() {
-  ( $OTHER ./spray-telemetry --send spray off --timeout 10 >> "$out/operator.log" 2>&1
+  ( mark 8 1; say "spray off sent" >> "$out/operator.log"
+    $OTHER ./spray-telemetry --send spray off --timeout 10 >> "$out/operator.log" 2>&1
+    mark 7 1; say "spray off answered" >> "$out/operator.log"
     sleep 0.3
-    $OTHER ./spray-telemetry --send spray on --timeout 10 >> "$out/operator.log" 2>&1 ) &
+    say "spray on sent" >> "$out/operator.log"
+    $OTHER ./spray-telemetry --send spray on --timeout 10 >> "$out/operator.log" 2>&1
+    mark 7 0; say "spray on answered" >> "$out/operator.log" ) &
 }
-after 39.3
-operator_cycle; say "operator: spray off, on (DDS Command)"
+# The cases the script injects itself meet a spraying rig: it waits (up to 10 s) until the daemon's
+# latest RigStatus (0x18FF2080, ControllerState = the high nibble of byte 5) says spraying, so a
+# row before them that is still latched, or an operator's command still on its way, is not
+# blamed on them.
+wait_spraying() {
+  k=0 st=""
+  while [ $k -lt 100 ]; do
+    st=$(tail -n 3000 "$out/candump.log" | grep -a "18FF2080#" | tail -1 | sed 's/.*#//' | cut -c11)
+    [ "$st" = 1 ] && return 0
+    sleep 0.1; k=$((k + 1))
+  done
+  say "the daemon is not spraying after 10 s (ControllerState $st): injecting anyway"
+}
+after 29.8
+operator_cycle; say "operator: spray off, on (DDS Command): clears section_mismatch"
+after 44.3
+operator_cycle; say "operator: spray off, on (DDS Command): clears valve_not_responding"
 
-after 44
+after 47
+wait_spraying
 # One canplayer for the burst, its marker first: 50 stuff errors, the controller's RX passive.
 { echo "(0.000000) $can 7F1#0301"; k=0
   while [ $k -lt 50 ]; do echo "(0.000000) $can 20000088#0000040000000000"; k=$((k + 1)); done
   echo "(0.000000) $can 20000004#0010000000000000"; } > "$out/burst.log"
 canplayer -t -I "$out/burst.log"
-after 44.5
+sleep 0.5
 cansend "$can" 20000004#0040000000000000   # controller: back to error active
 mark 3 0
 say "error-frame burst: 50 stuff errors, RX passive for 0.5 s, active again"
 
-after 47
+sleep 2.5  # its alarm clears bus_clear (1 s) after the burst: the next case comes after that
 if [ "$(id -u)" = 0 ]; then
+  wait_spraying
   mark 4 1; ip link set dev "$can" down; say "$can down"
   sleep 0.5
   ip link set dev "$can" up; mark 4 0; say "$can up"
-  after 48.5
-  operator_cycle; say "operator: spray off, on (DDS Command)"
+  sleep 1
+  operator_cycle; say "operator: spray off, on (DDS Command): clears can_bus_off"
 else
   say "not root: $can down/up skipped"
 fi
 
-after 53
+after 56
+wait_spraying
 mark 5 1; kill -KILL "$(cat "$out/daemon.pid")"; event "sigkill"; say "SIGKILL spray-rigd"
 # The floods and SIGTERM meet the restarted daemon once it sprays again: its report (written at
 # SIGTERM) holds the counters the flood rows need.

@@ -1,9 +1,9 @@
 // Turns what tests/hil/hil_faults.sh left behind (candump -L of the whole run, spray-telemetry's
 // CSV and live view, the daemon's Status before/after the floods, the supervisor loop's events)
 // into one row per fault case: injection (a marker frame on the bus), detection (the fault bit in
-// the daemon's RigStatus broadcast, or in telemetry for off_rate, which the 12-bit field lacks),
-// reaction frames (valve command disabled or 0 V, section command 0), recovery, survival and
-// telemetry gaps. All times are on the bus's clock (candump's timestamps).
+// the daemon's RigStatus broadcast, 16 bits: every fault), reaction frames (valve command
+// disabled or 0 V, section command 0), recovery, survival and telemetry gaps. All times are on
+// the bus's clock (candump's timestamps).
 // Asserts behaviour: detected, reacted, recovered, survived. Timing is emulated in the VM, so each
 // deadline gets an allowance (printed) and the figures are reported, not judged finely.
 // Writes the table as JSON and markdown; exits 1 when a row fails.
@@ -35,7 +35,19 @@ enum Bit : uint32_t {
   kPressureStale = 1u << 0, kPressureInvalid = 1u << 1, kOverPressure = 1u << 2,
   kSpeedStale = 1u << 4, kSpeedInvalid = 1u << 5, kValveHeartbeat = 1u << 7,
   kSectionMismatch = 1u << 8, kCanBusOff = 1u << 9, kCanErrorPassive = 1u << 10,
-  kOverrunStreak = 1u << 11, kOffRate = 1u << 12
+  kOverrunStreak = 1u << 11, kOffRate = 1u << 12, kValveNotResponding = 1u << 13
+};
+constexpr uint32_t kAllFaults = 0xFFFF;  // RigStatus FaultBits
+// The stuck-valve row's model: config/rig-a.toml [valve_monitor] and [supervisor] as shipped. The
+// travel a command guarantees is 002 eq. 1–2 with K_m 20 % lower and the dead zone 20 % wider.
+struct ValveMonitorModel {
+  double k_m = 1.71, c0 = 2.72, c1 = 3.0, margin = 0.2;
+  double min_travel_deg = 2.0, window_s = 1.0, response_delay_ms = 300, deadline_ms = 500;
+  double guaranteed_deg(double volts, double dt_s) const {
+    const double c0m = c0 * (1 + margin), c1m = c1 * (1 + margin);
+    if (!std::isfinite(volts) || std::fabs(volts) < c1m) return 0.0;
+    return k_m * (1 - margin) * (volts - std::copysign(c0m, volts)) * dt_s;
+  }
 };
 constexpr uint8_t kStateSpraying = 1;
 constexpr uint32_t kRigMarker = 0x7F0, kScriptMarker = 0x7F1;
@@ -74,6 +86,15 @@ std::optional<int64_t> marker(const Bus& b, uint32_t id, int code, bool on) {
   if (it == b.markers.end()) return std::nullopt;
   for (auto [t, o] : it->second)
     if (o == on) return t;
+  return std::nullopt;
+}
+
+// The first such marker at or after `from`.
+std::optional<int64_t> marker_after(const Bus& b, uint32_t id, int code, bool on, int64_t from) {
+  auto it = b.markers.find({id, code});
+  if (it == b.markers.end()) return std::nullopt;
+  for (auto [t, o] : it->second)
+    if (o == on && t >= from) return t;
   return std::nullopt;
 }
 
@@ -236,8 +257,8 @@ int main(int argc, char** argv) {
       // segment [seg_start, i): align on its first faults change 0 -> non-zero against RigStatus
       int64_t off = INT64_MIN;
       for (std::size_t k = seg_start + 1; k < i; ++k) {
-        if ((tel[k - 1].faults & 0xFFF) == 0 && (tel[k].faults & 0xFFF) != 0) {
-          auto s = first(b.status, search_from, INT64_MAX, [](const StatusRec& r) { return (r.bits & 0xFFF) != 0; });
+        if ((tel[k - 1].faults & kAllFaults) == 0 && (tel[k].faults & kAllFaults) != 0) {
+          auto s = first(b.status, search_from, INT64_MAX, [](const StatusRec& r) { return (r.bits & kAllFaults) != 0; });
           if (s) off = s->t - static_cast<int64_t>(tel[k].t_s * 1e9);
           break;
         }
@@ -296,6 +317,15 @@ int main(int argc, char** argv) {
   auto bit_set = [&](int64_t from, int64_t to, uint32_t bits) {
     return first(b.status, from, to, [&](const StatusRec& r) { return (r.bits & bits) != 0; });
   };
+  // The daemon's last RigStatus at or before t.
+  auto status_at = [&](int64_t t) -> std::optional<StatusRec> {
+    std::optional<StatusRec> last;
+    for (const auto& x : b.status) {
+      if (x.t > t) break;
+      last = x;
+    }
+    return last;
+  };
   auto motor_stop = [&](int64_t from, int64_t to) {
     return first(b.valve, from, to, [](const ValveCmd& v) { return !v.enable || v.volts == 0.0; });
   };
@@ -306,6 +336,23 @@ int main(int argc, char** argv) {
   // A loose sanity bound, not the deadline: the VM's clocks are emulated (platform.md).
   const auto bound = [&](double deadline_ms) { return 2 * deadline_ms + A; };
   const int64_t kS = 1'000'000'000;
+  // A latched fault clears at the operator's spray off once its condition has been gone for its
+  // clear time (README, "Safety supervisor"): no later than the later of fault end + clear time
+  // and the spray off (dated on the bus by the script's marker 0x7F1 [7, 1] when the command was
+  // answered). The command's own way through DDS, seconds in a loaded VM, is the operator's.
+  const auto latched_recovered = [&](int64_t fault_end, double clear_ms, const std::optional<StatusRec>& clr,
+                                     Row& r) {
+    const auto ack = marker_after(b, kScriptMarker, 7, true, fault_end);
+    if (!ack) {
+      r.note += "latched: no answered spray off after the fault's end; ";
+      return false;
+    }
+    const int64_t due = std::max(fault_end + static_cast<int64_t>(clear_ms * 1e6), *ack);
+    r.note += fmt::format("latched: cleared by the operator's spray off, answered {:.0f} ms after the fault's end{}; ",
+                          ms(*ack - fault_end),
+                          clr ? fmt::format(" (clear {:+.0f} ms from it)", ms(clr->t - *ack)) : "");
+    return clr.has_value() && clr->t >= fault_end && ms(clr->t - due) <= A;
+  };
   std::vector<Row> rows;
 
   enum class React { None, MotorStop, Close, Both };
@@ -338,9 +385,9 @@ int main(int argc, char** argv) {
        React::None, 0, 0, "no fault; the loop keeps time; the kernel filter drops them"},
       {"valve_heartbeat_lost", "valve node heartbeat silent 0.8 s", 9, 0, kValveHeartbeat, 350, React::Both,
        350, 500, "valve_heartbeat_lost: sections closed + motor stop"},
-      {"valve_stuck", "valve node takes commands, motor does not turn, 6.5 s; speed 2 -> 2.8 m/s", 10, 0,
-       kOffRate, 6000, React::None, 0, 1000,
-       "no row detects it directly: off_rate alarm after 5 s off target (telemetry)"},
+      {"valve_stuck", "valve node takes and reports commands, the valve does not move, 6.5 s; speed 2 -> 2.8 m/s "
+       "from +0.5 s", 10, 0, kValveNotResponding, 800, React::MotorStop, 800, 1000,
+       "valve_not_responding once driven 2 deg: motor stop, sections as they are, latched (operator off/on)"},
       {"section_mismatch", "section feedback says section 4 closed, 2.5 s", 11, 0, kSectionMismatch, 500,
        React::Close, 2000, 500, "section_mismatch alarm; at 2 s sections closed and latched (operator off/on)"},
       {"error_frame_burst", "50 stuff-error frames + RX error passive 0.5 s (canplayer)", 0, 3, kCanErrorPassive,
@@ -370,23 +417,65 @@ int main(int argc, char** argv) {
     const bool link = s.script_code == 4;
     const int64_t look_from = link ? off : on;
 
-    if (s.bits == kOffRate) {
-      std::optional<int64_t> det, clr;
-      for (std::size_t i = 0; i < tel.size(); ++i) {
-        const int64_t t = tel_bus_ns(i);
-        if (t == INT64_MIN || t < on) continue;
-        if (!det && (tel[i].faults & kOffRate) && t < next_case) det = t;
-        if (det && !clr && t > off && !(tel[i].faults & kOffRate)) clr = t;
+    if (s.bits == kValveNotResponding) {
+      // The deadline runs once the commands on the bus guarantee min_travel_deg within a window
+      // (the valve rests at the injection; the speed step 0.5 s later makes the law drive it):
+      // then response delay + valve_not_responding. Times are from the injection, as every row.
+      const ValveMonitorModel vm;
+      std::optional<int64_t> evidence;
+      {
+        std::vector<std::pair<int64_t, double>> win;  // (t, guaranteed travel of that command)
+        double sum = 0;
+        for (std::size_t i = 0; i + 1 < b.valve.size() && !evidence; ++i) {
+          const ValveCmd& v = b.valve[i];
+          if (v.t < on || v.t >= off) continue;
+          const double dt = std::min(ms(b.valve[i + 1].t - v.t), 50.0) * 1e-3;  // node timeout 50 ms
+          const double g = vm.guaranteed_deg(v.enable ? v.volts : 0.0, dt);
+          win.emplace_back(v.t, g);
+          sum += g;
+          while (!win.empty() && win.front().first <= v.t - static_cast<int64_t>(vm.window_s * 1e9)) {
+            sum -= win.front().second;
+            win.erase(win.begin());
+          }
+          if (std::fabs(sum) >= vm.min_travel_deg) evidence = v.t;
+        }
       }
-      r.detected = det && ms(*det - on) <= bound(s.deadline_ms);
-      if (det) r.detect_ms = ms(*det - on);
-      // alarm only: the state stays spraying, the sections open
-      r.reacted = !closed(on, off) && !first(b.status, on + 500'000'000, off, [](const StatusRec& x) {
-        return x.state != kStateSpraying;
-      });
-      if (clr) r.recover_ms = ms(*clr - off);
-      r.recovered = clr && ms(*clr - off) <= bound(s.clear_ms) + 500;
-      r.note = "detection from telemetry (off_rate is bit 12, the bus field has 12 bits)";
+      const auto det = bit_set(on, next_case, s.bits);
+      const double due_ms = vm.response_delay_ms + vm.deadline_ms;
+      if (det) r.detect_ms = ms(det->t - on);
+      if (evidence) {
+        r.deadline = fmt::format("{:.0f} ms after 2 deg were driven (+{:.0f} ms)", due_ms, ms(*evidence - on));
+        r.detected = det && det->t >= *evidence && ms(det->t - *evidence) <= bound(due_ms);
+        r.note += fmt::format("driven 2 deg by +{:.0f} ms, raised {} ms after that; ", ms(*evidence - on),
+                              det ? fmt_ms(ms(det->t - *evidence)) : "—");
+      } else {
+        r.deadline = "—";
+        r.note += "the valve was never driven 2 deg; ";
+      }
+      if (det && det->t < on) r.detected = false;
+      // Reaction: from the detection (+ a status period) until the fault clears, every valve command
+      // is a motor stop; the sections stay as they were (open).
+      const auto clr = det ? first(b.status, std::max(det->t, off), next_case + 8 * kS, [&](const StatusRec& x) {
+        return (x.bits & s.bits) == 0;
+      }) : std::nullopt;
+      if (det) {
+        const auto m = motor_stop(det->t - 20'000'000, next_case);
+        if (m) r.react_ms = ms(m->t - on);
+        // Held until the operator's spray off is sent (the script's marker 0x7F1 [8, 1]: the spray
+        // off itself closes the sections) or the fault clears.
+        const auto off_sent = marker_after(b, kScriptMarker, 8, true, off);
+        int64_t held_to = clr ? clr->t : next_case;
+        if (off_sent) held_to = std::min(held_to, *off_sent);
+        const auto driven = first(b.valve, det->t + 20'000'000, held_to,
+                                  [](const ValveCmd& v) { return v.enable && v.volts != 0.0; });
+        const auto shut = closed(on, held_to);
+        r.reacted = m && ms(m->t - det->t) <= bound(10) && !driven && !shut;
+        if (driven) r.note += fmt::format("valve driven at +{:.0f} ms while latched; ", ms(driven->t - on));
+        if (shut) r.note += fmt::format("sections closed at +{:.0f} ms; ", ms(shut->t - on));
+      }
+      if (clr) r.recover_ms = ms(clr->t - off);
+      // Latched: cleared by the operator's spray off/on after the valve is free again.
+      r.recovered = latched_recovered(off, s.clear_ms, clr, r);
     } else if (s.bits != 0) {
       const auto det = bit_set(look_from, next_case, s.bits);
       if (det) r.detect_ms = ms(det->t - on);
@@ -397,10 +486,12 @@ int main(int argc, char** argv) {
         case React::None:
           // No stop, no closing while the fault lasts (a hold or an alarm).
           r.reacted = !closed(on, off);
-          if (auto cl = closed(on, off))
-            r.note += fmt::format("sections closed {:.0f} ms after the injection (state {}, bits 0x{:03X}); ",
-                                  ms(cl->t - on), bit_set(on, cl->t + 1, 0xFFF) ? bit_set(on, cl->t + 1, 0xFFF)->state : 0,
-                                  bit_set(on, cl->t + 1, 0xFFF) ? bit_set(on, cl->t + 1, 0xFFF)->bits : 0);
+          if (auto cl = closed(on, off)) {
+            const auto st = status_at(cl->t);
+            r.note += fmt::format("sections closed {:.0f} ms after the injection (the daemon's RigStatus then: "
+                                  "state {}, bits 0x{:04X}); ",
+                                  ms(cl->t - on), st ? st->state : -1, st ? st->bits : 0);
+          }
           break;
         case React::MotorStop:
           if (auto m = motor_stop(look_from, next_case)) react = m->t;
@@ -422,7 +513,8 @@ int main(int argc, char** argv) {
       }
       // Recovery: the injected fault's bit cleared after the fault ended (other faults an emulated
       // VM's stalls raise meanwhile, overrun_streak, pressure_stale, are noted, not blamed).
-      const auto clr = first(b.status, off, next_case + 4 * kS, [&](const StatusRec& x) {
+      const bool latched = s.bits & (kSectionMismatch | kCanBusOff);
+      const auto clr = first(b.status, off, next_case + (latched ? 8 : 4) * kS, [&](const StatusRec& x) {
         return (x.bits & s.bits) == 0;
       });
       if (clr) {
@@ -432,9 +524,8 @@ int main(int argc, char** argv) {
       }
       if (clr) r.recover_ms = ms(clr->t - off);
       // Latched rows clear when the operator has switched spraying off and on (faults.toml).
-      const bool latched = s.bits & (kSectionMismatch | kCanBusOff);
-      r.recovered = clr && ms(clr->t - off) <= bound(s.clear_ms) + (latched ? 5000 : 1000);
-      if (latched) r.note += "latched: recovery includes the operator's spray off/on";
+      r.recovered = latched ? latched_recovered(off, s.clear_ms, clr, r)
+                            : clr && ms(clr->t - off) <= bound(s.clear_ms) + 1000;
     } else {
       // Floods (after the restart): the restarted daemon's own counters (its report, written at
       // SIGTERM) against the capture over its lifetime, from the kill to the SIGTERM.
@@ -457,7 +548,7 @@ int main(int argc, char** argv) {
           daemon_rx_frames.begin(), daemon_rx_frames.end(), [&](int64_t t) {
             return back && t >= *back - 50'000'000 && (!term_t || t < *term_t + 100'000'000);
           }));
-      const auto faults = bit_set(on, off + 500'000'000, 0xFFF & ~(kCanErrorPassive | kOverrunStreak));
+      const auto faults = bit_set(on, off + 500'000'000, kAllFaults & ~(kCanErrorPassive | kOverrunStreak));
       const double gap = status_gap(on, off + 100'000'000);
       if (rep.is_object() && rep.contains("can")) {
         const double rx = rep["can"].value("rx", 0.0);
@@ -522,6 +613,9 @@ int main(int argc, char** argv) {
         // Fresh at the first drive command: the newest frame of each input before it is younger
         // than the supervisor's limits (pressure_stale, speed_stale 300 ms, heartbeat 350 ms).
         // The restarted daemon's socket is open before its first frame, so queued frames count.
+        // The supervisor judges the ages at the cycle's wake-up and the command goes out when the
+        // cycle's work is done: the restarted daemon's own longest cycle (its report,
+        // loop.cycle_work_us.max; in the emulated VM a stalled guest lengthens it) is added.
         auto age_ms = [&](const std::vector<int64_t>& v, int64_t at) -> std::optional<double> {
           std::optional<int64_t> last;
           for (int64_t t : v) {
@@ -536,11 +630,18 @@ int main(int argc, char** argv) {
         if (drive) {
           const auto pa = age_ms(ptimes, drive->t), sa = age_ms(b.speed, drive->t),
                      ha = age_ms(b.valve_heartbeat, drive->t);
-          safe_resume = pa && sa && ha && *pa <= pressure_deadline_ms && *sa <= 300 && *ha <= 350;
+          const auto rep2 = load_json(dir + "/daemon2.json");
+          double work_ms = 0;
+          if (rep2.is_object() && rep2.contains("loop") && rep2["loop"].contains("cycle_work_us"))
+            work_ms = rep2["loop"]["cycle_work_us"].value("max", 0.0) / 1e3;
+          safe_resume = pa && sa && ha && *pa <= pressure_deadline_ms + work_ms && *sa <= 300 + work_ms &&
+                        *ha <= 350 + work_ms;
           drive_note = fmt::format(
               "restart {:.0f} ms after the kill; first drive command +{:.0f} ms after the restart's first "
-              "frame, when the newest pressure frame was {} ms old, speed {} ms, valve heartbeat {} ms",
-              ms(*restart - k), ms(drive->t - *restart), fmt_ms(pa), fmt_ms(sa), fmt_ms(ha));
+              "frame, when the newest pressure frame was {} ms old, speed {} ms, valve heartbeat {} ms (limits "
+              "{:.0f}/300/350 ms + the restarted daemon's longest cycle, {:.1f} ms)",
+              ms(*restart - k), ms(drive->t - *restart), fmt_ms(pa), fmt_ms(sa), fmt_ms(ha),
+              pressure_deadline_ms, work_ms);
         } else {
           drive_note = "the restarted daemon never drove the valve";
         }
