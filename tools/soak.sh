@@ -17,6 +17,10 @@
 #     stops 1.5 s before the daemon so that every rig frame meets an open socket, and the
 #     daemon's faults in that tail are listed as expected);
 #   - both processes exit 0.
+# Reported beside the last: which of the faults an input's silence on the bus explains (a gap in
+# that input's frames in the candump log at least as long as the supervisor's limit, at the
+# fault's time: the rig, here an emulated process, stopped sending) and which it does not (the
+# daemon's own); faults_explained_by_the_bus fails if any is not.
 # Rate: 250 Hz in the VM (the emulated CPUs cannot keep two 1 kHz loops, tools/vcan_vm/README.md),
 # 1000 Hz on a host with vcan. Prints a summary, writes out/soak.json (and the raw console in
 # out/soak-console.log). Takes minutes + ~1 min (boot, payload).
@@ -30,7 +34,7 @@ while [ $# -gt 0 ]; do
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --out) out=$2; shift 2 ;;
     --analyse-only) analyse_only=1; shift ;;  # judge out/soak-console.log of an earlier run again
-    -h|--help) sed -n 2,24p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,28p "$0"; exit 0 ;;
     *) echo "soak.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -200,6 +204,31 @@ for f in during:
     counts[f.split()[0]] = counts.get(f.split()[0], 0) + 1
 check("no_supervisor_fault", not during and d is not None, raised=counts,
       first=during[:3], last=during[-1:], after_rig_stopped=tail)
+# Which of those faults an input's silence on the bus explains: a gap in that input's frames at
+# least as long as the supervisor's limit (soak-guest.sh), around the fault's time (the daemon's
+# t = 0 is its first valve command on the bus; ±50 ms). A fault the bus does not explain would be
+# the daemon's own; one it explains is the rig's (here: the emulated rig's process stalled).
+t0 = next((float(l.split()[1]) for l in lines if l.startswith("SOAK-T0 ")), None)
+gaps = {}
+for l in lines:
+    p = l.split()
+    if len(p) == 4 and p[0] == "SOAK-GAP":
+        gaps.setdefault(p[1], []).append((float(p[2]), float(p[3]) / 1e3))
+source = {"pressure_stale": "190", "speed_stale": "0CFE48F0", "valve_heartbeat_lost": "720"}
+explained, unexplained = [], []
+for f in during:
+    name, t = f.split()[0], float(f.split()[2])
+    hit = None
+    if t0 is not None and name in source:
+        for start, g in gaps.get(source[name], []):
+            a = start - t0
+            if a - 0.05 <= t <= a + g + 0.05:
+                hit = f"{name} at {t:.3f} s: no frame of 0x{source[name]} for {g * 1e3:.0f} ms from {a:.3f} s"
+                break
+    (explained if hit else unexplained).append(hit or f)
+check("faults_explained_by_the_bus", t0 is not None and not unexplained, explained=len(explained),
+      unexplained=unexplained[:5], input_gaps={k: len(v) for k, v in gaps.items()},
+      examples=explained[:3])
 res["passed"] = ok
 json.dump(res, open(dst, "w"), indent=2)
 c = res["checks"]

@@ -260,14 +260,21 @@ if so:
         fig = ", ".join(f"{x} {y}" for x, y in v.items() if x not in ("passed", "line") and y not in (None, "", []))
         w(f"| {k} | {'pass' if v['passed'] else '**FAIL**'} | {fig} |")
     nf = so["checks"].get("no_supervisor_fault", {})
+    ex = so["checks"].get("faults_explained_by_the_bus")
     if "daemon" in so and not nf.get("passed", True):
         dd = so["daemon"]
         expect = so["duration_s"] * so["loop_rate_hz"]
+        why = ("and the rig's frames stopped for longer than the 5-period stale deadlines")
+        if ex:
+            why = (f"and each fault came with a silence of that input on the bus ({ex.get('explained')} of "
+                   f"{ex.get('explained', 0) + len(ex.get('unexplained', []))} explained by a gap in its frames in "
+                   f"the candump log at least as long as the supervisor's limit, e.g. "
+                   f"{(ex.get('examples') or ['?'])[0]}; rig: {so.get('rig', {}).get('late_cycles', '?')} late cycles)")
         w("")
         w(f"**NOT MET: supervisor faults during the soak** ({nf.get('raised')}, from {nf.get('first', ['?'])[0]}). "
           f"The daemon ran {dd['cycles']} of the {expect:.0f} cycles its {so['duration_s']:.0f} s should have had "
           f"({dd['overruns']} overruns): the emulated VM did not get the host's CPU (TCG on a 2-core host that other "
-          "jobs loaded), and the rig's frames stopped for longer than the 5-period stale deadlines. What limits it is "
+          f"jobs loaded), {why}. What limits it is "
           "the emulation on a shared host, not the daemon: a host with vcan, or an idle one, is where this is judged.")
     if "daemon" in so:
         dd = so["daemon"]

@@ -47,6 +47,18 @@ echo "SOAK-EXIT daemon=$daemon_rc rig=$rig_rc"
 awk '/^\(/ { split($3, a, "#"); id = a[1]; t = substr($1, 2, length($1) - 2);
        n[id]++; if (!(id in f)) f[id] = t; l[id] = t }
      END { for (id in n) printf "SOAK-ID %s %d %s %s\n", id, n[id], f[id], l[id] }' "$out/candump.log"
+# The inputs' silences on the bus, for the host to match the daemon's faults with: every gap
+# between two frames of the transducer (0x190), the wheel speed (0CFE48F0) and the valve
+# heartbeat (0x720) at least as long as the supervisor's limit for it (at most 500 lines), and
+# the daemon's first valve command (its loop's t = 0).
+awk -v ps="$stale_ms" '/^\(/ { split($3, a, "#"); id = a[1]; t = substr($1, 2, length($1) - 2) + 0;
+       if (id == "220" && !have0) { have0 = 1; printf "SOAK-T0 %.6f\n", t }
+       lim = -1
+       if (id == "190") lim = ps; else if (id == "0CFE48F0") lim = 300; else if (id == "720") lim = 350
+       if (lim < 0) next
+       if ((id in last) && (t - last[id]) * 1000 >= lim && n < 500) {
+         printf "SOAK-GAP %s %.6f %.1f\n", id, last[id], (t - last[id]) * 1000; n++ }
+       last[id] = t }' "$out/candump.log"
 # candump -d reports kernel-side drops on its socket as DROPCOUNT lines.
 echo "SOAK-CANDUMP-ERR $(grep -a DROPCOUNT "$out/candump.log" | tail -1) $(tr '\n' ' ' < "$out/candump.err")"
 echo "SOAK-DAEMON-JSON-BEGIN"; cat "$out/daemon.json"; echo "SOAK-DAEMON-JSON-END"
