@@ -50,16 +50,29 @@ TEST(RigADefault, FieldPassDose) {
 }
 
 // The section-aware map is what removes the pressure jump of the headland switch (20 s: half the
-// sections off): without it the law aims at the nominal-map angle and the rate runs off.
+// sections off): without it the law and the section-change feed-forward aim at the nominal-map
+// angle. Judged on that change's peak (control.sections[]), not on the on-rate distance: since
+// the two speed models and the field pass's wheel slip, the on-rate figure moves by a few tenths
+// either way with the map and is decided by the slip (tools/reports/field_pass_limits.py).
 TEST(RigADefault, FieldPassSectionAwareMapHelps) {
   const auto with = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass.toml", "");
   const auto without = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass.toml", "",
                                        {"controller.smc2.pump_flow_lpm=0"});
-  const double on_with = with.report.at("control").at("on_rate_distance_pct").get<double>();
-  const double on_without = without.report.at("control").at("on_rate_distance_pct").get<double>();
-  std::printf("  field pass on-rate distance: section-aware map %.1f %%, nominal map %.1f %%\n",
-              on_with, on_without);
-  EXPECT_GT(on_with, on_without);
+  const auto headland_peak = [](const nlohmann::json& report) {
+    for (const auto& s : report.at("control").at("sections"))
+      if (s.at("from_mask").get<int>() == 15 && s.at("to_mask").get<int>() == 3)
+        return s.at("peak_deviation_pct").get<double>();
+    ADD_FAILURE() << "no 15 -> 3 section change in the field pass report";
+    return 0.0;
+  };
+  const double peak_with = headland_peak(with.report);
+  const double peak_without = headland_peak(without.report);
+  std::printf("  field pass headland switch (4 -> 2 sections): peak %.1f %% with the section-aware "
+              "map, %.1f %% with the nominal map; on-rate distance %.1f %% / %.1f %%\n",
+              peak_with, peak_without,
+              with.report.at("control").at("on_rate_distance_pct").get<double>(),
+              without.report.at("control").at("on_rate_distance_pct").get<double>());
+  EXPECT_LT(peak_with, 0.6 * peak_without);
 }
 
 }  // namespace
