@@ -273,9 +273,10 @@ if so:
         w("")
         w(f"**NOT MET: supervisor faults during the soak** ({nf.get('raised')}, from {nf.get('first', ['?'])[0]}). "
           f"The daemon ran {dd['cycles']} of the {expect:.0f} cycles its {so['duration_s']:.0f} s should have had "
-          f"({dd['overruns']} overruns): the emulated VM did not get the host's CPU (TCG on a 2-core host that other "
-          f"jobs loaded), {why}. What limits it is "
-          "the emulation on a shared host, not the daemon: a host with vcan, or an idle one, is where this is judged.")
+          f"({dd['overruns']} overruns; longest wake-up latency in the guest "
+          f"{num(dd['wakeup_latency_us'].get('max'))} µs): the emulated VM stalled (TCG, 2 vCPUs on a 2-core host), "
+          f"{why}. The daemon detected the silence as it must; what limits the figure is the emulated rig's "
+          "timing, not the daemon: a host with vcan0 is where \"no fault\" is a gate.")
     if "daemon" in so:
         dd = so["daemon"]
         w("")

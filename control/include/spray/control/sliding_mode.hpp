@@ -123,13 +123,12 @@ class SlidingModeLaw : public PressureController {
   ValveGainEstimator gain_;
   bool init_pending_ = true;
   bool resting_ = false;
-  bool cautious_move_ = false;
-  double rest_s_ = 0.0;  // time since the law came to rest  // a set-point step under way (ValveGainEstimator's caution)
-  int drive_sign_ = 0;
+  bool cautious_move_ = false;  // a set-point step under way (ValveGainEstimator's caution)
+  int drive_sign_ = 0;          // sign of s while driving toward the surface (0: not yet)
   double correction_filt_ = 0.0;
   bool correction_init_ = false;
   double x_d_prev_ = 0.0, x_d_rate_ = 0.0;
-  bool x_d_init_ = false;  // sign of s while driving toward the surface (0: not yet)
+  bool x_d_init_ = false;
 };
 
 // 002 eq. 4.
