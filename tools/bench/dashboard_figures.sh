@@ -2,7 +2,8 @@
 # spray-dashboard's cost: CPU (% of one core) and max RSS while it streams at 50 Hz to one
 # headless browser (Debian's chromium, through the browser test's --hold mode) for ~20 s, fed by
 # spray-rigd --sim --time real over DDS on loopback. Prints the figures and writes
-# out/dashboard-figures.json {"cpu_pct", "max_rss_kib", "stream_hz"} (PERFORMANCE.md reads it).
+# out/dashboard-figures.json {"cpu_pct", "max_rss_kib", "stream_hz", "command", "date", "machine"}
+# (PERFORMANCE.md reads it).
 # Targets: <= 5 % of a core, <= 40 MB RSS.
 #   tools/bench/dashboard_figures.sh [SECONDS]     (BUILD_DIR=build by default)
 set -euo pipefail
@@ -54,5 +55,6 @@ cpu=$(awk -v c0="$c0" -v c1="$c1" -v t0="$t0" -v t1="$t1" -v hz="$hz" \
 echo "dashboard_figures: ${line#HOLD_END }"
 echo "dashboard_figures: spray-dashboard CPU ${cpu} % of a core over $(awk -v a="$t0" -v b="$t1" 'BEGIN{printf "%.1f", b-a}') s (target <= 5 %), max RSS ${rss} KiB (target <= 40960 KiB), stream ${stream_hz} Hz to one browser"
 mkdir -p out
-printf '{"cpu_pct": %s, "max_rss_kib": %s, "stream_hz": %s}\n' "$cpu" "$rss" "$stream_hz" >out/dashboard-figures.json
+printf '{"cpu_pct": %s, "max_rss_kib": %s, "stream_hz": %s, "command": "bash tools/bench/dashboard_figures.sh %s", "date": "%s", "machine": "%s"}\n' \
+  "$cpu" "$rss" "$stream_hz" "$hold" "$(date -u +%FT%TZ)" "$(uname -n) $(uname -r), $(nproc) CPUs" >out/dashboard-figures.json
 cat out/dashboard-figures.json

@@ -5,7 +5,8 @@
 #   quick, run here:   spray-rigd --sim --time real (6 s, DDS on): wake-up latency, overruns, CPU,
 #                      max RSS, VmLck, loop.sensor_to_command_us; a simulated field pass (time
 #                      factor); tools/bench/rt_report.sh (cyclictest ratio);
-#                      build/tools/bench/spray-bench-control-step; tools/bench/scaling.sh
+#                      build/tools/bench/spray-bench-control-step; tools/bench/scaling.sh;
+#                      tools/reports/sections.py (section changes, simulated time)
 #   long, read:        out/fuzz-summary.json (tools/fuzz.sh --runs 1000000), out/soak.json
 #                      (tools/soak.sh), out/hil-faults.json (ctest -R hil_faults),
 #                      out/dashboard-figures.json (the dashboard's figures), out/tune-bus.json
@@ -79,5 +80,10 @@ if [ "$skip_scaling" -eq 0 ] || [ ! -f "$out/scaling.json" ]; then
   SPRAY_RIGD=$d bash "$root/tools/bench/scaling.sh" --out "$out" > "$p/scaling.out" 2>&1 || { cat "$p/scaling.out"; exit 1; }
 fi
 
+# 6. Section changes (benchmarks.md scenario 4), simulated time.
+echo "make-performance: section changes"
+/usr/bin/python3 "$root/tools/reports/sections.py" --rigd "$d" --json "$p/sections.json" > "$p/sections.md"
+
+cp /proc/loadavg "$p/loadavg"  # the load at the end of the quick measurements, for the page
 python3 "$root/tools/perf/render_performance.py" --root "$root" --out "$out" > "$root/PERFORMANCE.md"
 echo "make-performance: wrote $root/PERFORMANCE.md"

@@ -48,7 +48,8 @@ try:
 except (OSError, StopIteration):
     pass
 machine = f"{socket.gethostname()}, {platform.system()} {platform.release()}, {os.cpu_count()} x {cpu}"
-load_avg = " ".join(open("/proc/loadavg").read().split()[:3])
+_la = os.path.join(P, "loadavg")  # saved by make-performance.sh when it measured
+load_avg = " ".join(open(_la if os.path.exists(_la) else "/proc/loadavg").read().split()[:3])
 out = []
 w = out.append
 w("# spray-rig performance")
@@ -58,7 +59,9 @@ w("as measured in that run (definitions: `benchmarks.md`, README \"Results\"); a
 w("only on one machine in one run, so latency is also given as a ratio to `cyclictest`.")
 w("")
 w(f"- generated: {now}, commit `{git('rev-parse', '--short', 'HEAD')}` ({git('log', '-1', '--format=%s')[:80]})")
-w(f"- machine: {machine}; load average at the end {load_avg} (a shared 2-core VM: other builds ran)")
+busy = float(load_avg.split()[0]) > 1.5  # the quick figures below ran with other jobs on the machine
+w(f"- machine: {machine}; load average at the end {load_avg}"
+  + (" (other jobs were running: absolute times are pessimistic)" if busy else " (nothing else was running)"))
 try:
     t_quick = datetime.datetime.utcfromtimestamp(os.path.getmtime(os.path.join(P, "realtime.json")))
     w(f"- quick measurements (real-time run, cyclictest, control step) taken {t_quick:%Y-%m-%d %H:%M} UTC; "
@@ -216,8 +219,8 @@ fz = load(os.path.join(a.out, "fuzz-summary.json"))
 w("### Fuzzing")
 w("")
 if fz:
-    w(f"`{fz['command']}` — {fz['mode']}, clang libFuzzer + ASan + UBSan, one harness at a time under "
-      f"`nice -n 19`; {fz['date']} on {fz['machine']} ({fz['cpus']} CPUs), commit `{fz.get('commit', '?')}`.")
+    w(f"`{fz['command']}` — {fz['mode']}, clang libFuzzer + ASan + UBSan, one harness at a time; "
+      f"{fz['date']} on {fz['machine']} ({fz['cpus']} CPUs), commit `{fz.get('commit', '?')}`.")
     w("")
     w("| harness | executions | seconds | exec/s | cov | ft | corpus | crashes | ≥ 1 000 000, 0 crashes |")
     w("|---|---|---|---|---|---|---|---|---|")
@@ -239,7 +242,7 @@ if fz:
     if short:
         w("")
         w(f"**NOT MET: {', '.join(short)} stayed under 1 000 000 executions** within the per-harness bound: "
-          "under `nice -n 19` on a 2-core machine that other jobs loaded, they got 100-600 exec/s.")
+          "see their exec/s above; on a 2-core machine that other jobs load, the slow harnesses get a few hundred.")
     w("")
     w("Every finding is kept as a regression input in `tests/fuzz/corpus/<harness>/finding-*` and replayed by "
       "`ctest -L fuzz`.")
@@ -301,11 +304,17 @@ if tb:
     if tb.get("bus_session"):
         w(f"Session: {json.dumps(tb['bus_session'])}")
     w("")
+    hz = (tb.get("bus_session") or {}).get("loop_rate_hz")
     w("| parameter | truth | --sim | --can vcan0 | bus vs truth | within 5 % |")
     w("|---|---|---|---|---|---|")
     for r in tb.get("rows", []):
+        err = r.get("err_pct")
+        verdict = mark(r["ok"])
+        if r["ok"] and err is not None and abs(err) > 5.0 and hz:
+            # tune_bus_check: a delay is measured in whole loop periods, so it may be two periods off
+            verdict = f"met (within 2 loop periods, {2000.0 / hz:.0f} ms at {hz:.0f} Hz)"
         w(f"| {r['name']} | {r['truth']:.4g} | {num(r.get('sim'), '{:.4g}')} | {num(r.get('bus'), '{:.4g}')} | "
-          f"{num(r.get('err_pct'), '{:+.2f}')} % | {mark(r['ok'])} |")
+          f"{num(err, '{:+.2f}')} % | {verdict} |")
     ab = tb.get("abort")
     if ab:
         w("")
@@ -358,6 +367,18 @@ else:
 w("")
 w("### Section changes")
 w("")
-w("The section-change figures of benchmarks.md (scenario 4, peak deviation and recovery per change) are "
-  "not produced by a command in this build yet: not included.")
+sec = os.path.join(P, "sections.md")
+if os.path.exists(sec):
+    w("`/usr/bin/python3 tools/reports/sections.py` (benchmarks.md scenario 4, simulated time, shipped default; "
+      "taken with the quick measurements above):")
+    w("")
+    prev = ""
+    for line in open(sec).read().strip().split("\n"):
+        if line.startswith("|") != prev.startswith("|") and prev.strip():
+            w("")  # a table needs blank lines around it in Markdown
+        w(line)
+        prev = line
+else:
+    w("not present: make-performance.sh runs `tools/reports/sections.py` into out/perf/sections.md.")
+w("")
 print("\n".join(out))
