@@ -42,14 +42,14 @@ add_executable(hil_faults_check hil_faults_check.cpp)
 spray_warnings(hil_faults_check)
 target_link_libraries(hil_faults_check PRIVATE spray_drivers nlohmann_json::nlohmann_json CLI11::CLI11 fmt::fmt)
 # Run through run-hil-faults.sh, which keeps the table the guest prints (out/hil-faults.{json,md},
-# for PERFORMANCE.md), in the qemu VM at 250 Hz. About 2 min of VM, and on a loaded 2-core machine
-# the emulated guest stalls long enough to fail rows (tools/vcan_vm/README.md, "HIL fault suite"):
-# not in the default run. -DSPRAY_HIL_FAULTS=ON adds it (label hil_full); by hand:
-# bash tests/hil/run-hil-faults.sh
+# for PERFORMANCE.md), in the qemu VM at 250 Hz: about 70 s of VM, run alone (RUN_SERIAL). On a
+# quiet 2-core machine every row passes (two runs of 2026-12-22, 17 of 17); on one that other VMs
+# and builds load, the emulated guest stalls and rows fail (tools/vcan_vm/README.md, "HIL fault
+# suite"). -DSPRAY_HIL_FAULTS=OFF leaves it out; by hand: bash tests/hil/run-hil-faults.sh
 set(hil_faults_files ${PROJECT_SOURCE_DIR}/config/rig-a.toml ${PROJECT_SOURCE_DIR}/config/rig-a.dbc
     ${CMAKE_CURRENT_SOURCE_DIR}/hil_faults.sh ${CMAKE_CURRENT_SOURCE_DIR}/faults.toml
     ${CMAKE_CURRENT_SOURCE_DIR}/resume.toml)
-option(SPRAY_HIL_FAULTS "Add the HIL fault suite on vcan (hil_faults_on_vcan, ~2 min of VM)" OFF)
+option(SPRAY_HIL_FAULTS "Add the HIL fault suite on vcan (hil_faults_on_vcan, ~70 s of VM)" ON)
 if(TARGET spray-telemetry AND SPRAY_HIL_FAULTS)
   set(hil_faults_args)
   foreach(t spray-rigd spray-rig-sim spray-telemetry hil_faults_check)
