@@ -57,6 +57,9 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 # --- configure and build the harnesses -----------------------------------------------------------
+# The tree the harnesses are built from (the summary's commit; "+" if it had uncommitted changes).
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+git diff --quiet HEAD -- 2>/dev/null || commit="$commit+"
 mkdir -p "$BUILD"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
@@ -160,7 +163,7 @@ mkdir -p out
   printf '{"date": "%s", "machine": "%s", "cpus": %d, "mode": "%s", "runs": %d, "max_seconds": %d,\n' \
     "$(date -u +%FT%TZ)" "$(uname -n) $(uname -r)" "$(nproc)" "$mode" "$RUNS" "$SECONDS_PER_TARGET"
   printf ' "command": "tools/fuzz.sh %s", "commit": "%s",\n "targets": [\n  ' \
-    "$([ "$RUNS" -gt 0 ] && echo "--runs $RUNS" || echo "$SECONDS_PER_TARGET")" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+    "$([ "$RUNS" -gt 0 ] && echo "--runs $RUNS" || echo "$SECONDS_PER_TARGET")" "$commit"
   (IFS=$'\n'; echo "${json_rows[*]}") | paste -sd, | sed 's/},{/},\n  {/g'
   printf ' ]}\n'
 } >out/fuzz-summary.json
