@@ -59,7 +59,7 @@ fi
 # --- configure and build the harnesses -----------------------------------------------------------
 # The tree the harnesses are built from (the summary's commit; "+" if it had uncommitted changes).
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-git diff --quiet HEAD -- 2>/dev/null || commit="$commit+"
+[ "$commit" = unknown ] || git diff --quiet HEAD -- || commit="$commit+"
 mkdir -p "$BUILD"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
