@@ -11,7 +11,10 @@ BUILD=${BUILD_DIR:-build}
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$BUILD" -j "$(nproc)" --target spray-rigd spray-telemetry
 mkdir -p out
-"$BUILD/daemon/spray-rigd" --config config/rig-a.toml --sim --time real \
+# Real time unless the caller gives --time itself (CLI11 takes the option once).
+time_arg=(--time real)
+for a in "$@"; do case $a in --time|--time=*) time_arg=() ;; esac; done
+"$BUILD/daemon/spray-rigd" --config config/rig-a.toml --sim "${time_arg[@]}" \
   --scenario config/scenarios/field-pass.toml --set dds.enabled=true \
   --telemetry-csv out/field-pass.csv --report out/field-pass.json --plot out/field-pass.png "$@"
 echo "main job: report out/field-pass.json, plot out/field-pass.png"
