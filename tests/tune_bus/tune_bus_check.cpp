@@ -110,15 +110,21 @@ int main(int argc, char** argv) {
       // 0.1 s, so a delay may also be off by up to two periods.
       const bool is_delay = std::string_view(r.key).rfind("h_", 0) == 0;
       const bool within_periods = is_delay && hz > 0 && std::fabs(b - r.truth) <= 2.0 / hz;
-      const bool pass = std::isfinite(b) && (std::fabs(err) <= tol || within_periods);
+      const bool within_pct = std::fabs(err) <= tol;
+      const bool pass = std::isfinite(b) && (within_pct || within_periods);
       id_ok = id_ok && pass;
+      const double allowance_ms = is_delay && hz > 0 ? 2000.0 / hz : NAN;
+      const char* basis = !pass ? "none" : within_pct ? "within_pct" : "within_periods";
       const std::string s_text = std::isfinite(s) ? fmt::format("{:.4f}", s) : "-";
       const std::string b_text = std::isfinite(b) ? fmt::format("{:.4f}", b) : "missing";
-      const std::string verdict = pass ? "PASS" : fmt::format("FAIL (> {} %)", tol);
+      const std::string verdict = !pass        ? fmt::format("FAIL (> {} %)", tol)
+                                  : within_pct ? std::string("PASS")
+                                               : fmt::format("PASS (within 2 loop periods, {:.0f} ms)", allowance_ms);
       std::printf("  %-16s %9.4f %9s %9s %+8.2f%%  %s\n", r.name, r.truth, s_text.c_str(), b_text.c_str(), err,
                   verdict.c_str());
       out["rows"].push_back({{"name", r.name}, {"truth", r.truth}, {"sim", std::isfinite(s) ? nlohmann::json(s) : nlohmann::json()},
-                             {"bus", std::isfinite(b) ? nlohmann::json(b) : nlohmann::json()}, {"err_pct", err}, {"ok", pass}});
+                             {"bus", std::isfinite(b) ? nlohmann::json(b) : nlohmann::json()}, {"err_pct", err}, {"ok", pass}, {"basis", basis},
+                             {"period_allowance_ms", std::isfinite(allowance_ms) ? nlohmann::json(allowance_ms) : nlohmann::json()}});
     }
     out["bus_session"] = bus.value("session", nlohmann::json());
     out["identification_passed"] = id_ok;

@@ -304,17 +304,14 @@ if tb:
     if tb.get("bus_session"):
         w(f"Session: {json.dumps(tb['bus_session'])}")
     w("")
-    hz = (tb.get("bus_session") or {}).get("loop_rate_hz")
     w("| parameter | truth | --sim | --can vcan0 | bus vs truth | within 5 % |")
     w("|---|---|---|---|---|---|")
     for r in tb.get("rows", []):
-        err = r.get("err_pct")
         verdict = mark(r["ok"])
-        if r["ok"] and err is not None and abs(err) > 5.0 and hz:
-            # tune_bus_check: a delay is measured in whole loop periods, so it may be two periods off
-            verdict = f"met (within 2 loop periods, {2000.0 / hz:.0f} ms at {hz:.0f} Hz)"
+        if r.get("basis") == "within_periods":  # tune_bus_check's rule for a delay, measured in loop periods
+            verdict = f"met (within 2 loop periods, {r['period_allowance_ms']:.0f} ms)"
         w(f"| {r['name']} | {r['truth']:.4g} | {num(r.get('sim'), '{:.4g}')} | {num(r.get('bus'), '{:.4g}')} | "
-          f"{num(err, '{:+.2f}')} % | {verdict} |")
+          f"{num(r.get('err_pct'), '{:+.2f}')} % | {verdict} |")
     ab = tb.get("abort")
     if ab:
         w("")
