@@ -25,14 +25,13 @@ CommandResult result(uint32_t seq, bool ok, std::string_view reason) noexcept {
   return r;
 }
 
-uint32_t all_sections(const std::vector<int>& nozzles_per_section) noexcept {
-  const std::size_t n = std::min<std::size_t>(nozzles_per_section.size(), 32);
-  return n >= 32 ? 0xFFFFFFFFu : ((1u << n) - 1u);
+SectionMask all_sections(const std::vector<int>& nozzles_per_section) noexcept {
+  return all_sections_mask(static_cast<int>(std::min<std::size_t>(nozzles_per_section.size(), kMaxSections)));
 }
 
-int open_nozzles(uint32_t mask, const std::vector<int>& nozzles_per_section) noexcept {
+int open_nozzles(SectionMask mask, const std::vector<int>& nozzles_per_section) noexcept {
   int n = 0;
-  for (std::size_t i = 0; i < nozzles_per_section.size() && i < 32; ++i)
+  for (std::size_t i = 0; i < nozzles_per_section.size() && i < static_cast<std::size_t>(kMaxSections); ++i)
     if ((mask >> i) & 1u) n += nozzles_per_section[i];
   return n;
 }
@@ -83,7 +82,7 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
   valve_trace_.enabled = valve_monitor_ != nullptr;
 }
 
-uint32_t ControlLoop::valid_sections_mask() const noexcept {
+SectionMask ControlLoop::valid_sections_mask() const noexcept {
   return all_sections(cfg_.nozzles_per_section);
 }
 
@@ -223,7 +222,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
       t.current_run = 0;  // as the supervisor's deadline counts: a run of "not responding"
     }
   }
-  const uint32_t sections_fb = in.sections_fb_mask;
+  const SectionMask sections_fb = in.sections_fb_mask;
   SupervisorInputs si{};
   si.now_ns = now;
   si.pressure_valid = in.pressure_valid;
@@ -249,8 +248,8 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   else p_set_held_ = p_set;
 
   // 4. Sections, law and actuator: one demand to the actuator a cycle.
-  const uint32_t wanted =
-      d.close_sections || !op_.spray_on ? 0u : (op_.sections_mask & valid_sections_mask());
+  const SectionMask wanted =
+      d.close_sections || !op_.spray_on ? SectionMask{0} : (op_.sections_mask & valid_sections_mask());
   const bool law_may_run = d.allow_control && have_pressure_;
   schedule_sections(wanted, law_may_run, p_set, now);
   control::CompensationStep comp{};
@@ -328,7 +327,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   if (now >= next_status_ns_ || changed) publish_status(now);
 }
 
-void ControlLoop::schedule_sections(uint32_t wanted, bool law_may_run, double p_set,
+void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double p_set,
                                     int64_t now) noexcept {
   // No compensation from or to a closed boom, nor while the law may not run: the supervisor's
   // own reactions (closing everything, unloading the pump) take the sections as they are.

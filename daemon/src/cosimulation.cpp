@@ -8,7 +8,7 @@ namespace spray::daemon {
 void ScenarioOperator::drive(double t_s, ControlLoop& loop) noexcept {
   const sim::ScenarioSample s = player_.at(t_s);
   using K = OperatorCommand::Kind;
-  auto send = [&](K kind, double value, uint32_t mask = 0) {
+  auto send = [&](K kind, double value, SectionMask mask = 0) {
     OperatorCommand c{};
     c.kind = kind;
     c.value = value;
@@ -30,8 +30,8 @@ void ScenarioOperator::drive(double t_s, ControlLoop& loop) noexcept {
     c.sections_mask = s.sections;
     // The scenario's "all sections" is every bit; narrow it to the boom's sections, since
     // apply() rejects masks that name sections the boom does not have.
-    for (uint32_t bit = 31; bit > 0; --bit) {
-      c.sections_mask = s.sections & ((1u << bit) - 1u);
+    for (int count = kMaxSections; count > 0; --count) {
+      c.sections_mask = s.sections & all_sections_mask(count);
       if (loop.apply(c).accepted) break;
     }
   }

@@ -8,6 +8,7 @@
 
 #include "spray/control/nozzle_flow.hpp"
 #include "spray/control/stability.hpp"
+#include "spray/daemon/section_mask.hpp"
 #include "spray/daemon/supervisor_config.hpp"
 
 namespace spray::daemon {
@@ -252,7 +253,8 @@ void read_process(const ConfigView& root, RigConfig& c) {
   checked(nz, "iso_size", [&] { return control::make_nozzle_model(c.loop.setpoint.nozzle_size); });
   c.loop.setpoint.spacing_m = nz.get_or<double>("spacing_m", 0.5, {0, 10, true, false});
   const auto per = nz.get_array_or<int64_t>("per_section", {3, 3, 3, 3}, Range::closed(1, 1000));
-  if (per.empty() || per.size() > 16) nz.fail("per_section", "needs 1 to 16 sections");
+  if (per.empty() || per.size() > static_cast<std::size_t>(daemon::kMaxSections))
+    nz.fail("per_section", "needs 1 to " + std::to_string(daemon::kMaxSections) + " sections");
   c.loop.nozzles_per_section.assign(per.begin(), per.end());
   c.loop.setpoint.p_min_bar = nz.get_or<double>("p_min_bar", 1.0, Range::positive());
   c.loop.setpoint.p_max_bar = nz.get_or<double>("p_max_bar", 6.0, Range::positive());

@@ -83,11 +83,11 @@ void RigIo::send_valve(double volts, bool enable) noexcept {
   latency_rx_ns_ = -1;
 }
 
-void RigIo::send_sections(uint32_t mask, int64_t now_ns) noexcept {
+void RigIo::send_sections(SectionMask mask, int64_t now_ns) noexcept {
   const bool changed = mask != last_section_mask_;
   if (!changed && now_ns < next_section_ns_) return;
   can::CanFrame f{};
-  if (sections_.encode_command(static_cast<uint16_t>(mask & 0xFFFFu), now_ns, f) !=
+  if (sections_.encode_command(mask, now_ns, f) !=
       can::CodecStatus::ShortFrame)
     bus_.send(f);
   last_section_mask_ = mask;

@@ -41,8 +41,9 @@ SupervisorConfig load_supervisor_config(const ConfigView& v, const SupervisorCon
   c.speed_resume_mps = v.get_or<double>("speed_resume_mps", c.speed_resume_mps, {0, 20});
   read_ms(v, "valve_heartbeat_timeout", c.valve_heartbeat_timeout_ns, age_range);
   read_ms(v, "valve_heartbeat_clear", c.valve_heartbeat_clear_ns, ms_range);
-  c.section_monitor_mask = static_cast<uint32_t>(v.get_or<int64_t>(
-      "section_monitor_mask", c.section_monitor_mask, Range::closed(0, 4294967295.0)));
+  // TOML integers are signed 64-bit: -1 is every section, as the default (bit 63 alone cannot be named).
+  const int64_t monitor = v.get_or<int64_t>("section_monitor_mask", -1, Range::closed(-1, 9223372036854775807.0));
+  c.section_monitor_mask = monitor < 0 ? ~SectionMask{0} : static_cast<SectionMask>(monitor);
   read_ms(v, "section_mismatch", c.section_mismatch_ns, ms_range);
   read_ms(v, "section_mismatch_close", c.section_mismatch_close_ns, ms_range);
   read_ms(v, "section_mismatch_clear", c.section_mismatch_clear_ns, ms_range);

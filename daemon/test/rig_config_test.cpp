@@ -53,6 +53,29 @@ TEST(RigConfig, OverrideOutOfRangeNamesTheKey) {
   }
 }
 
+// 64 sections, what the shipped DBC's 8-byte mask frames carry; 65 is refused at the key.
+TEST(RigConfig, SixtyFourSectionsAndNoMore) {
+  auto per = [](int n) {
+    std::string s = "nozzles.per_section=[";
+    for (int i = 0; i < n; ++i) s += i ? ",1" : "1";
+    return s + "]";
+  };
+  ConfigDocument doc = ConfigDocument::load_file(repo("config/rig-a.toml"));
+  doc.apply_override(per(64));
+  const RigConfig c = load_rig_config(doc);
+  EXPECT_EQ(c.loop.nozzles_per_section.size(), 64u);
+  EXPECT_EQ(c.io.sections.section_count, 64);
+  ConfigDocument doc65 = ConfigDocument::load_file(repo("config/rig-a.toml"));
+  doc65.apply_override(per(65));
+  try {
+    load_rig_config(doc65);
+    FAIL() << "65 sections accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "nozzles.per_section");
+    EXPECT_NE(std::string(e.what()).find("needs 1 to 64 sections"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RigConfig, IoPriorityMustStayBelowTheLoop) {
   ConfigDocument doc = ConfigDocument::load_file(repo("config/rig-a.toml"));
   doc.apply_override("loop.io_priority=85");

@@ -32,6 +32,15 @@ TEST(SupervisorConfigLoadTest, ReadsMillisecondsAndLimits) {
   EXPECT_NO_THROW(doc.check_no_unknown_keys());
 }
 
+TEST(SupervisorConfigLoadTest, SectionMonitorMaskMinusOneIsEverySection) {
+  const auto all = ConfigDocument::parse("[supervisor]\nsection_monitor_mask = -1\n", "m.toml");
+  EXPECT_EQ(load_supervisor_config(all.view("supervisor")).section_monitor_mask, ~uint64_t{0});
+  const auto wide = ConfigDocument::parse("[supervisor]\nsection_monitor_mask = 0x7FFFFFFFFFFFFFFF\n", "m.toml");
+  EXPECT_EQ(load_supervisor_config(wide.view("supervisor")).section_monitor_mask, 0x7FFF'FFFF'FFFF'FFFFu);
+  const auto bad = ConfigDocument::parse("[supervisor]\nsection_monitor_mask = -2\n", "m.toml");
+  EXPECT_THROW(load_supervisor_config(bad.view("supervisor")), ConfigError);
+}
+
 TEST(SupervisorConfigLoadTest, InconsistentLimitsFailAtTheKey) {
   const auto doc =
       ConfigDocument::parse("[supervisor]\nsoft_limit_bar = 6.5\nhard_limit_bar = 6.0\n", "m.toml");

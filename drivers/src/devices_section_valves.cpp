@@ -5,13 +5,14 @@
 namespace spray::can {
 namespace {
 
-uint16_t section_mask(const SectionValvesConfig& c, const SignalRef& command, const SignalRef& feedback) {
-  if (c.section_count < 1 || c.section_count > 16 || c.section_count > command.field.length ||
+SectionBits section_mask(const SectionValvesConfig& c, const SignalRef& command, const SignalRef& feedback) {
+  if (c.section_count < 1 || c.section_count > kMaxSectionBits || c.section_count > command.field.length ||
       c.section_count > feedback.field.length) {
-    throw std::invalid_argument("section_valves.section_count must be 1..16 and fit the DBC mask signals, got " +
-                                std::to_string(c.section_count));
+    throw std::invalid_argument("section_valves.section_count must be 1..64 and fit the DBC mask signals (" +
+                                std::to_string(command.field.length) + " and " + std::to_string(feedback.field.length) +
+                                " bits), got " + std::to_string(c.section_count));
   }
-  return static_cast<uint16_t>((1U << c.section_count) - 1U);
+  return c.section_count == kMaxSectionBits ? ~SectionBits{0} : (SectionBits{1} << c.section_count) - 1U;
 }
 
 MessageRef node_message(const DbcDatabase& db, const std::string& name, int node_id) {
@@ -19,13 +20,13 @@ MessageRef node_message(const DbcDatabase& db, const std::string& name, int node
 }
 
 // Shared decode of a mask frame: DLC and bits beyond the configured sections.
-DecodeResult decode_mask(const MessageRef& m, const SignalRef& s, uint16_t valid, const CanFrame& f,
-                         uint16_t& mask) noexcept {
+DecodeResult decode_mask(const MessageRef& m, const SignalRef& s, SectionBits valid, const CanFrame& f,
+                         SectionBits& mask) noexcept {
   if (f.dlc != m.dlc) return DecodeResult::WrongDlc;
   const Decoded d = decode(s, f);
   if (d.status != CodecStatus::Ok) return DecodeResult::WrongDlc;
-  if ((d.bits & ~static_cast<uint64_t>(valid)) != 0) return DecodeResult::OutOfRange;
-  mask = static_cast<uint16_t>(d.bits);
+  if ((d.bits & ~valid) != 0) return DecodeResult::OutOfRange;
+  mask = d.bits;
   return DecodeResult::Accepted;
 }
 
@@ -42,9 +43,9 @@ SectionValves::SectionValves(const DbcDatabase& db, const SectionValvesConfig& c
   if (c.feedback_stale_after_ms <= 0) throw std::invalid_argument("section_valves.feedback_stale_after_ms must be > 0");
 }
 
-CodecStatus SectionValves::encode_command(uint16_t mask, int64_t now_ns, CanFrame& out) noexcept {
+CodecStatus SectionValves::encode_command(SectionBits mask, int64_t now_ns, CanFrame& out) noexcept {
   const CodecStatus st = (mask & ~valid_mask_) != 0 ? CodecStatus::Clamped : CodecStatus::Ok;
-  commanded_ = static_cast<uint16_t>(mask & valid_mask_);
+  commanded_ = mask & valid_mask_;
   CanFrame f = command_msg_.make_frame();
   (void)encode_bits(command_, commanded_, f);
   out = f;
@@ -55,7 +56,7 @@ CodecStatus SectionValves::encode_command(uint16_t mask, int64_t now_ns, CanFram
 DecodeResult SectionValves::on_frame(const CanFrame& frame) noexcept {
   DecodeResult r = DecodeResult::NotMine;
   if (feedback_msg_.matches(frame)) {
-    uint16_t mask = 0;
+    SectionBits mask = 0;
     r = decode_mask(feedback_msg_, feedback_sig_, valid_mask_, frame, mask);
     if (r == DecodeResult::Accepted) {
       feedback_ = mask;
@@ -69,8 +70,8 @@ DecodeResult SectionValves::on_frame(const CanFrame& frame) noexcept {
   return r;
 }
 
-uint16_t SectionValves::mismatch_mask() const noexcept {
-  return feedback_ ? static_cast<uint16_t>((*feedback_ ^ commanded_) & valid_mask_) : 0;
+SectionBits SectionValves::mismatch_mask() const noexcept {
+  return feedback_ ? (*feedback_ ^ commanded_) & valid_mask_ : 0;
 }
 
 void SectionValves::update_mismatch(int64_t now_ns) noexcept {
@@ -97,7 +98,7 @@ SectionValvesEmulator::SectionValvesEmulator(const DbcDatabase& db, const Sectio
 DecodeResult SectionValvesEmulator::on_frame(const CanFrame& frame) noexcept {
   DecodeResult r = DecodeResult::NotMine;
   if (command_msg_.matches(frame)) {
-    uint16_t mask = 0;
+    SectionBits mask = 0;
     r = decode_mask(command_msg_, command_, valid_mask_, frame, mask);
     if (r == DecodeResult::Accepted) {
       last_command_ = mask;
@@ -108,7 +109,7 @@ DecodeResult SectionValvesEmulator::on_frame(const CanFrame& frame) noexcept {
   return r;
 }
 
-CodecStatus SectionValvesEmulator::encode_feedback(uint16_t mask, CanFrame& out) const noexcept {
+CodecStatus SectionValvesEmulator::encode_feedback(SectionBits mask, CanFrame& out) const noexcept {
   CanFrame f = feedback_msg_.make_frame();
   (void)encode_bits(feedback_sig_, mask, f);  // all bits as given: lets a test inject stray ones
   out = f;

@@ -23,7 +23,7 @@ TEST_F(SectionValvesTest, CommandBitmaskLayoutAndClamp) {
   CanFrame f;
   ASSERT_EQ(sv.encode_command(0b000101, 0, f), CodecStatus::Ok);
   EXPECT_EQ(f.id, 0x230U);
-  ASSERT_EQ(f.dlc, 2);
+  ASSERT_EQ(f.dlc, 8);  // 64 bits: one per section, up to 64
   EXPECT_EQ(f.data[0], 0x05);
   EXPECT_EQ(f.data[1], 0x00);
   EXPECT_EQ(sv.encode_command(0x01FF, 0, f), CodecStatus::Clamped);
@@ -72,11 +72,13 @@ TEST_F(SectionValvesTest, BadFeedbackFrames) {
   EXPECT_EQ(sv.on_frame(fb), DecodeResult::OutOfRange);
   EXPECT_FALSE(sv.feedback().has_value());
   EXPECT_EQ(sv.on_frame(frame(0x1B0, false, {0x01})), DecodeResult::WrongDlc);
+  EXPECT_EQ(sv.on_frame(frame(0x1B0, false, {0x03, 0x00})), DecodeResult::WrongDlc) << "the DBC's frame has 8 bytes";
+  EXPECT_EQ(sv.on_frame(frame(0x1B0, false, {0, 0, 0, 0, 0, 0, 0, 0x80})), DecodeResult::OutOfRange) << "section 64";
   EXPECT_EQ(sv.on_frame(frame(0x1B1, false, {0x01, 0x00})), DecodeResult::NotMine);
   EXPECT_EQ(sv.on_frame(frame(0x730, false, {0x05})), DecodeResult::Accepted) << "heartbeat";
   EXPECT_EQ(sv.heartbeat().state(), NmtState::Operational);
   EXPECT_TRUE(sv.is_stale(0));
-  ASSERT_EQ(sv.on_frame(frame(0x1B0, false, {0x03, 0x00}, 1000 * kMs)), DecodeResult::Accepted);
+  ASSERT_EQ(sv.on_frame(frame(0x1B0, false, {0x03, 0, 0, 0, 0, 0, 0, 0}, 1000 * kMs)), DecodeResult::Accepted);
   EXPECT_FALSE(sv.is_stale(1100 * kMs));
   EXPECT_TRUE(sv.is_stale(1101 * kMs));
 }
@@ -96,8 +98,54 @@ TEST_F(SectionValvesTest, EmulatorDecodesCommands) {
 TEST_F(SectionValvesTest, SectionCountMustFit) {
   config.section_count = 0;
   EXPECT_THROW(SectionValves(db, config), std::invalid_argument);
-  config.section_count = 17;
+  config.section_count = 65;
   EXPECT_THROW(SectionValves(db, config), std::invalid_argument);
+  config.section_count = 64;
+  EXPECT_NO_THROW(SectionValves(db, config));
+}
+
+TEST_F(SectionValvesTest, SixtyFourSections) {
+  config.section_count = 64;
+  SectionValves sv(db, config);
+  SectionValvesEmulator node(db, config);
+  EXPECT_EQ(sv.valid_mask(), ~SectionBits{0});
+  CanFrame cmd;
+  ASSERT_EQ(sv.encode_command(0x8000'0000'0000'0001u, 0, cmd), CodecStatus::Ok);
+  EXPECT_EQ(cmd.data[0], 0x01);
+  EXPECT_EQ(cmd.data[7], 0x80) << "section 64 is bit 63, the last byte's top bit (Intel order)";
+  ASSERT_EQ(node.on_frame(at(cmd, kMs)), DecodeResult::Accepted);
+  EXPECT_EQ(node.latest_command(), 0x8000'0000'0000'0001u);
+  CanFrame fb;
+  node.encode_feedback(0x0000'0000'0000'0001u, fb);  // section 64 stays closed
+  ASSERT_EQ(sv.on_frame(at(fb, 20 * kMs)), DecodeResult::Accepted);
+  EXPECT_EQ(sv.mismatch_mask(), 0x8000'0000'0000'0000u);
+}
+
+// A node whose DBC carries a 16-bit mask (2-byte PDO) takes at most 16 sections.
+TEST_F(SectionValvesTest, ShorterMaskSignalBoundsTheCount) {
+  const DbcDatabase small = parse_dbc(R"(VERSION ""
+BU_: SprayRigD SectionNode
+BO_ 560 SectionCommand: 2 SprayRigD
+ SG_ SectionCommandMask : 0|16@1+ (1,0) [0|65535] "" SectionNode
+BO_ 432 SectionFeedback: 2 SectionNode
+ SG_ SectionFeedbackMask : 0|16@1+ (1,0) [0|65535] "" SprayRigD
+BO_ 1840 SectionHeartbeat: 1 SectionNode
+ SG_ NmtState : 0|8@1+ (1,0) [0|127] "" SprayRigD
+)",
+                                      "sixteen.dbc");
+  config.section_count = 16;
+  SectionValves sv(small, config);
+  CanFrame cmd;
+  EXPECT_EQ(sv.encode_command(0x1'FFFFu, 0, cmd), CodecStatus::Clamped);
+  EXPECT_EQ(cmd.dlc, 2);
+  EXPECT_EQ(sv.commanded(), 0xFFFFu);
+  config.section_count = 17;
+  try {
+    SectionValves too_many(small, config);
+    ADD_FAILURE() << "17 sections accepted on a 16-bit mask";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("(16 and 16 bits), got 17"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

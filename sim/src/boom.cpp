@@ -10,7 +10,7 @@ void validate_boom(const BoomLayout& boom, std::string_view who) {
   const std::string w(who);
   if (boom.nozzles_per_section.empty() ||
       boom.nozzles_per_section.size() > static_cast<std::size_t>(kMaxSections)) {
-    throw std::invalid_argument(w + ".boom.nozzles_per_section: needs 1 to 32 sections");
+    throw std::invalid_argument(w + ".boom.nozzles_per_section: needs 1 to " + std::to_string(kMaxSections) + " sections");
   }
   for (int n : boom.nozzles_per_section) {
     if (n < 0) throw std::invalid_argument(w + ".boom.nozzles_per_section: negative nozzle count");

@@ -16,7 +16,8 @@ TEST(Boom, CountsOpenNozzlesPerSection) {
   EXPECT_EQ(open_nozzles(b, 0b101), 6);
   EXPECT_EQ(open_nozzles(b, 0), 0);
   EXPECT_EQ(all_sections_mask(3), 0b111U);
-  EXPECT_EQ(all_sections_mask(32), kAllSections);
+  EXPECT_EQ(all_sections_mask(32), 0xFFFF'FFFFu);
+  EXPECT_EQ(all_sections_mask(64), kAllSections);
   EXPECT_EQ(all_sections_mask(0), 0U);
 }
 

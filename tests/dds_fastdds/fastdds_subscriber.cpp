@@ -89,8 +89,8 @@ std::string telemetry_row(types::DynamicData& d, int64_t arrival_ns) {
     std::snprintf(buf, sizeof buf, ",%.17g", f64(d, m));
     row += buf;
   }
-  for (const char* m : {"sections_cmd_mask", "sections_fb_mask", "active_faults"})
-    row += "," + std::to_string(u32(d, m));
+  for (const char* m : {"sections_cmd_mask", "sections_fb_mask"}) row += "," + std::to_string(u64(d, m));
+  row += "," + std::to_string(u32(d, "active_faults"));
   row += "," + std::to_string(octet(d, "state")) + "," + std::to_string(octet(d, "setpoint_status"));
   row += "," + str(d, "controller");
   return row;

@@ -77,7 +77,7 @@ DynamicType_ptr make_telemetry_type(bool keyed) {
                         "speed_filt_mps", "target_rate_lpha", "applied_rate_lpha", "valve_cmd_v",
                         "observer_x_deg", "observer_xd_deg", "measured_x_deg"})
     s.add(m, f64());
-  s.add("sections_cmd_mask", u32()).add("sections_fb_mask", u32()).add("active_faults", u32());
+  s.add("sections_cmd_mask", u64()).add("sections_fb_mask", u64()).add("active_faults", u32());
   s.add("state", octet()).add("setpoint_status", octet()).add("controller", short_name());
   return s.build();
 }

@@ -176,7 +176,7 @@ void check_state(Rig& rig, int64_t now) {
       rig.valve.heartbeat_age_ns(now) < 0 || rig.section_node.command_age_ns(now) < 0)
     fail(rig, "negative age");
   // Sections: feedback and mismatch only on configured sections; a mismatch has a start time.
-  const uint16_t valid = rig.sections.valid_mask();
+  const SectionBits valid = rig.sections.valid_mask();
   if (const auto fb = rig.sections.feedback(); fb && (*fb & ~valid) != 0) fail(rig, "feedback beyond the sections");
   if ((rig.sections.mismatch_mask() & ~valid) != 0) fail(rig, "mismatch beyond the sections");
   if (rig.sections.mismatch_since_ns().has_value() != (rig.sections.mismatch_mask() != 0))
@@ -298,9 +298,10 @@ void transmitted(Rig& rig, uint32_t id, const std::array<uint8_t, 8>& data, int6
       break;
     }
     case 1: {  // section command -> section node
-      const uint16_t mask = static_cast<uint16_t>(data[0] | (data[1] << 8));
+      SectionBits mask = 0;
+      std::memcpy(&mask, data.data(), sizeof mask);  // all 64 bits: the mask frame carries up to 64 sections
       const CodecStatus st = rig.sections.encode_command(mask, t, f);
-      const uint16_t valid = rig.sections.valid_mask();
+      const SectionBits valid = rig.sections.valid_mask();
       if ((st == CodecStatus::Clamped) != ((mask & ~valid) != 0)) fail(rig, "section command Clamped wrong");
       f.timestamp_ns = t;
       if (rig.section_node.on_frame(f) != DecodeResult::Accepted || rig.section_node.latest_command() != (mask & valid))

@@ -57,9 +57,9 @@ def traffic(node, pdo):
     return [
         rec(node["hb_p"], b"\x05"), rec(node["hb_v"], b"\x05"), rec(node["hb_s"], b"\x05"),
         rec(node["pdo"], pdo), speed(WHEEL, 2.5), speed(GROUND, 2.4), speed(MACHINE, 2.5),
-        rec(node["vstat"], status_bytes(3.3, alive=1)), rec(node["sfb"], b"\x0f\x00"),
+        rec(node["vstat"], status_bytes(3.3, alive=1)), rec(node["sfb"], b"\x0f" + b"\0" * 7),
         rec(RIG_STATUS, struct.pack("<HHHH", 3000, 2990, 2000, 0x0012), flags=EXT),
-        rec(node["pdo"], pdo, dt_ms=30), speed(MACHINE, 1.0, direction=0, ), rec(node["sfb"], b"\x0e\x00"),
+        rec(node["pdo"], pdo, dt_ms=30), speed(MACHINE, 1.0, direction=0, ), rec(node["sfb"], b"\x0e" + b"\0" * 7),
     ]
 
 
@@ -69,8 +69,8 @@ def bad_traffic(node, pdo_nan, pdo_high):
         rec(node["pdo"], b"", flags=RTR, dlc=4), rec(node["hb_p"], b"\x03"),                 # RTR, bad NMT
         speed(WHEEL, 0, raw=0xFE00), speed(GROUND, 0, raw=0xFF00), speed(MACHINE, 0, raw=0xFB00),
         speed(WHEEL, 1.0, direction=2), speed(WHEEL & ~0xFF | 0x26, 3.0), speed(GROUND, 70.0, raw=0xFAFF),
-        rec(node["vstat"], status_bytes(30.0)), rec(node["vstat"], b"\0\0"), rec(node["sfb"], b"\xff\xff"),
-        rec(node["sfb"], b"\x01"), rec(0x40, b"\0" * 8, flags=ERR), rec(0x04, b"\x00\x30" + b"\0" * 6, flags=ERR),
+        rec(node["vstat"], status_bytes(30.0)), rec(node["vstat"], b"\0\0"), rec(node["sfb"], b"\xff" * 8),
+        rec(node["sfb"], b"\x01"), rec(node["sfb"], b"\x0f\x00"), rec(0x40, b"\0" * 8, flags=ERR), rec(0x04, b"\x00\x30" + b"\0" * 6, flags=ERR),
         rec(0x104, b"\x00\x40" + b"\0" * 6, flags=ERR), rec(0x08, b"\0" * 8, flags=ERR),
         rec(RIG_STATUS, b"\xff" * 8, flags=EXT), rec(RIG_STATUS, b"\xff" * 4, flags=EXT),
         rec(0x7FF, b"\xaa" * 8, dlc=15), rec(0x1FFFFFFF, b"\x55" * 8, flags=EXT, dt_ms=255),

@@ -90,7 +90,7 @@ void stop_with(int sig) {
   spray::can::ValveNodeEmulator valve(db, spray::can::ValveNodeConfig{});
   spray::can::SectionValvesEmulator sections(db, spray::can::SectionValvesConfig{});
   std::optional<spray::can::ValveCommand> last_valve;
-  std::optional<uint16_t> last_sections;
+  std::optional<uint64_t> last_sections;
   bool driven = false, were_open = false;
   std::size_t frames = 0;
   for (const auto& e : spray::can::CandumpReader::read_all(log)) {

@@ -87,7 +87,7 @@ struct Sample {
   int64_t t_ms = 0;
   double motor_v = 0;
   bool motor_enabled = false;
-  uint32_t sections = 0;
+  uint64_t sections = 0;
 };
 
 // One 1 kHz telemetry row (what the supervisor saw: filtered pressure and speed, rates).
@@ -668,6 +668,29 @@ Row section_mismatch_close() {
   return row;
 }
 
+// A 64-section boom (64 x 1 nozzle, pump and map scaled with it): the commands carry all 64
+// bits to the node, and section 64 alone reporting closed is a mismatch, raised on time.
+void sixty_four_sections_mismatch_on_the_last() {
+  std::string per = "nozzles.per_section=[";
+  for (int i = 0; i < 64; ++i) per += i ? ",1" : "1";
+  per += "]";
+  const double flow = 40.0 * 64 / 12;  // rigs.md's 40 L/min per 12 nozzles
+  const std::vector<std::string> sets = {
+      per, "supervisor.section_monitor_mask=-1", fmt::format("sim.rig_a.pump_flow_lpm={}", flow),
+      "sim.rig_a.nominal_nozzles=64", fmt::format("controller.smc2.pump_flow_lpm={}", flow),
+      "controller.smc2.nominal_nozzles=64"};
+  constexpr int64_t kAllButLast = 0x7FFF'FFFF'FFFF'FFFF;
+  const auto inj = inject([](SimWorld& w, bool a) { w.nodes().faults().section_stuck_mask = a ? kAllButLast : -1; });
+  const Run r = run("sections-64", {}, inj, sets);
+  constexpr uint64_t kAll64 = ~uint64_t{0};
+  EXPECT_EQ(r.at(inj.on_ms - 1).sections, kAll64) << "all 64 sections commanded open";
+  Row row{"section 64 of 64 reports closed", kInjectMs / 1e3};
+  expect_detected(r, FaultId::SectionMismatch, inj.on_ms, ms(sup().section_mismatch_ns), row);
+  EXPECT_EQ(r.count(SupervisorEvent::Kind::FaultRaised, FaultId::SectionMismatch, 0, inj.on_ms), 0);
+  EXPECT_EQ(r.state_at(inj.off_ms + 1000), SupervisorState::Spraying) << r.events_text();
+  EXPECT_TRUE(r.all(inj.on_ms, inj.off_ms + 1000, [](const Sample& x) { return x.sections == kAll64; }));
+}
+
 // The valve jams at 5.0 s (the node takes and reports the commands, the valve does not move) with
 // the law resting at 3 bar; from 5.3 s the speed rises to 2.8 m/s, so the law must drive it toward
 // 5.9 bar. Raised once the law has driven it: within response delay + window + deadline of the
@@ -887,6 +910,7 @@ TEST(SupervisorFaults, SpeedBelowMinimum) { speed_below_minimum(); }
 TEST(SupervisorFaults, ValveHeartbeatLost) { valve_heartbeat(); }
 TEST(SupervisorFaults, SectionMismatchAlarm) { section_mismatch_alarm(); }
 TEST(SupervisorFaults, SectionMismatchClosesAndLatches) { section_mismatch_close(); }
+TEST(SupervisorFaults, SixtyFourSectionsMismatchOnTheLast) { sixty_four_sections_mismatch_on_the_last(); }
 TEST(SupervisorFaults, CanBusOff) { bus_off(false); }
 TEST(SupervisorFaults, CanLinkDown) { bus_off(true); }
 TEST(SupervisorFaults, CanErrorPassive) { error_passive(); }

@@ -13,8 +13,12 @@
 #   RT work       loop.cycle_work_us p50 / p99 of a real-time run (S s, default 5, SCHED_FIFO):
 #                 wake-up to work done of the loop thread;
 #   RT CPU %      loop.cpu_pct of that run (process CPU time / wall time, all threads).
-# Sections: 1 x 12, 4 x 3 and 16 x 1 nozzles (16 sections need at least 16 nozzles). 64 is
-# tried and its refusal is reported: the section codec carries at most 16 (see the table note).
+# Sections: 1 x 12, 4 x 3, 16 x 1 and 64 x 1 nozzles (a section has at least one nozzle). The
+# simulated boom grows with its nozzles: pump flow 40 L/min per 12 nozzles and n0 = the nozzle
+# count, in the rig and in smc2's section-aware map, so every point runs the same pressures (a
+# 40 L/min pump cannot hold 2 bar on 64 ISO 03 nozzles). Section masks are 64-bit end to end
+# (the DBC's 8-byte SectionCommand/SectionFeedback); a count the configuration refuses is
+# reported as such.
 # Prints the table, writes DIR/scaling.json (DIR default out/).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -26,7 +30,7 @@ while [ $# -gt 0 ]; do
     --real-s) real_s=$2; shift 2 ;;
     --repeats) repeats=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
-    -h|--help) sed -n 2,21p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,23p "$0"; exit 0 ;;
     *) echo "scaling.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -51,8 +55,12 @@ for n in $sections_list; do
   ps=$(per_section "$n")
   for hz in $rates; do
     tag=s${n}-t${hz}
+    nozzles=$(/usr/bin/python3 -c "import json,sys; print(sum(json.loads(sys.argv[1])))" "$ps")
+    flow=$(/usr/bin/python3 -c "print(40.0 * $nozzles / 12)")
     sets=(--set "nozzles.per_section=$ps" --set "loop.telemetry_rate_hz=$hz" --set dds.enabled=true
-          --set controller.active=smc2)
+          --set controller.active=smc2
+          --set "sim.rig_a.pump_flow_lpm=$flow" --set "sim.rig_a.nominal_nozzles=$nozzles"
+          --set "controller.smc2.pump_flow_lpm=$flow" --set "controller.smc2.nominal_nozzles=$nozzles")
     if ! "$daemon" --config "$config" "${sets[@]}" --check-config >"$work/$tag.check" 2>&1; then
       msg=$(grep -m1 -i 'error' "$work/$tag.check" || head -1 "$work/$tag.check")
       echo "  $n sections, $hz Hz: refused: $msg" >&2
@@ -95,6 +103,7 @@ res = {"date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
        "machine": f"{socket.gethostname()} {platform.release()}, {os.cpu_count()} CPUs",
        "load_avg": open("/proc/loadavg").read().split()[:3],
        "command": "tools/bench/scaling.sh", "scenario": "step-rig-a, smc2, DDS on (loopback, no reader)",
+       "boom": "pump flow 40 L/min per 12 nozzles, n0 = nozzles (rig and smc2 map)",
        "real_time_s": float(real_s), "repeats": int(repeats), "rows": rows}
 json.dump(res, open(sys.argv[2], "w"), indent=2)
 print("\n| sections (nozzles) | telemetry Hz | sim ns/cycle (best of %s) | RT work p50 / p99 us | RT CPU %% | RT overruns | telemetry dropped (sim / RT) |" % repeats)

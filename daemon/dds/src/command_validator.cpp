@@ -101,7 +101,7 @@ CommandResult CommandValidator::validate(const OperatorCommand& c) const noexcep
       break;
     }
     case Kind::Sections: {
-      const uint64_t allowed = (uint64_t{1} << l.section_count) - 1;
+      const uint64_t allowed = l.section_count >= 64 ? ~uint64_t{0} : (uint64_t{1} << l.section_count) - 1;
       if (c.sections_mask & ~allowed)
         return result(c, false, "sections mask 0x{:x} has bits beyond {} sections",
                       c.sections_mask, l.section_count);

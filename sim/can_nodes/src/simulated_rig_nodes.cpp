@@ -79,7 +79,7 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
       }
       if (section_cmd_msg_.matches(f)) {
         const can::Decoded d = can::decode(section_cmd_sig_, f);
-        if (d.status == can::CodecStatus::Ok) section_cmd_ = static_cast<uint32_t>(d.bits);
+        if (d.status == can::CodecStatus::Ok) section_cmd_ = d.bits;
       }
     }
     if (n < rx.size()) break;
@@ -142,10 +142,10 @@ void SimulatedRigNodes::step(int64_t now_ns, double dt_s, double wheel_speed_mps
   }
   if (due(now_ns, next_section_fb_ns_, cfg_.section_feedback_period_ms)) {
     f = section_fb_msg_.make_frame();
-    const uint32_t fb = faults_.section_stuck_mask >= 0
-                            ? static_cast<uint32_t>(faults_.section_stuck_mask)
+    const SectionMask fb = faults_.section_stuck_mask >= 0
+                               ? static_cast<SectionMask>(faults_.section_stuck_mask)
                             : plant_.section_feedback();  // end positions (section_valves.hpp)
-    can::encode_bits(section_fb_sig_, fb & 0xFFFFu, f);
+    can::encode_bits(section_fb_sig_, fb, f);  // masked to the signal's length
     send(f);
   }
 }

@@ -122,7 +122,7 @@ void RigFaultSchedule::apply(double t_s, sim::SimulatedRigFaults& nf, FaultBus& 
       case RigFaultKind::ValveHeartbeatLost: nf.valve_heartbeat_silent = on; break;
       case RigFaultKind::ValveStuck: nf.valve_stuck = on; break;
       case RigFaultKind::SectionMismatch:
-        nf.section_stuck_mask = on ? static_cast<int>(kSectionMismatchMask) : -1;
+        nf.section_stuck_mask = on ? static_cast<int64_t>(kSectionMismatchMask) : -1;
         break;
       case RigFaultKind::Count: break;
     }

@@ -18,6 +18,27 @@ constexpr const char* kKeys =
 
 [[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
 
+// 64 sections do not fit a JavaScript number (53 bits), so the page sends a hex string.
+daemon::SectionMask section_mask(const nlohmann::json& v) {
+  constexpr const char* kMsg = "sections_mask: must be an integer in [0, 18446744073709551615] or a \"0x\" hex string";
+  if (v.is_number_unsigned()) return v.get<uint64_t>();
+  if (v.is_number_integer() && v.get<int64_t>() >= 0) return static_cast<uint64_t>(v.get<int64_t>());
+  if (!v.is_string()) fail(kMsg);
+  const std::string& s = v.get_ref<const std::string&>();
+  if (s.size() < 3 || s.size() > 18 || s[0] != '0' || (s[1] != 'x' && s[1] != 'X')) fail(kMsg);
+  uint64_t m = 0;
+  for (std::size_t i = 2; i < s.size(); ++i) {
+    const char ch = s[i];
+    const int d = ch >= '0' && ch <= '9' ? ch - '0'
+                  : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10
+                  : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10
+                                           : -1;
+    if (d < 0) fail(kMsg);
+    m = (m << 4) | static_cast<uint64_t>(d);
+  }
+  return m;
+}
+
 double number(const nlohmann::json& v, const char* key) {
   if (!v.is_number()) fail(fmt::format("{}: must be a number", key));
   const double x = v.get<double>();
@@ -56,10 +77,7 @@ daemon::OperatorCommand parse_command_request(std::string_view body) {
     c.value = flag(v, "auto_rate");
   } else if (key == "sections_mask") {
     c.kind = Kind::Sections;
-    if (!v.is_number_integer() || v.get<int64_t>() < 0 ||
-        v.get<int64_t>() > int64_t{std::numeric_limits<uint32_t>::max()})
-      fail("sections_mask: must be an integer in [0, 4294967295]");
-    c.sections_mask = static_cast<uint32_t>(v.get<int64_t>());
+    c.sections_mask = section_mask(v);
   } else if (key == "controller") {
     c.kind = Kind::SelectController;
     if (!v.is_string()) fail("controller: must be a string");

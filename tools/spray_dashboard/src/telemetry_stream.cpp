@@ -83,7 +83,7 @@ std::string telemetry_frame_json(const spray_rig_Telemetry& t, const DoseTracker
   else
     out += "\"dose_err_pct\":null,";
   fmt::format_to(std::back_inserter(out),
-                 "\"sections\":{},\"sections_fb\":{},\"faults\":{},\"state\":{},\"sp_status\":{},",
+                 "\"sections\":\"{:#x}\",\"sections_fb\":\"{:#x}\",\"faults\":{},\"state\":{},\"sp_status\":{},",
                  t.sections_cmd_mask, t.sections_fb_mask, t.active_faults, unsigned{t.state},
                  unsigned{t.setpoint_status});
   // Controller names are identifiers from the config (letters, digits, '-', '_'): no escaping

@@ -35,7 +35,12 @@ TEST(CommandRequest, MapsEachFieldToItsCommand) {
 // Out-of-range values pass: the daemon's validator decides, and its reason is what is shown.
 TEST(CommandRequest, LeavesRangesToTheDaemon) {
   EXPECT_EQ(parse_command_request(R"({"target_rate_lpha": 90000})").value, 90000.0);
-  EXPECT_EQ(parse_command_request(R"({"sections_mask": 4294967295})").sections_mask, 0xFFFFFFFFu);
+  EXPECT_EQ(parse_command_request(R"({"sections_mask": 4294967296})").sections_mask, 0x1'0000'0000u);
+  EXPECT_EQ(parse_command_request(R"({"sections_mask": 18446744073709551615})").sections_mask, ~uint64_t{0});
+  // The page sends hex strings: 64 sections do not fit a JavaScript number.
+  EXPECT_EQ(parse_command_request(R"({"sections_mask": "0x8000000000000001"})").sections_mask,
+            0x8000'0000'0000'0001u);
+  EXPECT_EQ(parse_command_request(R"({"sections_mask": "0XaB"})").sections_mask, 0xABu);
 }
 
 std::string error_of(const std::string& body) {
@@ -55,9 +60,13 @@ TEST(CommandRequest, RefusesBadShapesWithAMessageNamingTheField) {
   EXPECT_NE(error_of(R"({"valve_v": 12})").find("unknown field 'valve_v'"), std::string::npos);
   EXPECT_EQ(error_of(R"({"target_rate_lpha": "250"})"), "target_rate_lpha: must be a number");
   EXPECT_EQ(error_of(R"({"spray_on": 1})"), "spray_on: must be true or false");
-  EXPECT_EQ(error_of(R"({"sections_mask": -1})"), "sections_mask: must be an integer in [0, 4294967295]");
-  EXPECT_EQ(error_of(R"({"sections_mask": 1.5})"), "sections_mask: must be an integer in [0, 4294967295]");
-  EXPECT_EQ(error_of(R"({"sections_mask": 4294967296})"), "sections_mask: must be an integer in [0, 4294967295]");
+  const std::string mask_error =
+      R"(sections_mask: must be an integer in [0, 18446744073709551615] or a "0x" hex string)";
+  for (const char* bad : {R"({"sections_mask": -1})", R"({"sections_mask": 1.5})",
+                          R"({"sections_mask": 18446744073709551616})", R"({"sections_mask": "7"})",
+                          R"({"sections_mask": "0x"})", R"({"sections_mask": "0x1g"})",
+                          R"({"sections_mask": "0x10000000000000000"})", R"({"sections_mask": true})"})
+    EXPECT_EQ(error_of(bad), mask_error) << bad;
   EXPECT_EQ(error_of(R"({"controller": ""})"), "controller: name must be 1-23 characters");
   EXPECT_EQ(error_of(R"({"controller": "abcdefghijklmnopqrstuvwxyz"})"), "controller: name must be 1-23 characters");
 }

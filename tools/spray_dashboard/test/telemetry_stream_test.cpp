@@ -93,7 +93,7 @@ TEST(TelemetryFrameJson, IsJsonWithTheDrawnFieldsAndNullForNonFinite) {
   EXPECT_EQ(j["rate"], 199.5);
   EXPECT_EQ(j["rate_target"], 200.0);
   EXPECT_EQ(j["u"], -1.5);
-  EXPECT_EQ(j["sections"], 0xB);
+  EXPECT_EQ(j["sections"], "0xb");  // hex string: 64 bits do not fit a JavaScript number
   EXPECT_EQ(j["faults"], 0x10);
   EXPECT_EQ(j["state"], 1);
   EXPECT_EQ(j["sp_status"], 2);

@@ -124,17 +124,20 @@
       b.textContent = 'S' + (i + 1);
       b.addEventListener('click', () => {
         if (!lastFrame) return;
-        send({ sections_mask: (lastFrame.sections ^ (1 << i)) >>> 0 }, 'section ' + (i + 1));
+        // Masks are hex strings: 64 sections do not fit a JavaScript number.
+        send({ sections_mask: '0x' + (BigInt(lastFrame.sections) ^ (1n << BigInt(i))).toString(16) }, 'section ' + (i + 1));
       });
       box.appendChild(b);
       sectionButtons.push(b);
     }
     box.style.gridTemplateColumns = 'repeat(' + Math.min(n, 6) + ', 1fr)';
   }
-  function renderSections(cmd, fb) {
+  function renderSections(cmdHex, fbHex) {
+    const cmd = BigInt(cmdHex), fb = BigInt(fbHex);
     sectionButtons.forEach((b, i) => {
-      const on = ((cmd >>> i) & 1) === 1;
-      b.className = (on ? 'on' : 'off') + ((((fb >>> i) & 1) === 1) !== on ? ' mismatch' : '');
+      const bit = BigInt(i);
+      const on = ((cmd >> bit) & 1n) === 1n;
+      b.className = (on ? 'on' : 'off') + ((((fb >> bit) & 1n) === 1n) !== on ? ' mismatch' : '');
       b.setAttribute('aria-pressed', on ? 'true' : 'false');
       b.dataset.on = on ? '1' : '0';
     });

@@ -24,7 +24,7 @@ double parse_on_off(std::string_view kind, std::string_view v) {
   throw std::invalid_argument(fmt::format("--send {}: '{}' must be on or off", kind, v));
 }
 
-uint32_t parse_mask(std::string_view kind, std::string_view v) {
+uint64_t parse_mask(std::string_view kind, std::string_view v) {
   int base = 10;
   std::string_view digits = v;
   if (v.starts_with("0x") || v.starts_with("0X")) {
@@ -34,7 +34,7 @@ uint32_t parse_mask(std::string_view kind, std::string_view v) {
     base = 2;
     digits.remove_prefix(2);
   }
-  uint32_t mask = 0;
+  uint64_t mask = 0;
   const auto [p, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), mask, base);
   if (digits.empty() || ec != std::errc{} || p != digits.data() + digits.size())
     throw std::invalid_argument(

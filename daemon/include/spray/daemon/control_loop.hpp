@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "spray/daemon/section_mask.hpp"
 #include "spray/control/actuator.hpp"
 #include "spray/control/actuator_shaping.hpp"
 #include "spray/control/pressure_filters.hpp"
@@ -65,7 +66,7 @@ struct OperatorState {
   bool manual = false;               // manual pressure set point instead of rate control
   double target_rate_lpha = 200.0;
   double manual_pressure_bar = 0.0;
-  uint32_t sections_mask = 0xFFFFFFFFu;  // sections the operator wants open
+  SectionMask sections_mask = ~SectionMask{0};  // sections the operator wants open
 };
 
 // What the last cycle did (for the simulator runner's metrics and for tests).
@@ -79,7 +80,7 @@ struct CycleResult {
   bool controlling = false;          // the law ran this cycle
   bool compensating = false;         // a section-change move owned the valve this cycle
   bool clamp_resting = false;        // set point clamped and the valve resting at it
-  uint32_t sections_cmd_mask = 0;
+  SectionMask sections_cmd_mask = 0;
   control::SetpointStatus setpoint_status = control::SetpointStatus::NoSpeed;
   control::ControlDiagnostics diag{};
   control::ValveResponseStatus valve_response{};  // NotJudged when the rig has no monitor
@@ -141,10 +142,10 @@ class ControlLoop {
   void push_telemetry() noexcept;
   void trace_gains(const control::ControlDiagnostics& d) noexcept;
   void fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept;
-  uint32_t valid_sections_mask() const noexcept;
+  SectionMask valid_sections_mask() const noexcept;
   // Sets the section mask to command: the operator's, or the one before it while a
   // section-change move holds it back. Starts or re-plans the compensation on a new request.
-  void schedule_sections(uint32_t wanted, bool law_may_run, double p_set, int64_t now) noexcept;
+  void schedule_sections(SectionMask wanted, bool law_may_run, double p_set, int64_t now) noexcept;
   bool clamp_rest(const control::SetpointResult& sp, double p_set, double p_filt) noexcept;
   bool compensating() const noexcept { return compensator_ && compensator_->active(); }
 
@@ -169,8 +170,8 @@ class ControlLoop {
   int64_t speed_stamp_ns_ = -1;  // timestamp of the last speed frame fed to the filter
   double p_set_held_ = 0.0;
   bool was_controlling_ = false;     // the law ran last cycle (else it restarts bumplessly)
-  uint32_t sections_cmd_ = 0;        // what the section valves are commanded
-  uint32_t sections_wanted_ = 0;     // the latest request the compensation works toward
+  SectionMask sections_cmd_ = 0;        // what the section valves are commanded
+  SectionMask sections_wanted_ = 0;     // the latest request the compensation works toward
   bool clamp_resting_ = false;
   double p_true_bar_ = -1.0;
   int64_t telemetry_period_ns_, status_period_ns_;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "spray/daemon/section_mask.hpp"
 #include "spray/can/can_bus.hpp"
 #include "spray/can/dbc.hpp"
 #include "spray/can/devices/ground_speed.hpp"
@@ -40,7 +41,7 @@ struct RigInputs {
   int64_t speed_age_ns = can::kNeverNs;     // of the latest speed frame, valid or not
   bool speed_valid = false;                 // that frame was accepted
   int64_t valve_heartbeat_age_ns = can::kNeverNs;
-  uint32_t sections_fb_mask = 0;
+  SectionMask sections_fb_mask = 0;
   can::BusState bus_state = can::BusState::Active;
   uint64_t frames_this_cycle = 0;
 };
@@ -54,7 +55,7 @@ class RigIo {
 
   const RigInputs& poll(int64_t now_ns) noexcept;
   void send_valve(double volts, bool enable) noexcept;
-  void send_sections(uint32_t mask, int64_t now_ns) noexcept;
+  void send_sections(SectionMask mask, int64_t now_ns) noexcept;
   void send_status(const can::RigStatus& status, int64_t now_ns) noexcept;  // rate-limited
 
   // Sensor-to-command latency (benchmarks.md): from the receive stamp of the pressure frame that
@@ -86,7 +87,7 @@ class RigIo {
   uint64_t unknown_frames_ = 0;
   can::Freshness pressure_frame_, speed_frame_;
   bool pressure_last_ok_ = false, speed_last_ok_ = false;
-  uint32_t last_section_mask_ = 0xFFFFFFFFu;
+  SectionMask last_section_mask_ = ~SectionMask{0};
   int64_t next_section_ns_ = 0, next_status_ns_ = 0;
   const Clock* latency_clock_ = nullptr;
   int64_t latency_rx_ns_ = -1;  // stamp of this cycle's new pressure sample; -1: none pending

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "spray/daemon/section_mask.hpp"
 #include "spray/can/can_bus.hpp"
 #include "spray/daemon/fault_ids.hpp"
 
@@ -50,7 +51,7 @@ struct SupervisorConfig {
   int64_t valve_heartbeat_timeout_ns = 350 * kNsPerMs;
   int64_t valve_heartbeat_clear_ns = 500 * kNsPerMs;
   // Section valves: feedback compared with the command on these bits.
-  uint32_t section_monitor_mask = 0xFFFF'FFFFu;
+  SectionMask section_monitor_mask = ~SectionMask{0};
   int64_t section_mismatch_ns = 500 * kNsPerMs;         // alarm
   int64_t section_mismatch_close_ns = 2000 * kNsPerMs;  // since the mismatch began: close, latch
   int64_t section_mismatch_clear_ns = 500 * kNsPerMs;
@@ -93,8 +94,8 @@ struct SupervisorInputs {
   int64_t speed_age_ns = kAgeNever;
   double speed_mps = 0;
   int64_t valve_heartbeat_age_ns = kAgeNever;
-  uint32_t sections_cmd_mask = 0;  // what was last sent to the section valves
-  uint32_t sections_fb_mask = 0;   // what they report
+  SectionMask sections_cmd_mask = 0;  // what was last sent to the section valves
+  SectionMask sections_fb_mask = 0;   // what they report
   spray::can::BusState bus_state = spray::can::BusState::Active;
   uint32_t overrun_streak = 0;     // consecutive overrun cycles up to this one
   double applied_rate_lpha = 0;
@@ -193,7 +194,7 @@ class Supervisor {
   bool speed_lost_ = false;
   int64_t speed_lost_since_ = 0;
   bool section_escalated_ = false;
-  uint32_t prev_sections_cmd_ = 0;
+  SectionMask prev_sections_cmd_ = 0;
   bool unloading_ = false;
   int64_t unload_since_ = 0;
   std::array<SupervisorEvent, kEventCapacity> events_{};

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "spray/daemon/section_mask.hpp"
+
 namespace spray::daemon {
 
 inline constexpr std::size_t kMaxFaults = 16;
@@ -21,7 +23,7 @@ struct TelemetrySample {
   double target_rate_lpha = 0, applied_rate_lpha = 0;
   double valve_cmd_v = 0;
   double observer_x_deg = 0, observer_xd_deg = 0, measured_x_deg = 0;
-  uint32_t sections_cmd_mask = 0, sections_fb_mask = 0;
+  SectionMask sections_cmd_mask = 0, sections_fb_mask = 0;
   uint32_t active_faults = 0;       // bit i = FaultId i
   uint8_t state = 0;                // SupervisorState
   uint8_t setpoint_status = 0;      // 0 ok, 1 below window, 2 above window, 3 no speed
@@ -35,7 +37,7 @@ struct OperatorCommand {
   Kind kind = Kind::TargetRate;
   uint32_t sequence = 0;            // echoed in the status' last_command_*
   double value = 0;                 // L/ha, bar, or 0/1
-  uint32_t sections_mask = 0;
+  SectionMask sections_mask = 0;
   ShortName controller{};
 };
 

@@ -8,9 +8,9 @@
 
 namespace spray::sim {
 
-// Bit i set = section i open. 32 sections is far beyond any boom here.
-using SectionMask = std::uint32_t;
-inline constexpr int kMaxSections = 32;
+// Bit i set = section i open; 64, as many as the section mask frame carries.
+using SectionMask = std::uint64_t;
+inline constexpr int kMaxSections = 64;
 inline constexpr SectionMask kAllSections = ~SectionMask{0};
 
 struct BoomLayout {

@@ -42,7 +42,7 @@ struct SimulatedRigFaults {
   bool valve_ignores_commands = false;  // motor node dead: no motion, no status
   bool valve_stuck = false;           // the node takes commands and drives (its status says so),
                                       // but the valve does not move: jammed, or a broken coupling
-  int section_stuck_mask = -1;        // >= 0: feedback forced to this mask
+  int64_t section_stuck_mask = -1;    // >= 0: feedback forced to this mask
 };
 
 struct SimulatedRigNodeStats {
@@ -63,7 +63,7 @@ class SimulatedRigNodes {
   SimulatedRigFaults& faults() noexcept { return faults_; }
   double motor_voltage_v() const noexcept { return motor_v_; }
   bool motor_enabled() const noexcept { return motor_enabled_; }
-  uint32_t section_command_mask() const noexcept { return section_cmd_; }
+  SectionMask section_command_mask() const noexcept { return section_cmd_; }
   const SimulatedRigNodeStats& stats() const noexcept { return stats_; }
   const Plant& plant() const noexcept { return plant_; }
 
@@ -86,7 +86,7 @@ class SimulatedRigNodes {
   double motor_v_ = 0.0;
   bool motor_enabled_ = false;
   bool timed_out_ = true;
-  uint32_t section_cmd_ = 0;
+  SectionMask section_cmd_ = 0;
   bool started_ = false;
   int64_t next_pressure_ns_ = 0, next_speed_ns_ = 0, next_heartbeat_ns_ = 0,
           next_valve_status_ns_ = 0, next_section_fb_ns_ = 0;

@@ -9,10 +9,11 @@
 namespace spray::dashboard {
 
 // Exactly one of:
-//   {"target_rate_lpha": 250}        {"spray_on": true}          {"sections_mask": 7}
+//   {"target_rate_lpha": 250}        {"spray_on": true}          {"sections_mask": 7} or "0x7"
 //   {"manual_pressure_bar": 3.0}     {"auto_rate": true}         {"controller": "pi"}
 // Throws std::invalid_argument with a message naming the field, e.g.
-// "sections_mask: must be an integer in [0, 4294967295]". The sequence is left 0.
+// "sections_mask: must be an integer in [0, 18446744073709551615] or a "0x" hex string".
+// The sequence is left 0.
 daemon::OperatorCommand parse_command_request(std::string_view body);
 
 }  // namespace spray::dashboard
