@@ -46,4 +46,13 @@ if(TARGET spray-rigd)
                           --sim --time real --duration 8
                           --set dds.enabled=true --set dds.commands_enabled=true)
   endforeach()
+  # 64 sections (64 x 1 nozzle; pump and n0 grown with the boom, as tools/bench/scaling.sh).
+  string(REPEAT "1," 63 ones)
+  spray_dds_test(dds_spray_rigd_sections64 CHECK sections64
+                 DAEMON $<TARGET_FILE:spray-rigd> --config ${PROJECT_SOURCE_DIR}/config/rig-a.toml
+                        --sim --time real --duration 8
+                        --set dds.enabled=true --set dds.commands_enabled=true
+                        --set "nozzles.per_section=[${ones}1]"
+                        --set sim.rig_a.pump_flow_lpm=213.33 --set sim.rig_a.nominal_nozzles=64
+                        --set controller.smc2.pump_flow_lpm=213.33 --set controller.smc2.nominal_nozzles=64)
 endif()

@@ -9,6 +9,8 @@ rate:   spray-telemetry --stats --duration 4 sees telemetry at the configured ra
 late:   --status-once started 3 s after the daemon gets the current Status (late joiner).
 accept: --send target-rate 250 is accepted (exit 0) and a following Status shows target 250.
 reject: --send target-rate 5000 is rejected (exit 3) with a reason naming the value.
+sections64: (a daemon with 64 sections) --send sections 0x8000000000000001 is accepted and the
+        Telemetry recorded after it carries that 64-bit mask as commanded to the section node.
 """
 import argparse
 import json
@@ -135,7 +137,34 @@ def check_reject(tool, daemon, a):
     return False
 
 
-CHECKS = {"rate": check_rate, "late": check_late, "accept": check_accept, "reject": check_reject}
+def check_sections64(tool, daemon, a):
+    time.sleep(1.5)
+    mask = 0x8000000000000001  # sections 1 and 64: both ends of the 8-byte mask
+    p = run_tool(tool, ["--send", "sections", hex(mask), "--timeout", "5"], 20)
+    if p.returncode != 0 or not p.stdout.startswith("accepted"):
+        fail(f"--send sections {hex(mask)}: exit {p.returncode}, expected 0 and 'accepted'")
+    csv_path = f"/tmp/spray-dds-sections64-{os.getpid()}.csv"
+    try:
+        time.sleep(1.0)  # the section schedule's bounded lead (section_compensation.max_lead_s)
+        p = run_tool(tool, ["--csv", csv_path, "--duration", "1.5", "--quiet"], 20)
+        if p.returncode != 0:
+            fail(f"spray-telemetry --csv exited {p.returncode}")
+        with open(csv_path) as f:
+            rows = [line.rstrip("\n").split(",") for line in f]
+    finally:
+        if os.path.exists(csv_path):
+            os.remove(csv_path)
+    if len(rows) < 3:
+        fail(f"{len(rows) - 1} Telemetry rows recorded in 1.5 s")
+    col = rows[0].index("sections_cmd")
+    seen = {int(r[col]) for r in rows[1:]}
+    if seen != {mask}:
+        fail(f"Telemetry sections_cmd {sorted(hex(x) for x in seen)}, expected only {hex(mask)}")
+    print(f"ok: sections {hex(mask)} accepted; {len(rows) - 1} Telemetry rows carry it", flush=True)
+    return False
+
+
+CHECKS = {"sections64": check_sections64, "rate": check_rate, "late": check_late, "accept": check_accept, "reject": check_reject}
 
 
 def main():

@@ -181,6 +181,8 @@ w("`bash tools/bench/scaling.sh` (step-rig-a, smc2, DDS on with no reader; sim n
 w("")
 if sc:
     w(f"Measured {sc['date']} on {sc['machine']}, load {' '.join(sc['load_avg'])}.")
+    if sc.get("boom"):
+        w(f"The simulated boom grows with its nozzles ({sc['boom']}), so every point runs the same pressures.")
     w("")
     w("| sections (nozzles) | telemetry Hz | sim ns/cycle | RT work p50 / p99 µs | RT CPU % | RT overruns | telemetry dropped (sim / RT) |")
     w("|---|---|---|---|---|---|---|")
@@ -203,11 +205,9 @@ if sc:
         pass
     if unsupported:
         w("")
-        w(f"64 sections: **NOT MET**, refused by the configuration check (`{unsupported[0]['error'].strip()}`). "
-          "The limit is 16: `nozzles.per_section` takes 1 to 16 sections, the shipped DBC's "
-          "SectionCommand/SectionFeedback carry a 16-bit mask (2 bytes) and the section codec "
-          "(`SectionValves`) works on `uint16_t` masks; the loop, supervisor and DDS masks are 32-bit. "
-          "64 sections would need an 8-byte mask message and 64-bit masks through all of them.")
+        counts = sorted({r["sections"] for r in unsupported})
+        w(f"{', '.join(map(str, counts))} sections: **NOT MET**, refused by the configuration check "
+          f"(`{unsupported[0]['error'].strip()}`).")
 else:
     w("(not run)")
 w("")

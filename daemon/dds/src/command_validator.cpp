@@ -52,8 +52,8 @@ CommandValidator::CommandValidator(CommandLimits limits) : limits_(std::move(lim
         l.pressure_hard_limit_bar >= l.nozzle_pressure_max_bar))
     throw std::invalid_argument(
         "limits.pressure_hard_limit_bar: must be finite and >= nozzle_pressure_max_bar");
-  if (l.section_count > 32)
-    throw std::invalid_argument("limits.section_count: must be in [0, 32]");
+  if (l.section_count > 64)
+    throw std::invalid_argument("limits.section_count: must be in [0, 64]");
   if (l.controllers.empty()) throw std::invalid_argument("limits.controllers: must not be empty");
   for (const auto& name : l.controllers)
     if (name.empty() || name.size() >= kNameLen)

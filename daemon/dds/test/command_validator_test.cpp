@@ -107,6 +107,18 @@ TEST(CommandValidator, RejectsSectionBitsBeyondSectionCount) {
   EXPECT_EQ(reason(v.validate(c)), "sections mask 0x1f has bits beyond 4 sections");
 }
 
+TEST(CommandValidator, SixtyFourSectionsTakeEveryBit) {
+  CommandLimits l = limits();
+  l.section_count = 64;
+  const CommandValidator v64(l);
+  OperatorCommand c = cmd(Kind::Sections, 0);
+  c.sections_mask = ~uint64_t{0};
+  EXPECT_TRUE(v64.validate(c).accepted);
+  l.section_count = 63;
+  const CommandValidator v63(l);
+  EXPECT_EQ(reason(v63.validate(c)), "sections mask 0xffffffffffffffff has bits beyond 63 sections");
+}
+
 TEST(CommandValidator, RejectsUnknownKind) {
   const CommandValidator v(limits());
   const auto r = v.validate(cmd(static_cast<Kind>(9), 1));
@@ -146,7 +158,7 @@ TEST(CommandValidator, InconsistentLimitsThrowNamingTheField) {
   l.controllers.clear();
   expect_throw(l, "limits.controllers");
   l = limits();
-  l.section_count = 33;
+  l.section_count = 65;
   expect_throw(l, "limits.section_count");
 }
 
