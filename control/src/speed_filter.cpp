@@ -27,6 +27,9 @@ SpeedFilter::SpeedFilter(const SpeedFilterParams& params) : params_(params) {
   require_non_negative(params.cusum_threshold_sigma, "cusum_threshold_sigma");
   require_non_negative(params.steady_after_s, "steady_after_s");
   if (!std::isnan(params.lead_decel_s)) require_non_negative(params.lead_decel_s, "lead_decel_s");
+  if (!std::isnan(params.ramp_accel_deadband_mps2))
+    require_non_negative(params.ramp_accel_deadband_mps2, "ramp_accel_deadband_mps2");
+  require_non_negative(params.output_slew_mps2, "output_slew_mps2");
   if (!std::isfinite(params.measurement_noise_mps) || !(params.measurement_noise_mps > 0.0))
     throw std::invalid_argument("speed_filter.measurement_noise_mps must be finite and > 0");
 }
@@ -42,11 +45,14 @@ void SpeedFilter::reset(double speed_mps) noexcept {
   p_steady_ = r * r;
   cusum_pos_ = cusum_neg_ = calm_s_ = 0.0;
   last_.ramp = false;
+  held_mps_ = v;
   initialised_ = true;
 }
 
 double SpeedFilter::preview(double filtered, double accel) const noexcept {
-  const double band = params_.accel_deadband_mps2;
+  const double band = last_.ramp && !std::isnan(params_.ramp_accel_deadband_mps2)
+                          ? params_.ramp_accel_deadband_mps2
+                          : params_.accel_deadband_mps2;
   const double a = std::copysign(std::max(0.0, std::fabs(accel) - band), accel);
   const double lead = a < 0.0 && !std::isnan(params_.lead_decel_s) ? params_.lead_decel_s : params_.lead_s;
   return std::max(0.0, filtered + lead * a);
@@ -141,10 +147,19 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
       !last_.using_reference) {
     estimate = two_model(v, dt_s, fresh, estimate);
   }
-  if (params_.play_mps > 0.0 && was_initialised)
-    held_mps_ = std::clamp(held_mps_, estimate - params_.play_mps, estimate + params_.play_mps);
-  else
+  if (!was_initialised) {
     held_mps_ = estimate;
+  } else {
+    const double play = params_.play_mps;
+    const double target =
+        play > 0.0 ? std::clamp(held_mps_, estimate - play, estimate + play) : estimate;
+    if (params_.output_slew_mps2 > 0.0 && std::isfinite(dt_s) && dt_s > 0.0) {
+      const double step = params_.output_slew_mps2 * dt_s;
+      held_mps_ += std::clamp(target - held_mps_, -step, step);
+    } else {
+      held_mps_ = target;
+    }
+  }
   last_.speed_mps = held_mps_;
   return last_;
 }

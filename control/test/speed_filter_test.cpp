@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <vector>
@@ -275,4 +276,77 @@ TEST(SpeedFilterTwoModels, SeesARampAndReturnsToTheSlowFilterAfterIt) {
   EXPECT_NEAR(est[125], speed(12.5), 0.15);  // on the ramp: no slow-filter lag
   EXPECT_FALSE(ramp[199]);    // 7 s after it ended: the slow filter again
   EXPECT_NEAR(est[199], 0.4, 0.06);
+}
+
+// The speed handed to the set point moves no faster than output_slew_mps2: the frame corrections
+// and the switches between the two models, steps within one 1 ms cycle otherwise, become short
+// ramps. The estimate is otherwise the same (a 0.9 m/s² ramp is followed as before).
+TEST(SpeedFilterTwoModels, OutputSlewTurnsTheFrameStepsIntoRamps) {
+  const auto speed = [](double t) { return t < 10.0 ? 2.8 : std::max(0.4, 2.8 - 0.9 * (t - 10.0)); };
+  const auto run = [&speed](const SpeedFilterParams& p, double* max_step) {
+    SpeedFilter f(p);
+    unsigned seed = 4242u;
+    auto uniform = [&seed] {
+      seed = seed * 1664525u + 1013904223u;
+      return (static_cast<double>(seed >> 8) / 16777216.0) * 2.0 - 1.0;
+    };
+    double a = 0.1 * uniform(), b = 0.1 * uniform(), prev = std::nan("");
+    *max_step = 0.0;
+    std::vector<double> out;
+    for (int i = 0; i < 200; ++i) {
+      if (i % 2 == 0 && i > 0) { a = b; b = 0.1 * uniform(); }
+      const double v = speed(0.1 * i) + ((i % 2 == 0) ? a : 0.5 * (a + b));
+      for (int k = 0; k < 100; ++k) {
+        const double e = f.update(v, 1e-3, std::nan(""), k == 0).speed_mps;
+        if (std::isfinite(prev)) *max_step = std::max(*max_step, std::fabs(e - prev));
+        prev = e;
+      }
+      out.push_back(prev);
+    }
+    return out;
+  };
+  SpeedFilterParams p = two_models();
+  p.play_mps = 0.06;
+  double step_plain = 0.0, step_slew = 0.0;
+  const auto plain = run(p, &step_plain);
+  p.output_slew_mps2 = 8.0;
+  const auto slewed = run(p, &step_slew);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < plain.size(); ++i) worst = std::max(worst, std::fabs(plain[i] - slewed[i]));
+  std::printf("largest 1-ms step of the output: %.4f m/s without, %.4f m/s with an 8 m/s² slew; "
+              "largest difference at the frames %.4f m/s\n", step_plain, step_slew, worst);
+  EXPECT_GT(step_plain, 0.02);  // the steps are there without it
+  EXPECT_LE(step_slew, 8.0e-3 + 1e-12);
+  EXPECT_LT(worst, 0.05);
+  SpeedFilterParams bad = two_models();
+  bad.output_slew_mps2 = -1.0;
+  EXPECT_THROW(SpeedFilter{bad}, std::invalid_argument);
+}
+
+// While a ramp is under way the preview may use its own dead zone on â: with none, the whole
+// lead·â (the soft dead zone of the held speed would take band·lead off it).
+TEST(SpeedFilterTwoModels, RampDeadZoneOnlyOnARamp) {
+  const auto speed = [](double t) { return t < 10.0 ? 2.0 : std::max(1.2, 2.0 - 0.4 * (t - 10.0)); };
+  SpeedFilterParams p = two_models();
+  p.lead_s = 0.1;
+  p.lead_decel_s = 0.3;
+  SpeedFilter soft(p);
+  p.ramp_accel_deadband_mps2 = 0.0;
+  SpeedFilter full(p);
+  std::vector<bool> ramp;
+  const auto est_soft = run_frames(soft, speed, 200);
+  const auto est_full = run_frames(full, speed, 200, &ramp);
+  // Before the ramp (the slow filter, no preview) both are the same.
+  for (std::size_t i = 0; i < 100; ++i) {
+    if (!ramp[i]) {
+      EXPECT_DOUBLE_EQ(est_soft[i], est_full[i]) << "frame " << i;
+    }
+  }
+  // Mid-ramp (t = 11.5 s): the full preview is further ahead, by about band·lead = 0.06 m/s.
+  ASSERT_TRUE(ramp[115]);
+  EXPECT_LT(est_full[115], est_soft[115] - 0.03);
+  EXPECT_GT(est_full[115], est_soft[115] - 0.1);
+  SpeedFilterParams bad = two_models();
+  bad.ramp_accel_deadband_mps2 = -0.1;
+  EXPECT_THROW(SpeedFilter{bad}, std::invalid_argument);
 }

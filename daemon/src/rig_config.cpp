@@ -284,6 +284,9 @@ void read_process(const ConfigView& root, RigConfig& c) {
       sp.get_or<double>("speed_ramp_cusum_threshold_sigma", sf.cusum_threshold_sigma, {0, 100});
   sf.steady_after_s = sp.get_or<double>("speed_steady_after_s", sf.steady_after_s, {0, 10});
   sf.play_mps = sp.get_or<double>("speed_play_mps", 0.0, {0, 1});
+  sf.ramp_accel_deadband_mps2 =
+      sp.get_or<double>("speed_ramp_accel_deadband_mps2", sf.accel_deadband_mps2, {0, 10});
+  sf.output_slew_mps2 = sp.get_or<double>("speed_output_slew_mps2", 0.0, {0, 1000});
 
   // operator defaults and limits
   const ConfigView op = root.table("operator");

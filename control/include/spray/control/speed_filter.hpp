@@ -51,6 +51,17 @@ struct SpeedFilterParams {
   double cusum_drift_sigma = 0.5;
   double cusum_threshold_sigma = 4.0;
   double steady_after_s = 0.5;
+  // Two-model mode: the dead zone on â for the preview while a ramp is under way; NaN =
+  // accel_deadband_mps2. The CUSUM has already told the ramp from the slip there, and the soft
+  // dead zone shortens the lead to lead·(|â| − band)/|â|: half of it on a 0.4 m/s² ramp.
+  double ramp_accel_deadband_mps2 = std::numeric_limits<double>::quiet_NaN();
+  // Rate limit on the speed handed to the set point, m/s² (0 = none). Each 100 ms frame's
+  // correction and each switch between the two models otherwise step it, by up to a few
+  // hundredths of a m/s, within one 1 ms cycle: a step of the set point, which the pressure law
+  // takes for an operator's step (sliding mode: x̂_d jumps by > 0.1°, its tracking term restarts
+  // from 0) in the middle of a ramp. Far above the vehicle's 0.4–0.9 m/s²: the steps become
+  // ramps of a few ms and the estimate is otherwise unchanged.
+  double output_slew_mps2 = 0.0;
 };
 
 struct SpeedEstimate {
