@@ -100,6 +100,10 @@ wall=$(( $(date +%s) - t0 ))
 wall=${wall:-0}
 grep -a '^SOAK-START\|^SOAK-EXIT\|exit\|VM total' "$out/soak-console.log" | grep -v '^SOAK-ID' | tail -5 || true
 
+# The tree the soaked binaries come from ("+": it had uncommitted changes), as tools/fuzz.sh.
+SOAK_COMMIT=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "?")
+[ "$SOAK_COMMIT" = "?" ] || git -C "$root" diff --quiet HEAD -- || SOAK_COMMIT="$SOAK_COMMIT+"
+export SOAK_COMMIT
 /usr/bin/python3 - "$out/soak-console.log" "$root/config/rig-a.dbc" "$out/soak.json" "$rc" "$where" \
   "$rate" "$dur" "$wall" "$minutes" <<'PY'
 import json, re, socket, sys, datetime, platform, os
@@ -145,7 +149,8 @@ def is_rx(v, ext):
 res = {"date": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
        "machine": f"{socket.gethostname()} {platform.release()}, {os.cpu_count()} CPUs",
        "where": "qemu VM (tools/vcan_vm, TCG, 2 vCPUs)" if where == "vm" else "host vcan0",
-       "command": f"bash tools/soak.sh --minutes {minutes}", "loop_rate_hz": rate,
+       "command": f"bash tools/soak.sh --minutes {minutes}", "commit": os.environ.get("SOAK_COMMIT", "?"),
+       "loop_rate_hz": rate,
        "scenario": f"field-pass x {int(dur // 40)}", "duration_s": dur, "wall_s": wall, "checks": {}}
 d = between("SOAK-DAEMON-JSON-BEGIN", "SOAK-DAEMON-JSON-END")
 s = between("SOAK-SIM-JSON-BEGIN", "SOAK-SIM-JSON-END")

@@ -255,7 +255,7 @@ w("### Soak")
 w("")
 if so:
     w(f"`{so['command']}` — {so['scenario']} ({so['duration_s']:.0f} s) at {so['loop_rate_hz']} Hz, "
-      f"{so['where']}; {so['date']} on {so['machine']}, wall {so['wall_s']} s.")
+      f"{so['where']}; {so['date']} on {so['machine']}, commit `{so.get('commit', '?')}`, wall {so['wall_s']} s.")
     w("")
     w("| check | result | figures |")
     w("|---|---|---|")
