@@ -23,18 +23,9 @@ void ScenarioOperator::drive(double t_s, ControlLoop& loop) noexcept {
   if (!manual && std::isfinite(s.target_rate_l_per_ha) &&
       (first_ || was_manual || s.target_rate_l_per_ha != prev_.target_rate_l_per_ha))
     send(K::TargetRate, s.target_rate_l_per_ha);
-  if (first_ || s.sections != prev_.sections) {
-    OperatorCommand c{};
-    c.kind = K::Sections;
-    c.sequence = ++seq_;
-    c.sections_mask = s.sections;
-    // The scenario's "all sections" is every bit; narrow it to the boom's sections, since
-    // apply() rejects masks that name sections the boom does not have.
-    for (int count = kMaxSections; count > 0; --count) {
-      c.sections_mask = s.sections & all_sections_mask(count);
-      if (loop.apply(c).accepted) break;
-    }
-  }
+  // The scenario's "all sections" is every bit; narrow it to the boom's sections, since
+  // apply() rejects masks that name sections the boom does not have.
+  if (first_ || s.sections != prev_.sections) send(K::Sections, 0.0, s.sections & loop.valid_sections_mask());
   if (first_ || s.spray_on != prev_.spray_on) send(K::SprayOnOff, s.spray_on ? 1.0 : 0.0);
   prev_ = s;
   first_ = false;

@@ -52,7 +52,7 @@ CommandValidator::CommandValidator(CommandLimits limits) : limits_(std::move(lim
         l.pressure_hard_limit_bar >= l.nozzle_pressure_max_bar))
     throw std::invalid_argument(
         "limits.pressure_hard_limit_bar: must be finite and >= nozzle_pressure_max_bar");
-  if (l.section_count > 64)
+  if (l.section_count > static_cast<unsigned>(kMaxSections))
     throw std::invalid_argument("limits.section_count: must be in [0, 64]");
   if (l.controllers.empty()) throw std::invalid_argument("limits.controllers: must not be empty");
   for (const auto& name : l.controllers)
@@ -101,7 +101,7 @@ CommandResult CommandValidator::validate(const OperatorCommand& c) const noexcep
       break;
     }
     case Kind::Sections: {
-      const uint64_t allowed = l.section_count >= 64 ? ~uint64_t{0} : (uint64_t{1} << l.section_count) - 1;
+      const SectionMask allowed = all_sections_mask(static_cast<int>(l.section_count));
       if (c.sections_mask & ~allowed)
         return result(c, false, "sections mask 0x{:x} has bits beyond {} sections",
                       c.sections_mask, l.section_count);

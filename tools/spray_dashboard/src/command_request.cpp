@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -27,15 +28,9 @@ daemon::SectionMask section_mask(const nlohmann::json& v) {
   const std::string& s = v.get_ref<const std::string&>();
   if (s.size() < 3 || s.size() > 18 || s[0] != '0' || (s[1] != 'x' && s[1] != 'X')) fail(kMsg);
   uint64_t m = 0;
-  for (std::size_t i = 2; i < s.size(); ++i) {
-    const char ch = s[i];
-    const int d = ch >= '0' && ch <= '9' ? ch - '0'
-                  : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10
-                  : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10
-                                           : -1;
-    if (d < 0) fail(kMsg);
-    m = (m << 4) | static_cast<uint64_t>(d);
-  }
+  const char* end = s.data() + s.size();
+  const auto [p, ec] = std::from_chars(s.data() + 2, end, m, 16);
+  if (ec != std::errc{} || p != end) fail(kMsg);
   return m;
 }
 

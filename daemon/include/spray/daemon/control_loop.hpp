@@ -128,6 +128,8 @@ class ControlLoop {
   // Safe stop: motor off, sections closed (SIGTERM, end of run).
   void command_safe_stop(int64_t now_ns) noexcept;
 
+  // The boom's sections (nozzles_per_section): a Sections command naming any other is refused.
+  SectionMask valid_sections_mask() const noexcept;
   const CycleResult& last() const noexcept { return last_; }
   const OperatorState& operator_state() const noexcept { return op_; }
   const Supervisor& supervisor() const noexcept { return supervisor_; }
@@ -142,7 +144,6 @@ class ControlLoop {
   void push_telemetry() noexcept;
   void trace_gains(const control::ControlDiagnostics& d) noexcept;
   void fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept;
-  SectionMask valid_sections_mask() const noexcept;
   // Sets the section mask to command: the operator's, or the one before it while a
   // section-change move holds it back. Starts or re-plans the compensation on a new request.
   void schedule_sections(SectionMask wanted, bool law_may_run, double p_set, int64_t now) noexcept;
