@@ -21,8 +21,8 @@ function(spray_dds_test name)
            COMMAND /usr/bin/python3 ${script} --check ${D_CHECK}
                    --telemetry $<TARGET_FILE:spray-telemetry> -- ${D_DAEMON}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  # The rate check measures inter-arrival gaps: it also takes the "rt" lock, so no other
-  # timing-sensitive or CPU-heavy test (real-time runs, the qemu VM) runs beside it.
+  # The rate check counts arrivals against the configured rate: it also takes the "rt" lock, so
+  # no other timing-sensitive or CPU-heavy test (real-time runs, the qemu VM) runs beside it.
   set(locks dds)
   if(D_CHECK STREQUAL "rate")
     list(APPEND locks rt)
@@ -32,8 +32,7 @@ function(spray_dds_test name)
 endfunction()
 
 # The fake daemon (a test double of the bridge) is not checked for the rate: that requirement is
-# the real daemon's (dds_spray_rigd_rate below); the fake's publisher runs unscheduled and its
-# occasional 40 ms transport spikes only measure this machine.
+# the real daemon's (dds_spray_rigd_rate below); the fake's publisher runs unscheduled.
 foreach(check late accept reject)
   spray_dds_test(dds_fake_daemon_${check} CHECK ${check}
                  DAEMON $<TARGET_FILE:dds_fake_daemon> --duration 8 --commands)

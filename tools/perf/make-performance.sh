@@ -3,7 +3,8 @@
 # rerun this. It runs the quick measurements itself (about 2-3 minutes on 2 cores) and includes
 # the long runs from their JSON files when present, each with the command that regenerates it:
 #   quick, run here:   spray-rigd --sim --time real (6 s, DDS on): wake-up latency, overruns, CPU,
-#                      max RSS, VmLck, loop.sensor_to_command_us; a simulated field pass (time
+#                      max RSS, VmLck, loop.sensor_to_command_us, and spray-telemetry --stats
+#                      beside it (telemetry rate and gaps); a simulated field pass (time
 #                      factor); tools/bench/rt_report.sh (cyclictest ratio);
 #                      build/tools/bench/spray-bench-control-step; tools/bench/scaling.sh;
 #                      tools/reports/sections.py (section changes, simulated time)
@@ -51,6 +52,17 @@ echo "make-performance: real-time run (6 s, DDS on)"
 "$d" --config "$cfg" --sim --time real --duration 6 --set dds.enabled=true \
   --report "$p/realtime.json" --quiet > "$p/realtime.out" 2>&1 &
 pid=$!
+# Telemetry over DDS as a subscriber sees it: spray-telemetry, a separate process (at SCHED_FIFO
+# 10 as in the dds tests: a normal process on a loaded 2-core host measures the scheduler), 4 s
+# from 1 s after the start.
+telemetry=$build/tools/spray_telemetry/spray-telemetry
+rm -f "$p/telemetry-stats.txt"
+if [ -x "$telemetry" ]; then
+  chrt_prefix=()
+  if [ "$(id -u)" -eq 0 ] && command -v chrt > /dev/null; then chrt_prefix=(chrt -f 10); fi
+  (sleep 1; "${chrt_prefix[@]}" "$telemetry" --stats --duration 4 --quiet > "$p/telemetry-stats.txt" 2>&1) &
+  tpid=$!
+fi
 : > "$p/realtime-proc.txt"
 while kill -0 "$pid" 2>/dev/null; do
   grep -E '^(VmRSS|VmHWM|VmLck|Threads):' "/proc/$pid/status" 2>/dev/null | tr '\n' ' ' >> "$p/realtime-proc.txt" || true
@@ -58,6 +70,7 @@ while kill -0 "$pid" 2>/dev/null; do
   sleep 0.5
 done
 wait "$pid" || { cat "$p/realtime.out"; exit 1; }
+[ -z "${tpid:-}" ] || wait "$tpid" || true
 
 # 2. Simulated time: the field pass, for the simulated-time factor.
 echo "make-performance: simulated field pass"

@@ -112,6 +112,20 @@ if rt:
     w(f"| loop heap allocations | {L['heap_allocations']} | 0: {mark(L['heap_allocations'] == 0)} |")
     w(f"| SCHED_FIFO / priority / memory locked | {rt['rt']['sched_fifo']} / {rt['rt']['priority']} / "
       f"{rt['rt']['memory_locked']} | |")
+    ts = {}
+    try:
+        ts = dict(kv.split("=", 1) for kv in open(os.path.join(P, "telemetry-stats.txt")).read().split()
+                  if "=" in kv)
+    except OSError:
+        pass
+    if "received" in ts:
+        w(f"| Telemetry over DDS, received by `spray-telemetry --stats --duration 4` (separate process): "
+          f"samples / mean Hz | {ts['received']} / {ts['mean_rate_hz']} | configured 100 Hz |")
+        w(f"| Telemetry largest inter-arrival gap / the publisher's own largest gap / largest "
+          f"transport latency, ms | {ts['max_gap_ms']} / {ts['max_source_gap_ms']} / {ts['max_latency_ms']} | "
+          f"reported (a gap the publisher also has is the loop's wake-up, not DDS) |")
+    else:
+        w("| Telemetry over DDS (spray-telemetry --stats) | n/a (not measured in this run) | |")
     if not rss_ok:
         w("")
         w("Max RSS above 20 MB: the memory work of issue 9 item 3 (explicit thread stacks, a bounded "

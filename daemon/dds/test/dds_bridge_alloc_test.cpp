@@ -1,5 +1,7 @@
 // Publishing after start-up must not touch the heap (registered instances, fixed-size samples).
-// Counts malloc/calloc/realloc of the whole process, Cyclone's included, by interposing them.
+// Counts malloc/calloc/realloc by interposing them, Cyclone's included, on the thread that calls
+// the bridge only: Cyclone's own receive and housekeeping threads allocate when they please
+// (discovery, lease renewal), and counting them made this test fail at random under load.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -18,10 +20,11 @@ void* __libc_realloc(void*, std::size_t);
 }
 
 namespace {
-std::atomic<bool> g_counting{false};
+// thread_local in the executable: static TLS, so reading it inside malloc does not allocate.
+thread_local bool g_counting = false;
 std::atomic<unsigned long> g_allocations{0};
 void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
