@@ -15,6 +15,8 @@ variation <= 40 V/s. The shipped default meets all of them except the on-rate di
    - no speed play.
    On-rate moves by +/-2 % from seed to seed, more than any setting moves it. The settings that
    raise it do so by over-dosing, or by driving the valve more.
+   Twelve more seeds (6-17), never used to choose a setting, show how far the shipped seed's
+   figures carry over.
 3. What would change it. The same default on the same pass without the slip: a radar or GNSS
    speed, ISO 11783-7 ground-based speed, instead of the wheel's.
 
@@ -69,6 +71,7 @@ def figures(rep):
 
 
 SEEDS = (2024, 1, 2, 3, 4, 5)
+HELD_OUT_SEEDS = tuple(range(6, 18))  # never used to choose a setting
 
 
 def main():
@@ -116,6 +119,23 @@ def main():
             worst_tv = max(r["total_variation_v_per_s"] for r in rows)
             worst_dose = max(abs(r["dose_error_pct"]) for r in rows)
             print(f"| {name} | " + " | ".join(cells) + f" | {mean_on:.2f} | {worst_tv:.1f} | {worst_dose:.2f} |")
+        print(f"\nHeld-out soil seeds {HELD_OUT_SEEDS[0]}-{HELD_OUT_SEEDS[-1]} (never used to choose a "
+              "setting), shipped default: on-rate % / total variation V/s / dose %")
+        held = []
+        for s in HELD_OUT_SEEDS:
+            path = os.path.join(d, f"field-pass-seed-{s}.toml")
+            with open(path, "w") as f:
+                f.write(text.replace("seed = 2024", f"seed = {s}"))
+            on, tv, dose, rev = figures(run_rigd(a.rigd, CONFIG, path, None, []))
+            held.append({"seed": s, "on_rate_pct": on, "total_variation_v_per_s": tv,
+                         "dose_error_pct": dose, "reversals_per_s": rev})
+            print(f"  seed {s:2d}: {on:.1f} / {tv:.1f} / {dose:+.2f}")
+        out["held_out_seeds"] = held
+        ons = [r["on_rate_pct"] for r in held]
+        doses = [r["dose_error_pct"] for r in held]
+        print(f"  on-rate {min(ons):.1f}-{max(ons):.1f} %, mean {sum(ons) / len(ons):.1f} %; dose "
+              f"{min(doses):+.2f} to {max(doses):+.2f} %, {sum(abs(x) > 1.0 for x in doses)} of "
+              f"{len(doses)} beyond +/-1 %")
         clean = os.path.join(d, "field-pass-no-slip.toml")
         with open(clean, "w") as f:
             f.write(text.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"))
