@@ -64,22 +64,28 @@ def status_once(tool, timeout_s=5):
         fail(f"--status-once printed no JSON: {e}")
 
 
+def record_csv(tool, name, extra_args, duration_s):
+    """spray-telemetry --csv for duration_s (plus extra_args); returns (process, CSV rows)."""
+    csv_path = f"/tmp/spray-dds-{name}-{os.getpid()}.csv"
+    try:
+        p = run_tool(tool, extra_args + ["--csv", csv_path, "--duration", str(duration_s), "--quiet"],
+                     20)
+        if p.returncode != 0:
+            fail(f"spray-telemetry {' '.join(extra_args + ['--csv'])} exited {p.returncode}")
+        with open(csv_path) as f:
+            return p, [line.rstrip("\n").split(",") for line in f]
+    finally:
+        if os.path.exists(csv_path):
+            os.remove(csv_path)
+
+
 def check_rate(tool, daemon, a):
     """Behaviour, not a latency target: Telemetry keeps arriving, in loop-time order, at the
     configured rate. The largest gaps are printed as figures; a pass/fail bound on them would
     measure the shared host (a VM stall delays the publisher's loop itself), so the telemetry
     figures belong to PERFORMANCE.md (tools/perf/make-performance.sh), not to this test."""
     time.sleep(1.0)  # daemon start-up
-    csv_path = f"/tmp/spray-dds-rate-{os.getpid()}.csv"
-    try:
-        p = run_tool(tool, ["--stats", "--csv", csv_path, "--duration", "4", "--quiet"], 20)
-        if p.returncode != 0:
-            fail(f"spray-telemetry exited {p.returncode}")
-        with open(csv_path) as f:
-            rows = [line.rstrip("\n").split(",") for line in f]
-    finally:
-        if os.path.exists(csv_path):
-            os.remove(csv_path)
+    p, rows = record_csv(tool, "rate", ["--stats"], 4)
     stats = dict(kv.split("=", 1) for kv in p.stdout.split() if "=" in kv)
     try:
         received, rate = int(stats["received"]), float(stats["mean_rate_hz"])
@@ -167,17 +173,8 @@ def check_sections64(tool, daemon, a):
     p = run_tool(tool, ["--send", "sections", hex(mask), "--timeout", "5"], 20)
     if p.returncode != 0 or not p.stdout.startswith("accepted"):
         fail(f"--send sections {hex(mask)}: exit {p.returncode}, expected 0 and 'accepted'")
-    csv_path = f"/tmp/spray-dds-sections64-{os.getpid()}.csv"
-    try:
-        time.sleep(1.0)  # the section schedule's bounded lead (section_compensation.max_lead_s)
-        p = run_tool(tool, ["--csv", csv_path, "--duration", "1.5", "--quiet"], 20)
-        if p.returncode != 0:
-            fail(f"spray-telemetry --csv exited {p.returncode}")
-        with open(csv_path) as f:
-            rows = [line.rstrip("\n").split(",") for line in f]
-    finally:
-        if os.path.exists(csv_path):
-            os.remove(csv_path)
+    time.sleep(1.0)  # the section schedule's bounded lead (section_compensation.max_lead_s)
+    _, rows = record_csv(tool, "sections64", [], 1.5)
     if len(rows) < 3:
         fail(f"{len(rows) - 1} Telemetry rows recorded in 1.5 s")
     col = rows[0].index("sections_cmd")
