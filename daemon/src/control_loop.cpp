@@ -171,7 +171,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   // 1. Bus.
   const RigInputs& in = io_.poll(now);
   if (in.pressure_new) {
-    if (!have_pressure_) filter_.reset(in.pressure_bar);
+    if (!have_pressure_) {
+      filter_.reset(in.pressure_bar);
+      first_pressure_ns_ = now;
+    }
     p_raw_ = in.pressure_bar;
     have_pressure_ = true;
   }
@@ -250,7 +253,8 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   // 4. Sections, law and actuator: one demand to the actuator a cycle.
   const SectionMask wanted =
       d.close_sections || !op_.spray_on ? SectionMask{0} : (op_.sections_mask & valid_sections_mask());
-  const bool law_may_run = d.allow_control && have_pressure_;
+  const bool law_may_run = d.allow_control && have_pressure_ &&
+                           now - first_pressure_ns_ >= cfg_.filter_warmup_ns;
   schedule_sections(wanted, law_may_run, p_set, now);
   control::CompensationStep comp{};
   if (compensating()) {

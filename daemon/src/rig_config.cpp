@@ -315,6 +315,8 @@ void read_process(const ConfigView& root, RigConfig& c) {
                          ? control::LowPassOrder::First
                          : control::LowPassOrder::SecondButterworth;
   checked(f, "", [&] { control::PressureFilterChain probe(fp); return 0; });
+  c.loop.filter_warmup_ns = static_cast<int64_t>(
+      f.get_or<double>("warmup_ms", 0.0, Range::closed(0, 1000)) * 1e6);
 
   // actuator
   const ConfigView a = root.table("actuator");

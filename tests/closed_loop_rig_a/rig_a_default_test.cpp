@@ -34,6 +34,22 @@ TEST(RigADefault, EveryStepMeetsTheTargets) {
   }
 }
 
+// The step scenario starts at its 2 bar set point. A law started from the first pressure sample
+// reads the pump's ripple in it as an error and drives the valve (a 12 % dip); after the filter
+// warm-up ([filters] warmup_ms) there is nothing to correct and the valve stays.
+TEST(RigADefault, StartUpDoesNotChaseTheFirstSample) {
+  const auto dip_pct = [](const spray::test::ClosedLoopRun& r) {
+    return 100.0 * spray::test::peak_to_peak(r.telemetry, "p_true_bar", 0.0, 5.0) / 2.0;
+  };
+  const auto shipped = run_closed_loop("config/rig-a.toml", "config/scenarios/step-rig-a.toml", "");
+  const auto at_once = run_closed_loop("config/rig-a.toml", "config/scenarios/step-rig-a.toml", "",
+                                       {"filters.warmup_ms=0"});
+  std::printf("  first 5 s at 2 bar, true pressure peak-to-peak: %.1f %% with the 100 ms warm-up, "
+              "%.1f %% without\n", dip_pct(shipped), dip_pct(at_once));
+  EXPECT_LT(dip_pct(shipped), 2.0);
+  EXPECT_GT(dip_pct(at_once), 5.0);  // what the warm-up is for: the test can fail
+}
+
 TEST(RigADefault, FieldPassDose) {
   const auto r = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass.toml", "");
   const auto& c = r.report.at("control");

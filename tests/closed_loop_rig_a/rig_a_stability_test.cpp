@@ -34,8 +34,10 @@ double max_step_tail_p2p(const ClosedLoopRun& r) {
 }
 
 bool observer_within_travel(const ClosedLoopRun& r) {
-  for (double x : r.telemetry["observer_x_deg"])
+  for (double x : r.telemetry["observer_x_deg"]) {
+    if (x == 0.0) continue;  // telemetry's "no estimate": the law not running ([filters] warmup_ms)
     if (!(x >= kTravelMinDeg && x <= kTravelMaxDeg)) return false;
+  }
   return true;
 }
 

@@ -33,6 +33,11 @@ struct OperatorLimits {
 struct ControlLoopConfig {
   double rate_hz = 1000.0;
   control::PressureFilterParams filters{};
+  // The law first runs this long after the first pressure sample: the filters start from that
+  // one sample, pump ripple and all, and a law initialised from it drives the valve to correct
+  // ripple (Rig A: ±0.3 bar, a 12 % dip at start-up). The valve holds meanwhile; relief still
+  // acts. 0 = the law runs from the first sample.
+  int64_t filter_warmup_ns = 0;
   control::SpeedFilterParams speed_filter{};
   control::SetpointParams setpoint{};
   ActuatorKind actuator = ActuatorKind::MotorVoltage;
@@ -165,6 +170,7 @@ class ControlLoop {
   OperatorState op_{};
   CycleResult last_{};
   bool have_pressure_ = false;
+  int64_t first_pressure_ns_ = 0;
   double p_raw_ = 0.0;
   double speed_mps_ = 0.0;
   bool have_speed_ = false;
