@@ -22,7 +22,8 @@
 # fault's time: the rig, here an emulated process, stopped sending) and which it does not (the
 # daemon's own); faults_explained_by_the_bus fails if any is not.
 # Rate: 250 Hz in the VM (the emulated CPUs cannot keep two 1 kHz loops, tools/vcan_vm/README.md),
-# 1000 Hz on a host with vcan. Prints a summary, writes out/soak.json (and the raw console in
+# 1000 Hz on a host with vcan. Prints a summary, writes out/soak.json, moving the previous one to
+# out/soak-earlier/ (and the raw console in
 # out/soak-console.log). Takes minutes + ~1 min (boot, payload).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -104,6 +105,12 @@ grep -a '^SOAK-START\|^SOAK-EXIT\|exit\|VM total' "$out/soak-console.log" | grep
 SOAK_COMMIT=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "?")
 [ "$SOAK_COMMIT" = "?" ] || git -C "$root" diff --quiet HEAD -- || SOAK_COMMIT="$SOAK_COMMIT+"
 export SOAK_COMMIT
+# The previous run's figures are kept, not overwritten: PERFORMANCE.md lists every run at the
+# same commit beside the newest, so that a clean run cannot be picked from several.
+if [ -f "$out/soak.json" ]; then
+  mkdir -p "$out/soak-earlier"
+  mv "$out/soak.json" "$out/soak-earlier/soak-$(date -u -r "$out/soak.json" +%Y-%m-%dT%H-%M-%S).json"
+fi
 /usr/bin/python3 - "$out/soak-console.log" "$root/config/rig-a.dbc" "$out/soak.json" "$rc" "$where" \
   "$rate" "$dur" "$wall" "$minutes" <<'PY'
 import json, re, socket, sys, datetime, platform, os

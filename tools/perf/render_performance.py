@@ -240,7 +240,8 @@ if fz:
     w("|---|---|---|---|---|---|---|---|---|")
     for t in fz["targets"]:
         ok = t["executions"] >= 1_000_000 and t["crashes"] == 0
-        w(f"| {t['target']} | {t['executions']} | {t['seconds']} | {t['exec_per_s']} | {t['cov']} | {t['ft']} | "
+        name = t["target"] + (f" (`{t['commit']}`)" if t.get("commit") else "")
+        w(f"| {name} | {t['executions']} | {t['seconds']} | {t['exec_per_s']} | {t['cov']} | {t['ft']} | "
           f"{t['corpus']} | {t['crashes']} | {mark(ok)} |")
     arts = []
     for t in fz["targets"]:
@@ -300,6 +301,26 @@ if so:
         w(f"Daemon: {dd['cycles']} cycles, {dd['overruns']} overruns (emulated timing), CPU {dd['cpu_pct']:.1f} %, "
           f"max RSS {dd['max_rss_kib']} KiB, loop heap allocations {dd['heap_allocations']}, wake-up latency p50 "
           f"{num(dd['wakeup_latency_us'].get('p50'))} µs (inside the VM: not a host figure).")
+    # Earlier runs at the same code (copies of their soak.json in out/soak-earlier/): the page
+    # shows the newest run, and says what the others found, so that a clean run is not picked.
+    earlier = []
+    d = os.path.join(a.out, "soak-earlier")
+    if os.path.isdir(d):
+        for f in sorted(os.listdir(d)):
+            e = load(os.path.join(d, f))
+            if e and e.get("commit") == so.get("commit"):
+                earlier.append(e)
+    if earlier:
+        w("")
+        w(f"Earlier soak runs at `{so.get('commit', '?')}`:")
+        for e in earlier:
+            failed = [k for k, v in e["checks"].items() if not v["passed"]]
+            nf = e["checks"].get("no_supervisor_fault", {})
+            ex = e["checks"].get("faults_explained_by_the_bus", {})
+            what = "every check passed" if not failed else (
+                f"failed {', '.join(failed)} ({nf.get('raised')}; explained by the bus: "
+                f"{(ex.get('examples') or ['-'])[0]})")
+            w(f"- {e['date']}: {what}; daemon overruns {e.get('daemon', {}).get('overruns', '?')}.")
 else:
     w("not present: run `bash tools/soak.sh` (10 minutes; writes out/soak.json).")
 w("")
