@@ -66,8 +66,17 @@ def ceiling_pct(scenario, p_floor_bar, band=0.05):
 
 def figures(rep):
     c = rep["control"]
-    return (c["on_rate_distance_pct"], c["actuator"]["total_variation_v_per_s"], c["dose_error_pct"],
-            c["actuator"]["reversals_per_s"])
+    return {"on_rate_pct": c["on_rate_distance_pct"],
+            "total_variation_v_per_s": c["actuator"]["total_variation_v_per_s"],
+            "dose_error_pct": c["dose_error_pct"], "reversals_per_s": c["actuator"]["reversals_per_s"]}
+
+
+def seed_scenario(d, text, seed):
+    """The field pass with another soil-noise seed, written into d."""
+    path = os.path.join(d, f"field-pass-seed-{seed}.toml")
+    with open(path, "w") as f:
+        f.write(text.replace("seed = 2024", f"seed = {seed}"))
+    return path
 
 
 SEEDS = (2024, 1, 2, 3, 4, 5)
@@ -101,17 +110,9 @@ def main():
     print("| speed estimator | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean on-rate | worst TV | worst dose |")
     print("|---|" + "---|" * (len(SEEDS) + 3))
     with tempfile.TemporaryDirectory() as d:
-        paths = {}
-        for s in SEEDS:
-            paths[s] = os.path.join(d, f"field-pass-seed-{s}.toml")
-            with open(paths[s], "w") as f:
-                f.write(text.replace("seed = 2024", f"seed = {s}"))
+        paths = {s: seed_scenario(d, text, s) for s in SEEDS}
         for name, sets in variants:
-            rows = []
-            for s in SEEDS:
-                on, tv, dose, rev = figures(run_rigd(a.rigd, CONFIG, paths[s], None, sets))
-                rows.append({"seed": s, "on_rate_pct": on, "total_variation_v_per_s": tv,
-                             "dose_error_pct": dose, "reversals_per_s": rev})
+            rows = [{"seed": s, **figures(run_rigd(a.rigd, CONFIG, paths[s], None, sets))} for s in SEEDS]
             out["variants"][name] = rows
             cells = [f"{r['on_rate_pct']:.1f} / {r['total_variation_v_per_s']:.0f} / {r['dose_error_pct']:+.2f}"
                      for r in rows]
@@ -123,13 +124,10 @@ def main():
               "setting), shipped default: on-rate % / total variation V/s / dose %")
         held = []
         for s in HELD_OUT_SEEDS:
-            path = os.path.join(d, f"field-pass-seed-{s}.toml")
-            with open(path, "w") as f:
-                f.write(text.replace("seed = 2024", f"seed = {s}"))
-            on, tv, dose, rev = figures(run_rigd(a.rigd, CONFIG, path, None, []))
-            held.append({"seed": s, "on_rate_pct": on, "total_variation_v_per_s": tv,
-                         "dose_error_pct": dose, "reversals_per_s": rev})
-            print(f"  seed {s:2d}: {on:.1f} / {tv:.1f} / {dose:+.2f}")
+            r = {"seed": s, **figures(run_rigd(a.rigd, CONFIG, seed_scenario(d, text, s), None, []))}
+            held.append(r)
+            print(f"  seed {s:2d}: {r['on_rate_pct']:.1f} / {r['total_variation_v_per_s']:.1f} / "
+                  f"{r['dose_error_pct']:+.2f}")
         out["held_out_seeds"] = held
         ons = [r["on_rate_pct"] for r in held]
         doses = [r["dose_error_pct"] for r in held]
@@ -143,11 +141,10 @@ def main():
         for name, sets in (("shipped", []),
                            ("for a ground speed: no play, one Kalman filter",
                             ["setpoint.speed_play_mps=0", "setpoint.speed_steady_q=0"])):
-            on, tv, dose, rev = figures(run_rigd(a.rigd, CONFIG, clean, None, sets))
-            out[f"no slip, {name}"] = {"on_rate_pct": on, "total_variation_v_per_s": tv,
-                                       "dose_error_pct": dose, "reversals_per_s": rev}
-            print(f"  {name}: on-rate {on:.1f} %, total variation {tv:.1f} V/s, dose {dose:+.2f} %, "
-                  f"reversals {rev:.2f} /s")
+            r = out[f"no slip, {name}"] = figures(run_rigd(a.rigd, CONFIG, clean, None, sets))
+            print(f"  {name}: on-rate {r['on_rate_pct']:.1f} %, total variation "
+                  f"{r['total_variation_v_per_s']:.1f} V/s, dose {r['dose_error_pct']:+.2f} %, "
+                  f"reversals {r['reversals_per_s']:.2f} /s")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=2)
