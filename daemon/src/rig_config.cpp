@@ -234,6 +234,9 @@ void read_loop(const ConfigView& root, RigConfig& c) {
   if (c.rt.prefault_stack_bytes + 64 * 1024 > c.rt.loop_stack_bytes)
     v.fail("prefault_stack_kib", "must leave 64 KiB of loop.stack_kib free");
   c.rt.allow_non_rt = v.get_or<bool>("allow_non_rt", c.rt.allow_non_rt);
+  // PM QoS (rt_setup.hpp CpuLatencyRequest): -1 = no request.
+  c.rt.cpu_dma_latency_us = static_cast<int>(v.get_or<int64_t>(
+      "cpu_dma_latency_us", c.rt.cpu_dma_latency_us, {-1, 1000000}));
   c.io_fifo_priority = static_cast<int>(v.get_or<int64_t>("io_priority", c.io_fifo_priority, {0, 98}));
   if (c.io_fifo_priority >= c.rt.priority)
     v.fail("io_priority", "must be below the loop's priority");

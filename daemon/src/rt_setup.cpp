@@ -1,6 +1,7 @@
 #include "spray/daemon/rt_setup.hpp"
 
 #include <alloca.h>
+#include <fcntl.h>
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
@@ -34,6 +35,10 @@ const char* errno_name(int err) {
     case ENOMEM: return "ENOMEM";
     case EAGAIN: return "EAGAIN";
     case ESRCH: return "ESRCH";
+    case EACCES: return "EACCES";
+    case ENOENT: return "ENOENT";
+    case ENODEV: return "ENODEV";
+    case EROFS: return "EROFS";
     default: return "error";
   }
 }
@@ -267,6 +272,8 @@ std::string RtReport::summary() const {
                      : std::string(", memory NOT locked");
   s += fmt::format(", prefaulted stack {} KiB heap {} KiB", stack_prefaulted_bytes / 1024,
                    heap_prefaulted_bytes / 1024);
+  s += cpu_dma_latency_us >= 0 ? fmt::format(", cpu_dma_latency {} us", cpu_dma_latency_us)
+                               : std::string(", no cpu_dma_latency request");
   if (!warnings.empty()) s += fmt::format(", {} warning(s)", warnings.size());
   return s;
 }
@@ -319,6 +326,57 @@ RtReport apply_realtime_setup(const RtSettings& s) {
   }
   if (s.prefault_heap_bytes > 0) prefault_heap(s.prefault_heap_bytes, page, report);
   return report;
+}
+
+CpuLatencyRequest::CpuLatencyRequest(int latency_us, const std::string& device,
+                                     std::vector<std::string>& warnings) {
+  if (latency_us < 0) return;
+  const int fd = ::open(device.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    warnings.push_back(fmt::format(
+        "cannot open {} ({}: {}): CPU idle states are left to the system, so wake-up latency is "
+        "higher; grant the device (systemd/spray-rigd.service) or set loop.cpu_dma_latency_us = -1",
+        device, errno_name(err), std::strerror(err)));
+    return;
+  }
+  // The kernel takes a binary 32-bit value (a hex string is accepted too); the request stands
+  // until the file is closed.
+  const int32_t value = latency_us;
+  if (::write(fd, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    const int err = errno;
+    ::close(fd);
+    warnings.push_back(fmt::format("writing {} us to {} failed ({}: {}): no PM QoS request held",
+                                   latency_us, device, errno_name(err), std::strerror(err)));
+    return;
+  }
+  fd_ = fd;
+  latency_us_ = latency_us;
+}
+
+void CpuLatencyRequest::release() noexcept {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  latency_us_ = -1;
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() { release(); }
+
+CpuLatencyRequest::CpuLatencyRequest(CpuLatencyRequest&& o) noexcept
+    : fd_(o.fd_), latency_us_(o.latency_us_) {
+  o.fd_ = -1;
+  o.latency_us_ = -1;
+}
+
+CpuLatencyRequest& CpuLatencyRequest::operator=(CpuLatencyRequest&& o) noexcept {
+  if (this != &o) {
+    release();
+    fd_ = o.fd_;
+    latency_us_ = o.latency_us_;
+    o.fd_ = -1;
+    o.latency_us_ = -1;
+  }
+  return *this;
 }
 
 bool memory_lock_possible_in_this_build() noexcept { return !kSanitizerShadowMemory; }

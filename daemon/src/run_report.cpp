@@ -119,6 +119,7 @@ nlohmann::json make_run_report(const RunDescription& d, const RunResult& r,
              {"memory_locked", r.rt.memory_locked},
              {"lock_on_fault", r.rt.lock_on_fault},
              {"working_set_locked_kib", r.rt.working_set_locked_bytes / 1024},
+             {"cpu_dma_latency_us", r.rt.cpu_dma_latency_us},
              {"warnings", r.rt.warnings}};
   return j;
 }

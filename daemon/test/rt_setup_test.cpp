@@ -6,10 +6,13 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <ctime>
 #include <functional>
 #include <thread>
@@ -356,4 +359,70 @@ TEST(ProcStatus, ReadsMemoryFieldsInKib) {
   EXPECT_GT(spray::daemon::proc_status_kib("VmHWM"), 0);
   EXPECT_GE(spray::daemon::proc_status_kib("VmLck"), 0);
   EXPECT_EQ(spray::daemon::proc_status_kib("NoSuchField"), -1);
+}
+
+// PM QoS request (CpuLatencyRequest): a regular file stands in for /dev/cpu_dma_latency, so the
+// value written and the fd kept open can be checked without privileges.
+namespace {
+std::string temp_path(const char* name) {
+  return (std::filesystem::temp_directory_path() /
+          (std::string(name) + "-" + std::to_string(getpid())))
+      .string();
+}
+}  // namespace
+
+TEST(CpuLatencyRequest, WritesTheBinaryValueAndHoldsTheFileOpen) {
+  const std::string path = temp_path("cpu_dma_latency");
+  { std::ofstream(path).put('\0'); }
+  std::vector<std::string> warnings;
+  {
+    spray::daemon::CpuLatencyRequest req(7, path, warnings);
+    EXPECT_TRUE(req.held());
+    EXPECT_EQ(req.latency_us(), 7);
+    EXPECT_TRUE(warnings.empty());
+    std::ifstream in(path, std::ios::binary);
+    int32_t v = -1;
+    in.read(reinterpret_cast<char*>(&v), sizeof v);
+    EXPECT_EQ(v, 7);
+    spray::daemon::CpuLatencyRequest moved = std::move(req);
+    EXPECT_FALSE(req.held());  // NOLINT(bugprone-use-after-move): the move hands it over
+    EXPECT_TRUE(moved.held());
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(CpuLatencyRequest, MissingDeviceIsAWarningWithTheReason) {
+  std::vector<std::string> warnings;
+  spray::daemon::CpuLatencyRequest req(0, "/nonexistent/cpu_dma_latency", warnings);
+  EXPECT_FALSE(req.held());
+  EXPECT_EQ(req.latency_us(), -1);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("/nonexistent/cpu_dma_latency"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("No such file"), std::string::npos) << warnings[0];
+}
+
+TEST(CpuLatencyRequest, NegativeMeansNoRequestAndNoWarning) {
+  std::vector<std::string> warnings;
+  spray::daemon::CpuLatencyRequest req(-1, "/nonexistent/cpu_dma_latency", warnings);
+  EXPECT_FALSE(req.held());
+  EXPECT_TRUE(warnings.empty());
+}
+
+TEST(CpuLatencyRequest, RefusedDeviceIsAWarning) {
+  // A read-only file refuses the write-open as a device without permission does (EACCES), unless
+  // we are root, who may open anything: then run the check as nobody.
+  const std::string path = temp_path("cpu_dma_latency_ro");
+  { std::ofstream(path).put('\0'); }
+  chmod(path.c_str(), 0444);
+  const auto r = run_in_child([&path](std::string& text) {
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) return kCannotRaiseLimit;
+    std::vector<std::string> warnings;
+    spray::daemon::CpuLatencyRequest req(0, path, warnings);
+    text = warnings.empty() ? "no warning" : warnings[0];
+    return (!req.held() && warnings.size() == 1) ? 0 : 1;
+  });
+  std::filesystem::remove(path);
+  if (r.exit_code == kCannotRaiseLimit) GTEST_SKIP() << "cannot drop root here";
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("EACCES"), std::string::npos) << r.text;
 }

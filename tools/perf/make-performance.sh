@@ -78,7 +78,7 @@ echo "make-performance: simulated field pass"
   --quiet > "$p/field-pass-sim.out" 2>&1
 
 # 3. cyclictest against the daemon in the same run.
-echo "make-performance: rt_report.sh (cyclictest, then the daemon, 10 s each)"
+echo "make-performance: rt_report.sh (cyclictest, then the daemon with and without PM QoS, 10 s each)"
 SPRAY_RIGD=$d bash "$root/tools/bench/rt_report.sh" --duration 10 --out "$p/rt" > "$p/rt_report.out" 2>&1 ||
   { cat "$p/rt_report.out"; exit 1; }
 

@@ -30,6 +30,10 @@ struct RtSettings {
   std::size_t loop_stack_bytes = 256 * 1024;
   std::size_t thread_stack_bytes = 256 * 1024;
   bool allow_non_rt = false;         // degrade to SCHED_OTHER (with a warning) instead of throwing
+  // PM QoS: a /dev/cpu_dma_latency request held while the loop runs (CpuLatencyRequest);
+  // negative: no request.
+  int cpu_dma_latency_us = 0;
+  std::string cpu_dma_latency_device = "/dev/cpu_dma_latency";
 };
 
 // What was actually achieved, for the log and the status topic.
@@ -48,6 +52,7 @@ struct RtReport {
   // loop went (0/0: not painted, e.g. in a sanitizer build).
   uintptr_t stack_paint_low = 0, stack_paint_high = 0, stack_top = 0;
   std::vector<std::string> warnings; // each degradation, in words
+  int cpu_dma_latency_us = -1;       // PM QoS request held while the loop ran; -1: none
   std::string summary() const;       // one line
 };
 
@@ -62,6 +67,31 @@ void validate_rt_settings(const RtSettings& settings);
 
 // Validates, then applies to the calling thread. Throws RtSetupError (see allow_non_rt).
 RtReport apply_realtime_setup(const RtSettings& settings);
+
+// A PM QoS CPU-latency request: while this object lives, the kernel keeps every CPU out of idle
+// states whose exit latency exceeds the value (0: no deep idle at all), as cyclictest does. A
+// wake from a deep C-state costs tens of microseconds, which the loop would otherwise pay every
+// cycle. The request lasts as long as the file stays open. Never throws: a missing or refused
+// device is a warning with the reason (the loop runs anyway, with the idle states the machine
+// picks). Not copyable; moving hands the request over.
+class CpuLatencyRequest {
+ public:
+  CpuLatencyRequest() = default;
+  // latency_us < 0: no request (no warning).
+  CpuLatencyRequest(int latency_us, const std::string& device, std::vector<std::string>& warnings);
+  ~CpuLatencyRequest();
+  CpuLatencyRequest(CpuLatencyRequest&& other) noexcept;
+  CpuLatencyRequest& operator=(CpuLatencyRequest&& other) noexcept;
+  CpuLatencyRequest(const CpuLatencyRequest&) = delete;
+  CpuLatencyRequest& operator=(const CpuLatencyRequest&) = delete;
+  bool held() const noexcept { return fd_ >= 0; }
+  int latency_us() const noexcept { return held() ? latency_us_ : -1; }
+
+ private:
+  void release() noexcept;
+  int fd_ = -1;
+  int latency_us_ = -1;
+};
 
 // Process-wide memory set-up, on the main thread BEFORE any other thread exists (the DDS
 // participant, the io worker and the loop thread all come later):
