@@ -4,10 +4,15 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
+#include <climits>
 #include <cstdio>
+#include <string>
 
 #include "spray/can/dbc.hpp"
 #include "spray/daemon/config_document.hpp"
+#include "spray/daemon/config_reference.hpp"
 #include "spray/daemon/daemon_app.hpp"
 #include "spray/daemon/supervisor.hpp"
 
@@ -21,10 +26,28 @@
 using namespace spray;
 using namespace spray::daemon;
 
+namespace {
+// Where an installed daemon finds its configuration: <prefix>/sbin/spray-rigd reads
+// <sysconfdir>/spray-rig/rig-a.toml, with GNUInstallDirs' rule (prefix /usr -> /etc), so the .deb
+// (/usr) and a `cmake --install` to /usr/local each read their own. Anywhere else (the build
+// tree) the configure-time default.
+std::string default_config_path() {
+  char buf[PATH_MAX] = {};
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  const std::string exe = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+  const std::string suffix = "/sbin/spray-rigd";
+  if (exe.size() > suffix.size() && exe.compare(exe.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    const std::string prefix = exe.substr(0, exe.size() - suffix.size());
+    return (prefix == "/usr" ? std::string("/etc") : prefix + "/etc") + "/spray-rig/rig-a.toml";
+  }
+  return SPRAY_DEFAULT_CONFIG;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   DaemonOptions o;
   CLI::App app{"spray-rigd: boom-pressure and dose-rate control daemon for agricultural sprayers"};
-  o.config = SPRAY_DEFAULT_CONFIG;
+  o.config = default_config_path();
   app.add_option("--config,-c", o.config, "rig configuration (TOML)")->capture_default_str();
   app.add_flag("--sim", o.sim, "run against the simulated rig on an in-process CAN bus");
   app.add_option("--replay", o.replay, "replay a candump -L log in simulated time");
@@ -47,6 +70,9 @@ int main(int argc, char** argv) {
   std::string stall;
   app.add_option("--sim-stall-loop", stall,
                  "--sim fault injection AT:FOR (s): the loop thread hangs for FOR s at time AT");
+  std::string reference_dir;
+  app.add_option("--print-config-reference", reference_dir,
+                 "print the configuration reference (Markdown) of the rig-*.toml in DIR and exit");
   app.set_version_flag("--version", SPRAY_VERSION);
   try {
     app.parse(argc, argv);
@@ -64,6 +90,19 @@ int main(int argc, char** argv) {
                    stall.c_str());
       return 2;
     }
+  }
+  if (!reference_dir.empty()) {
+    try {
+      const ConfigReference ref = collect_config_reference(reference_dir);
+      std::fputs(config_reference_markdown(ref).c_str(), stdout);
+      for (const auto& k : keys_without_meaning(ref))
+        std::fprintf(stderr, "spray-rigd: %s has no meaning in daemon/src/config_key_meanings.cpp\n",
+                     k.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "spray-rigd: %s\n", e.what());
+      return 2;
+    }
+    return 0;
   }
   if (o.fault_table) {
     std::fputs(supervisor_fault_table_markdown().c_str(), stdout);

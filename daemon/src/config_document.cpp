@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <set>
 #include <tuple>
 #include <utility>
@@ -57,6 +58,8 @@ struct DocumentState {
   std::vector<std::string> overrides;                        // raw assignments, for the hash
   std::vector<std::pair<std::string, std::string>> override_paths;  // dotted path -> "--set k"
   mutable std::set<std::string, std::less<>> used;           // paths asked for (and ancestors)
+  mutable std::vector<KeyUse> key_uses;                      // typed reads, for the reference
+  mutable std::map<std::string, std::size_t, std::less<>> key_use_index;
 };
 
 namespace {
@@ -245,6 +248,68 @@ struct Access {
     return position(doc, last);
   }
 
+  // The reference's record of one read. A later, more specific read of the same path (an enum
+  // after the string read inside it) replaces the entry.
+  static void record(const ConfigView& v, std::string_view key, std::string type,
+                     std::string default_value, std::string allowed, bool required) {
+    std::string path;
+    const std::string full = v.path(key);
+    for (std::size_t i = 0; i < full.size(); ++i) {  // fold "[12]" to "[]"
+      path += full[i];
+      if (full[i] == '[') {
+        while (i + 1 < full.size() && full[i + 1] != ']') ++i;
+      }
+    }
+    KeyUse use{path, std::move(type), std::move(default_value), std::move(allowed), required};
+    auto& index = v.doc_->key_use_index;
+    if (const auto it = index.find(path); it != index.end()) {
+      v.doc_->key_uses[it->second] = std::move(use);
+      return;
+    }
+    index.emplace(path, v.doc_->key_uses.size());
+    v.doc_->key_uses.push_back(std::move(use));
+  }
+
+  template <class T>
+  static std::string show(const T& value) {
+    if constexpr (std::is_same_v<T, std::string>) {
+      return fmt::format("\"{}\"", value);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      return value ? "true" : "false";
+    } else {
+      return fmt::format("{}", value);
+    }
+  }
+
+  template <class T>
+  static std::string show_array(const std::vector<T>& values) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if constexpr (std::is_same_v<T, bool>) {
+        out += fmt::format("{}{}", i == 0 ? "" : ", ", values[i] ? "true" : "false");
+      } else {
+        out += fmt::format("{}{}", i == 0 ? "" : ", ", show(values[i]));
+      }
+    }
+    return out + "]";
+  }
+
+  template <class T>
+  static std::string allowed_phrase(Range range) {
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int64_t>) {
+      if (std::isfinite(range.lo) || std::isfinite(range.hi)) return range.describe();
+    }
+    return {};
+  }
+
+  template <class T>
+  static std::string type_name() {
+    if constexpr (std::is_same_v<T, double>) return "number";
+    if constexpr (std::is_same_v<T, int64_t>) return "integer";
+    if constexpr (std::is_same_v<T, bool>) return "boolean";
+    if constexpr (std::is_same_v<T, std::string>) return "string";
+  }
+
   [[noreturn]] static void type_error(const ConfigView& v, std::string_view key,
                                       std::string_view expected, const toml::node& got) {
     v.fail(key, fmt::format("expected {}, got {}", expected, type_phrase(got)));
@@ -331,6 +396,7 @@ bool ConfigView::has(std::string_view key) const {
 
 template <class T>
 T ConfigView::require(std::string_view key, Range range) const {
+  Access::record(*this, key, Access::type_name<T>(), {}, Access::allowed_phrase<T>(range), true);
   const toml::node* n = Access::lookup(*this, key, true);
   if (n == nullptr) fail(key, "missing required key");
   return Access::convert<T>(*this, key, *n, range);
@@ -338,6 +404,8 @@ T ConfigView::require(std::string_view key, Range range) const {
 
 template <class T>
 T ConfigView::get_or(std::string_view key, T fallback, Range range) const {
+  Access::record(*this, key, Access::type_name<T>(), Access::show(fallback),
+                 Access::allowed_phrase<T>(range), false);
   const toml::node* n = Access::lookup(*this, key, true);
   if (n == nullptr) return fallback;
   return Access::convert<T>(*this, key, *n, range);
@@ -346,6 +414,15 @@ T ConfigView::get_or(std::string_view key, T fallback, Range range) const {
 template <class T>
 std::vector<T> ConfigView::get_array(std::string_view key, Range element_range,
                                      std::size_t min_size) const {
+  Access::record(*this, key, "array of " + std::string(config_detail::plural_phrase<T>()), {},
+                 Access::allowed_phrase<T>(element_range) +
+                     (min_size > 0 ? fmt::format("{}at least {} elements",
+                                                 Access::allowed_phrase<T>(element_range).empty()
+                                                     ? ""
+                                                     : "; ",
+                                                 min_size)
+                                   : std::string()),
+                 true);
   const toml::node* n = Access::lookup(*this, key, true);
   if (n == nullptr) fail(key, "missing required key");
   return Access::array<T>(*this, key, *n, element_range, min_size);
@@ -354,6 +431,8 @@ std::vector<T> ConfigView::get_array(std::string_view key, Range element_range,
 template <class T>
 std::vector<T> ConfigView::get_array_or(std::string_view key, std::vector<T> fallback,
                                         Range element_range) const {
+  Access::record(*this, key, "array of " + std::string(config_detail::plural_phrase<T>()),
+                 Access::show_array(fallback), Access::allowed_phrase<T>(element_range), false);
   const toml::node* n = Access::lookup(*this, key, true);
   if (n == nullptr) return fallback;
   return Access::array<T>(*this, key, *n, element_range, 0);
@@ -386,9 +465,10 @@ template std::vector<std::string> ConfigView::get_array_or<std::string>(
 std::string ConfigView::require_enum(std::string_view key,
                                      std::initializer_list<std::string_view> allowed) const {
   const std::string value = require<std::string>(key);
+  std::string list;
+  for (auto a : allowed) list += fmt::format("{}'{}'", list.empty() ? "" : ", ", a);
+  Access::record(*this, key, "string", {}, "one of " + list, true);
   if (std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
-    std::string list;
-    for (auto a : allowed) list += fmt::format("{}'{}'", list.empty() ? "" : ", ", a);
     fail(key, fmt::format("must be one of {}, got '{}'", list, value));
   }
   return value;
@@ -397,8 +477,15 @@ std::string ConfigView::require_enum(std::string_view key,
 std::string ConfigView::get_enum(std::string_view key,
                                  std::initializer_list<std::string_view> allowed,
                                  std::string_view fallback) const {
-  if (Access::lookup(*this, key, true) == nullptr) return std::string(fallback);
-  return require_enum(key, allowed);
+  std::string list;
+  for (auto a : allowed) list += fmt::format("{}'{}'", list.empty() ? "" : ", ", a);
+  if (Access::lookup(*this, key, true) == nullptr) {
+    Access::record(*this, key, "string", fmt::format("\"{}\"", fallback), "one of " + list, false);
+    return std::string(fallback);
+  }
+  std::string value = require_enum(key, allowed);
+  Access::record(*this, key, "string", fmt::format("\"{}\"", fallback), "one of " + list, false);
+  return value;
 }
 
 ConfigView ConfigView::table(std::string_view key) const {
@@ -617,6 +704,8 @@ void ConfigDocument::check_no_unknown_keys() const {
   if (unknown.size() > 1) message += fmt::format(" (and {} more unknown keys)", unknown.size() - 1);
   throw ConfigError(first.location, first.path, message);
 }
+
+const std::vector<KeyUse>& ConfigDocument::key_uses() const noexcept { return state_->key_uses; }
 
 const std::string& ConfigDocument::source_name() const noexcept { return state_->source_name; }
 

@@ -53,6 +53,16 @@ struct Range {
 
 enum class Monotonic : uint8_t { Increasing, Decreasing };
 
+// One key as the code reads it, recorded by every typed read of a ConfigView: what the
+// generated configuration reference (docs/configuration.md, config_reference.hpp) is made of.
+struct KeyUse {
+  std::string path;           // dotted, array-of-tables indices as [] ("sections[].width_m")
+  std::string type;           // "number", "integer", "boolean", "string", "array of numbers", ...
+  std::string default_value;  // what applies when the key is absent; empty when required
+  std::string allowed;        // "in [0, 100]", "> 0", "one of 'a', 'b'"; empty: any value
+  bool required = false;
+};
+
 class ConfigDocument;
 namespace config_detail {
 struct DocumentState;
@@ -131,6 +141,8 @@ class ConfigDocument {
   void check_no_unknown_keys() const;
 
   const std::string& source_name() const noexcept;
+  // Every key read so far, in first-read order (one entry per path, indices folded to []).
+  const std::vector<KeyUse>& key_uses() const noexcept;
   // Hash of the file text and the overrides (FNV-1a 64), and "name#<16 hex>" for the Status topic.
   uint64_t content_hash() const noexcept;
   std::string identity() const;
