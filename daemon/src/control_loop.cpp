@@ -56,6 +56,15 @@ std::unique_ptr<control::SectionChangeCompensator> make_section_compensator(
   return std::make_unique<control::SectionChangeCompensator>(c.compensation, std::move(model));
 }
 
+namespace {
+control::JobTotalsConfig job_totals_config(const control::NozzleModel& nozzle, double spacing_m) {
+  control::JobTotalsConfig c;
+  c.nozzle = nozzle;
+  c.spacing_m = spacing_m;
+  return c;
+}
+}  // namespace
+
 ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
                          Supervisor& supervisor, RigIo& io, LoopChannels& channels)
     : cfg_(config),
@@ -74,7 +83,8 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
                          : nullptr),
       dt_s_(1.0 / config.rate_hz),
       telemetry_period_ns_(static_cast<int64_t>(1e9 / std::max(config.telemetry_rate_hz, 1e-3))),
-      status_period_ns_(static_cast<int64_t>(1e9 / std::max(config.status_rate_hz, 1e-3))) {
+      status_period_ns_(static_cast<int64_t>(1e9 / std::max(config.status_rate_hz, 1e-3))),
+      job_totals_(job_totals_config(setpoint_.nozzle(), config.setpoint.spacing_m)) {
   op_.spray_on = config.spray_on_at_start;
   op_.target_rate_lpha = config.target_rate_lpha;
   op_.sections_mask = all_sections(config.nozzles_per_section);
@@ -226,6 +236,13 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     }
   }
   const SectionMask sections_fb = in.sections_fb_mask;
+  // Job totals from what was measured: the nozzles the section feedback says are open, the
+  // transducer pressure while fresh and valid, the speed frame while valid.
+  const bool pressure_ok = have_pressure_ && in.pressure_valid &&
+                           in.pressure_age_ns < supervisor_.config().pressure_stale_ns;
+  job_totals_.step(dt_s_, pressure_ok ? p_filt : control::kNaN,
+                   in.speed_valid && have_speed_ ? speed_mps_ : control::kNaN,
+                   open_nozzles(sections_fb, cfg_.nozzles_per_section));
   SupervisorInputs si{};
   si.now_ns = now;
   si.pressure_valid = in.pressure_valid;
@@ -453,6 +470,13 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   const auto window = setpoint_.speed_window_mps(op_.target_rate_lpha);
   s.hold_speed_min_mps = window.min_mps;
   s.hold_speed_max_mps = window.max_mps;
+  // Job totals
+  const control::JobTotals& jt = job_totals_.totals();
+  s.job_area_ha = jt.area_ha;
+  s.job_volume_l = jt.volume_l;
+  s.job_spraying_s = jt.spraying_s;
+  s.rate_min_speed_mps =
+      std::max(cfg_.setpoint.min_speed_mps, supervisor_.config().speed_resume_mps);
 }
 
 void ControlLoop::publish_status(int64_t now_ns) noexcept {

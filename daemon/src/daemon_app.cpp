@@ -309,6 +309,14 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
         {"deadline_ms", static_cast<double>(cfg.supervisor.valve_not_responding_ns) / 1e6},
         {"max_commanded_deg", v.max_commanded_deg}};
   }
+  // Job totals, from measured quantities (control/job_totals.hpp).
+  {
+    const control::JobTotals& jt = loop.job_totals();
+    report["job"] = {{"area_ha", jt.area_ha},
+                     {"volume_l", jt.volume_l},
+                     {"spraying_s", jt.spraying_s},
+                     {"mean_rate_lpha", jt.area_ha > 0 ? jt.volume_l / jt.area_ha : 0.0}};
+  }
   for (std::size_t i = 0; i < kFaultCount; ++i)
     report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =
         supervisor.fault_counts()[i];
@@ -362,6 +370,8 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
               static_cast<double>(result.wake_latency.percentile_ns(0.99)) * 1e-3,
               static_cast<double>(result.wake_latency.max_ns()) * 1e-3, d.cpu_pct,
               static_cast<long long>(d.max_rss_kib));
+  std::printf("  job totals (measured): %.4f ha sprayed, %.2f L applied, %.1f s spraying\n",
+              loop.job_totals().area_ha, loop.job_totals().volume_l, loop.job_totals().spraying_s);
   if (!o.report.empty()) std::printf("  report: %s\n", o.report.c_str());
   }
 

@@ -3,7 +3,9 @@
 // dashboard, opens the page and checks what an operator relies on:
 //   the pressure figure and the charts update; without the token a command is refused and the
 //   page says so; with it, a section toggle and a target-rate change reach the daemon and show in
-//   Status; stopping the daemon shows "stale", restarting it recovers without a reload.
+//   Status, on one command line; the job totals from Status grow while spraying and freeze when
+//   spraying stops; the applied rate is neither shown nor charted below the daemon's minimum
+//   speed; stopping the daemon shows "stale", restarting it recovers without a reload.
 // Saves screenshots in --out. With --doc-screenshot FILE it only waits until the field pass is
 // at --doc-at seconds (default 33, after the headland), saves FILE and exits. --attach URL
 // --hold S only holds a page on a running dashboard for S seconds (tools/bench/dashboard_figures.sh).
@@ -180,7 +182,8 @@ try {
     if (await page.getAttribute(`#section-${i}`, 'data-on') !== '1') await fail(`section ${i + 1} closed too`);
   let s = await (await fetch(url + 'api/status')).json();
   if (!s.last_command.accepted || s.last_command.sequence === 0) await fail(`Status last_command ${JSON.stringify(s.last_command)}`);
-  await until('the daemon\'s answer on the page', async () => (await page.textContent('#last-command')).includes('accepted'), 5000);
+  await until('the daemon\'s answer on the page', async () => (await page.textContent('#command-result')).includes('accepted by spray-rigd'), 5000);
+  if (await page.$('#last-command')) await fail('a second command status line is on the page');
   ok(`section toggle accepted by spray-rigd (Status: #${s.last_command.sequence} ${s.last_command.reason}), telemetry shows S4 closed`);
 
   // 4. A target-rate change.
@@ -207,6 +210,54 @@ try {
   if (!rejection.includes('5000')) await fail(`rejection text without the value: ${rejection}`);
   ok(`out-of-range rate rejected by the daemon, reason shown: "${rejection}"`);
   await page.screenshot({ path: path.join(out, 'dashboard-live.png') });
+
+  // 5b. Job totals (from the daemon's Status, counted from measured pressure, speed and section
+  // feedback): they grow while spraying and freeze when spraying stops.
+  const job = () => page.evaluate(() => ['job-area', 'job-volume', 'job-time'].map(
+    (id) => Number(document.getElementById(id).dataset.value)));
+  await until('job totals on the page', async () => (await job()).every((v) => v > 0), 5000);
+  const j0 = await job();
+  await sleep(1500);
+  await until('job totals growing while spraying', async () => {
+    const j = await job();
+    return j.every((v, i) => v > j0[i]);
+  }, 5000);
+  const j1 = await job();
+  const sApi = await (await fetch(url + 'api/status')).json();
+  if (!(sApi.job && sApi.job.volume_l > 0)) await fail(`Status job totals ${JSON.stringify(sApi.job)}`);
+  await page.click('#spray-toggle');  // spray off
+  await until('spray off shown', async () => (await page.getAttribute('#spray-toggle', 'data-on')) === '0', 5000);
+  // The section valves close and the pressure's last flow is counted; then nothing moves.
+  let jStop = null;
+  await until('job totals settled after spray off', async () => {
+    const a = await job();
+    await sleep(1200);
+    const b = await job();
+    jStop = b;
+    return a.every((v, i) => v === b[i]);
+  }, 8000);
+  await sleep(2000);
+  const jFrozen = await job();
+  if (!jFrozen.every((v, i) => v === jStop[i])) await fail(`job totals moved after spraying stopped: ${jStop} -> ${jFrozen}`);
+  const mean = jFrozen[1] / (jFrozen[0] * 1);
+  ok(`job totals grew while spraying (${j0.map((v) => v.toFixed(4))} -> ${j1.map((v) => v.toFixed(4))}: ha, L, s) ` +
+     `and froze after spray off at ${jFrozen.map((v) => v.toFixed(4))} (mean ${mean.toFixed(0)} L/ha)`);
+  await page.click('#spray-toggle');  // spray on again
+  await until('spray on again', async () => (await page.getAttribute('#spray-toggle', 'data-on')) === '1', 5000);
+
+  // 5c. The applied rate is not charted (null) below the daemon's minimum speed, and is above it.
+  const rateCheck = await page.evaluate(() => {
+    const d = window.sprayDashboard, min = d.lastStatus.job.rate_min_speed_mps;
+    let below = 0, shownBelow = 0, above = 0, shownAbove = 0;
+    for (let i = 0; i < d.buf.t.length; i++) {
+      if (d.buf.v[i] === null) continue;
+      if (d.buf.v[i] < min) { below++; if (d.buf.rate[i] !== null) shownBelow++; } else { above++; if (d.buf.rate[i] !== null) shownAbove++; }
+    }
+    return { min, below, shownBelow, above, shownAbove };
+  });
+  if (rateCheck.shownBelow > 0 || rateCheck.shownAbove === 0) await fail(`applied rate chart: ${JSON.stringify(rateCheck)}`);
+  ok(`applied rate charted only at or above ${rateCheck.min} m/s (${rateCheck.shownAbove} samples above, ` +
+     `${rateCheck.below} below it and not charted)`);
 
   // 6. The daemon stops: "stale". It comes back: live again, same page.
   await stop(daemon);

@@ -147,6 +147,9 @@ nlohmann::ordered_json status_json(types::DynamicData& d, int64_t arrival_ns) {
   j["setpoint_status"] = octet(d, "setpoint_status");
   j["hold_speed_min_mps"] = f64(d, "hold_speed_min_mps");
   j["hold_speed_max_mps"] = f64(d, "hold_speed_max_mps");
+  // Job totals
+  for (const char* m : {"job_area_ha", "job_volume_l", "job_spraying_s", "rate_min_speed_mps"})
+    j[m] = f64(d, m);
   return j;
 }
 

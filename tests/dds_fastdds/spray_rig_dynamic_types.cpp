@@ -107,6 +107,9 @@ DynamicType_ptr make_status_type(bool keyed) {
   s.add("spray_on", boolean()).add("manual_pressure", boolean()).add("controller", short_name());
   s.add("last_command", outcome.build());
   s.add("setpoint_status", octet()).add("hold_speed_min_mps", f64()).add("hold_speed_max_mps", f64());
+  // Job totals and the rate display's minimum speed
+  for (const char* m : {"job_area_ha", "job_volume_l", "job_spraying_s", "rate_min_speed_mps"})
+    s.add(m, f64());
   return s.build();
 }
 

@@ -109,6 +109,11 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.setpoint_status = in.setpoint_status;
   out.hold_speed_min_mps = in.hold_speed_min_mps;
   out.hold_speed_max_mps = in.hold_speed_max_mps;
+  // Job totals
+  out.job_area_ha = in.job_area_ha;
+  out.job_volume_l = in.job_volume_l;
+  out.job_spraying_s = in.job_spraying_s;
+  out.rate_min_speed_mps = in.rate_min_speed_mps;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {

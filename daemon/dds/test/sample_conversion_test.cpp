@@ -129,5 +129,19 @@ TEST(SampleConversion, BoundedCopyTruncatesAndTerminates) {
   EXPECT_EQ(bounded_view("abcd", 4), "abcd");  // a full array without NUL stays in bounds
 }
 
+TEST(SampleConversion, StatusCarriesJobTotals) {
+  StatusSnapshot s;
+  s.job_area_ha = 0.72;
+  s.job_volume_l = 144.0;
+  s.job_spraying_s = 60.0;
+  s.rate_min_speed_mps = 0.4;
+  spray_rig_Status d{};
+  to_dds(s, {"rig-a", "", ""}, d);
+  EXPECT_EQ(d.job_area_ha, 0.72);
+  EXPECT_EQ(d.job_volume_l, 144.0);
+  EXPECT_EQ(d.job_spraying_s, 60.0);
+  EXPECT_EQ(d.rate_min_speed_mps, 0.4);
+}
+
 }  // namespace
 }  // namespace spray::daemon

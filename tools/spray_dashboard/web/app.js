@@ -11,10 +11,17 @@
   const SP_TEXT = { 1: 'Too slow for the nozzles: the rate cannot be held',
     2: 'Too fast for the nozzles: the rate cannot be held', 3: 'No ground speed: the rate cannot be set' };
   const $ = (id) => document.getElementById(id);
+  // Below this speed the applied rate is not shown nor charted: near standstill the rate of the
+  // flow the nozzles still pass is a huge, meaningless number. The daemon says the speed in
+  // Status (job.rate_min_speed_mps, its supervisor's speed_resume_mps); until then the shipped one.
+  const RATE_MIN_SPEED_DEFAULT = 0.4;
 
   let sections = 4;
   let commandsEnabled = false;
   let lastFrame = null, lastFrameAt = 0, lastStatus = null, es = null, esOpenedAt = 0, frames = 0;
+  const rateMinSpeed = () => (lastStatus && lastStatus.job && isFinite(lastStatus.job.rate_min_speed_mps)
+    ? lastStatus.job.rate_min_speed_mps : RATE_MIN_SPEED_DEFAULT);
+  const rateOf = (f) => (f.v !== null && f.v !== undefined && f.v >= rateMinSpeed() ? f.rate : null);
   const buf = { t: [], p: [], p_set: [], rate: [], rate_target: [], v: [], u: [] };
 
   // --- charts ------------------------------------------------------------------------------------
@@ -59,7 +66,7 @@
       for (const k in buf) if (k !== 't') buf[k].push(null);
     }
     buf.t.push(f.t);
-    for (const k in buf) if (k !== 't') buf[k].push(f[k] === undefined ? null : f[k]);
+    for (const k in buf) if (k !== 't') buf[k].push(k === 'rate' ? rateOf(f) : (f[k] === undefined ? null : f[k]));
     let drop = 0;
     while (drop < buf.t.length && buf.t[drop] < f.t - KEEP_S) drop++;
     if (drop > 0) for (const k in buf) buf[k].splice(0, drop);
@@ -83,7 +90,7 @@
   const fmt = (x, d) => (x === null || x === undefined || !isFinite(x) ? '–' : Number(x).toFixed(d));
 
   function renderFrame(f) {
-    $('rate-value').textContent = fmt(f.rate, 0);
+    $('rate-value').textContent = fmt(rateOf(f), 0);
     $('rate-target').textContent = fmt(f.rate_target, 0);
     $('pressure-value').textContent = fmt(f.p, 2);
     $('pressure-set').textContent = fmt(f.p_set, 2);
@@ -152,9 +159,8 @@
     spray.textContent = op.spray_on ? 'SPRAY ON: tap to stop' : 'SPRAY OFF: tap to start';
     spray.className = 'big ' + (op.spray_on ? 'on' : 'off');
     spray.dataset.on = op.spray_on ? '1' : '0';
-    const lc = s.last_command;
-    $('last-command').textContent = lc.sequence ? '#' + lc.sequence + ' ' + (lc.accepted ? 'accepted: ' : 'rejected: ') + lc.reason : 'none yet';
-    $('last-command').dataset.sequence = String(lc.sequence);
+    renderDaemonCommand(s.last_command);
+    renderJob(s.job);
     const active = s.faults.filter((f) => f.active);
     const chips = $('active-faults');
     chips.textContent = '';
@@ -178,6 +184,32 @@
       ' · ' + s.version + ' · ' + s.config_identity;
     renderSetpoint(lastFrame ? lastFrame.sp_status : 0, s.setpoint);
   }
+  // One command line: this page's last command with the daemon's answer, or, when another
+  // client (a second tablet, the task controller) commanded since, that command's answer.
+  let shownSequence = 0, sending = false;
+  function renderDaemonCommand(lc) {
+    const r = $('command-result');
+    r.dataset.sequence = String(lc.sequence);
+    if (sending || !lc.sequence || lc.sequence === shownSequence) return;
+    shownSequence = lc.sequence;
+    r.textContent = 'Command #' + lc.sequence + ' (another client): ' + (lc.accepted ? 'accepted' : 'rejected') +
+      ' by spray-rigd: ' + lc.reason;
+    r.className = 'result ' + (lc.accepted ? 'ok' : 'bad');
+  }
+
+  const hms = (s) => {
+    if (!isFinite(s)) return '–';
+    const t = Math.floor(s), h = Math.floor(t / 3600), m = Math.floor((t % 3600) / 60), sec = t % 60;
+    return h + ':' + String(m).padStart(2, '0') + ':' + String(sec).padStart(2, '0');
+  };
+  function renderJob(j) {
+    if (!j) return;
+    const set = (id, text, v) => { $(id).textContent = text; $(id).dataset.value = String(v); };
+    set('job-area', fmt(j.area_ha, 3), j.area_ha);
+    set('job-volume', fmt(j.volume_l, 1), j.volume_l);
+    set('job-time', hms(j.spraying_s), j.spraying_s);
+  }
+
   function chip(text, cls) {
     const s = document.createElement('span');
     s.className = 'chip ' + cls;
@@ -203,6 +235,7 @@
   }
 
   async function send(body, what) {
+    sending = true;
     showResult(what + ': sending…', true);
     const headers = { 'Content-Type': 'application/json' };
     const token = tokenInput.value.trim();
@@ -211,7 +244,8 @@
       const res = await fetch('api/command', { method: 'POST', headers, body: JSON.stringify(body) });
       let j = {};
       try { j = await res.json(); } catch (e) { /* not JSON: the status line says enough */ }
-      if (res.status === 200) showResult(what + ': accepted: ' + j.reason, true);
+      if (j.sequence) shownSequence = j.sequence;  // the daemon's answer to it is this line
+      if (res.status === 200) showResult(what + ': accepted by spray-rigd: ' + j.reason, true);
       else if (res.status === 422) showResult(what + ': rejected by spray-rigd: ' + j.reason, false);
       else if (res.status === 401) {
         showResult(what + ': refused (401): ' + (j.error || 'no valid token') + '. Enter the token.', false);
@@ -225,6 +259,7 @@
       showResult(what + ': dashboard unreachable', false);
       $('command-result').dataset.status = '0';
     }
+    sending = false;
   }
 
   const rateInput = $('target-rate-input');

@@ -62,6 +62,11 @@ nlohmann::ordered_json status_to_json(const spray_rig_Status& s) {
   j["last_command"] = {{"sequence", s.last_command.sequence_no},
                        {"accepted", s.last_command.accepted},
                        {"reason", str(s.last_command.reason)}};
+  // Job totals, from measured quantities, and the speed below which no rate is shown
+  j["job"] = {{"area_ha", s.job_area_ha},
+              {"volume_l", s.job_volume_l},
+              {"spraying_s", s.job_spraying_s},
+              {"rate_min_speed_mps", s.rate_min_speed_mps}};
   return j;
 }
 

@@ -46,5 +46,18 @@ TEST(StatusJson, HoldSpeedRangeIsNullWhenUnknown) {
   EXPECT_EQ(j["operating_point"]["hold_speed_max_mps"], 4.5);
 }
 
+TEST(StatusJson, JobTotals) {
+  spray_rig_Status s{};
+  s.job_area_ha = 1.25;
+  s.job_volume_l = 250.0;
+  s.job_spraying_s = 600.0;
+  s.rate_min_speed_mps = 0.4;
+  const auto j = status_to_json(s);
+  EXPECT_EQ(j["job"]["area_ha"], 1.25);
+  EXPECT_EQ(j["job"]["volume_l"], 250.0);
+  EXPECT_EQ(j["job"]["spraying_s"], 600.0);
+  EXPECT_EQ(j["job"]["rate_min_speed_mps"], 0.4);
+}
+
 }  // namespace
 }  // namespace spray::daemon

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "spray/daemon/section_mask.hpp"
+#include "spray/control/job_totals.hpp"
 #include "spray/control/actuator.hpp"
 #include "spray/control/actuator_shaping.hpp"
 #include "spray/control/pressure_filters.hpp"
@@ -142,6 +143,7 @@ class ControlLoop {
   uint64_t telemetry_dropped() const noexcept { return telemetry_dropped_; }
   const GainTrace& gain_trace() const noexcept { return gains_; }
   const ValveMonitorTrace& valve_monitor_trace() const noexcept { return valve_trace_; }
+  const control::JobTotals& job_totals() const noexcept { return job_totals_.totals(); }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
@@ -197,6 +199,7 @@ class ControlLoop {
   uint64_t cycles_ = 0, overruns_ = 0, skipped_ = 0, heap_allocations_ = 0;
   double lat_p50_us_ = 0, lat_p99_us_ = 0, lat_max_us_ = 0;
   std::array<SupervisorEvent, Supervisor::kEventCapacity> events_{};
+  control::JobTotalsCounter job_totals_;  // job totals, from measured quantities
 };
 
 }  // namespace spray::daemon

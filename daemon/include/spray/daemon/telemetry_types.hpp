@@ -77,6 +77,12 @@ struct StatusSnapshot {
   uint8_t setpoint_status = 0;
   double hold_speed_min_mps = std::numeric_limits<double>::quiet_NaN();
   double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
+  // Job totals (control/job_totals.hpp): measured pressure through the nozzle model, measured
+  // speed, section feedback; since the daemon started.
+  double job_area_ha = 0, job_volume_l = 0, job_spraying_s = 0;
+  // Below this ground speed an applied rate means nothing (the machine is stopping or starting:
+  // the supervisor's speed_resume_mps): the dashboard neither shows nor charts it there.
+  double rate_min_speed_mps = 0;
 };
 
 }  // namespace spray::daemon
