@@ -233,6 +233,18 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     std::signal(SIGTERM, on_signal);
   }
   WatchdogFeeder watchdog(notifier, channels.loop_alive);
+  // PM QoS for the whole process (rt_setup.hpp CpuLatencyRequest), held while the loop runs; a
+  // missing or refused device is logged now, at start-up, and the daemon runs without it.
+  CpuLatencyRequest pm_qos;
+  if (rc.real_time) {
+    std::vector<std::string> qos_warnings;
+    pm_qos = CpuLatencyRequest(cfg.rt.cpu_dma_latency_us, cfg.rt.cpu_dma_latency_device,
+                               qos_warnings);
+    for (const auto& w : qos_warnings) spdlog::warn("rt: {}", w);
+    if (pm_qos.held())
+      spdlog::info("rt: holding {} = {} us while the loop runs", cfg.rt.cpu_dma_latency_device,
+                   pm_qos.latency_us());
+  }
   const CpuSample cpu0 = sample_process_cpu();
   RunResult result{};
   SizedThread loop_thread("spray-loop", cfg.rt.loop_stack_bytes, [&] {
@@ -244,6 +256,8 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   notifier.ready();
   watchdog.start();
   loop_thread.join();
+  result.rt.cpu_dma_latency_us = pm_qos.latency_us();
+  pm_qos = CpuLatencyRequest();  // released with the loop
   watchdog.stop();
   notifier.stopping();
   const CpuSample cpu1 = sample_process_cpu();

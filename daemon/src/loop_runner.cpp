@@ -9,7 +9,6 @@ using alloc::HeapAllocationCounter;
 RunResult run_control_loop(Clock& clock, ControlLoop& loop, CycleHooks* hooks,
                            const RunnerConfig& config, std::atomic<bool>& stop) {
   RunResult res{};
-  CpuLatencyRequest pm_qos;  // held until the loop returns
   if (config.real_time) {
     try {
       res.rt = apply_realtime_setup(config.rt);
@@ -17,11 +16,6 @@ RunResult run_control_loop(Clock& clock, ControlLoop& loop, CycleHooks* hooks,
       res.rt_error = true;
       res.rt_error_message = e.what();
       return res;
-    }
-    if (config.rt.enabled) {
-      pm_qos = CpuLatencyRequest(config.rt.cpu_dma_latency_us, config.rt.cpu_dma_latency_device,
-                                 res.rt.warnings);
-      res.rt.cpu_dma_latency_us = pm_qos.latency_us();
     }
   }
   CycleScheduler sched(clock, config.period_ns, config.overrun);
