@@ -64,7 +64,18 @@ foreach(component control sim drivers daemon tools tests)
   endif()
 endforeach()
 
-install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/spray-rig
-        FILES_MATCHING PATTERN "*.toml" PATTERN "*.dbc")
+# The configs go to <sysconfdir>/spray-rig, resolved at INSTALL time by GNUInstallDirs' rule
+# (prefix /usr -> /etc, else <prefix>/etc): `cmake --install` keeps its /usr/local default, and
+# `cpack -G DEB`, which installs with prefix /usr, puts them in /etc/spray-rig.
+install(CODE "
+  if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+    set(_spray_etc /etc)
+  else()
+    set(_spray_etc \"\${CMAKE_INSTALL_PREFIX}/etc\")
+  endif()
+  file(INSTALL \"${PROJECT_SOURCE_DIR}/config/\" DESTINATION \"\${_spray_etc}/spray-rig\"
+       FILES_MATCHING PATTERN \"*.toml\" PATTERN \"*.dbc\")
+")
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 include(cmake/SprayPackaging.cmake)

@@ -1,7 +1,10 @@
 # Install rules for the systemd integration and the CPack .deb (package "spray-rigd").
 # Included from the top-level CMakeLists.txt after all install() rules. Build the package with:
-#   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr
+#   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 #   cmake --build build -j2 && (cd build && cpack -G DEB)     # -> build/spray-rigd_<ver>_<arch>.deb
+# The package installs under /usr and /etc whatever CMAKE_INSTALL_PREFIX is (it stays /usr/local
+# for `cmake --install`): every install() destination is relative to the prefix, or resolved at
+# install time (the configs, top-level CMakeLists.txt), and CPack installs with prefix /usr.
 # (The normal test run does not build the package.)
 
 set(SPRAY_SYSTEMD_DIR ${PROJECT_SOURCE_DIR}/systemd)
@@ -16,7 +19,14 @@ install(FILES ${SPRAY_SYSTEMD_DIR}/80-can.network
         DESTINATION ${SPRAY_SYSTEMD_NETWORK_DIR} COMPONENT runtime)
 install(FILES ${SPRAY_SYSTEMD_DIR}/README.md RENAME systemd.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
-# No sysusers.d/tmpfiles.d files: the unit uses DynamicUser= and State/Logs/RuntimeDirectory=.
+# The unit uses DynamicUser= and State/Logs/RuntimeDirectory=; the one static object is the group
+# spray-rt that may write /dev/cpu_dma_latency (PM QoS), with the udev rule that grants it.
+set(SPRAY_SYSUSERS_DIR lib/sysusers.d CACHE STRING "Where sysusers.d files are installed")
+set(SPRAY_UDEV_RULES_DIR lib/udev/rules.d CACHE STRING "Where udev rules are installed")
+install(FILES ${SPRAY_SYSTEMD_DIR}/sysusers.d/spray-rig.conf
+        DESTINATION ${SPRAY_SYSUSERS_DIR} COMPONENT runtime)
+install(FILES ${SPRAY_SYSTEMD_DIR}/60-spray-cpu-dma-latency.rules
+        DESTINATION ${SPRAY_UDEV_RULES_DIR} COMPONENT runtime)
 
 # --- CPack: one binary .deb -------------------------------------------------------------------
 set(CPACK_GENERATOR DEB)
@@ -25,13 +35,8 @@ set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_VENDOR "spray-rig project")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGE_CONTACT "spray-rig maintainers <spray-rig@example.org>")
-# GNUInstallDirs resolves /etc (CMAKE_INSTALL_FULL_SYSCONFDIR) from the configure-time prefix, so
-# the package uses that same prefix; /usr gives the Debian layout.
-set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
-if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  message(STATUS "spray-rigd .deb would install under ${CMAKE_INSTALL_PREFIX}: configure with "
-                 "-DCMAKE_INSTALL_PREFIX=/usr to package for Debian")
-endif()
+# A Debian package lives under /usr (and /etc), whatever prefix `cmake --install` would use.
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # spray-rigd_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${CPACK_PACKAGE_CONTACT}" CACHE STRING "Debian Maintainer field")

@@ -20,11 +20,14 @@ spray_warnings(spray-dashboard)
 target_include_directories(spray-dashboard PRIVATE app)
 target_link_libraries(spray-dashboard PRIVATE spray_dashboard_lib CLI11::CLI11 PkgConfig::CPP_HTTPLIB
                       Threads::Threads)
-# The installed binary serves the installed page; in the build tree it finds web/ beside itself.
+# The installed binary serves the installed page, found relative to itself (<prefix>/bin ->
+# <prefix>/share/spray-rig/dashboard, so the .deb's /usr and a /usr/local install both work); in
+# the build tree it finds web/ beside itself.
 include(GNUInstallDirs)
-set(SPRAY_DASHBOARD_WEB_INSTALL_DIR ${CMAKE_INSTALL_FULL_DATADIR}/spray-rig/dashboard)
+set(SPRAY_DASHBOARD_WEB_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/spray-rig/dashboard)
 target_compile_definitions(spray-dashboard PRIVATE
-  SPRAY_DASHBOARD_WEB_DIR="${SPRAY_DASHBOARD_WEB_INSTALL_DIR}")
+  SPRAY_DASHBOARD_WEB_DIR="${CMAKE_INSTALL_FULL_DATADIR}/spray-rig/dashboard"
+  SPRAY_DASHBOARD_WEB_RELATIVE="../${SPRAY_DASHBOARD_WEB_INSTALL_DIR}")
 install(TARGETS spray-dashboard RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # --- the page: uPlot from the lock file (npm ci, offline once npm's cache has it) ---------------

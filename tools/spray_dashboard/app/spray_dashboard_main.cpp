@@ -28,12 +28,18 @@ namespace {
 namespace fs = std::filesystem;
 using namespace spray::dashboard;
 
-// The page beside the binary in a build tree (tools/spray_dashboard/web), else the installed one.
+// The page beside the binary in a build tree (tools/spray_dashboard/web), else the installed one
+// relative to the binary (<prefix>/bin -> <prefix>/share/spray-rig/dashboard), else the
+// configure-time prefix's.
 std::string default_web_root() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec && fs::exists(exe.parent_path() / "web" / "index.html", ec))
     return (exe.parent_path() / "web").string();
+  if (!ec) {
+    const fs::path installed = (exe.parent_path() / SPRAY_DASHBOARD_WEB_RELATIVE).lexically_normal();
+    if (fs::exists(installed / "index.html", ec)) return installed.string();
+  }
   return SPRAY_DASHBOARD_WEB_DIR;
 }
 
