@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer harness of tests/fuzz/ (README "Fuzzing"), one at a time, with its seed
+# Runs every libFuzzer harness of tests/fuzz/ (docs/design.md, "Fuzzing"), one at a time, with its seed
 # corpus and dictionary, and prints per target the executions, exec/s, coverage (cov/ft from
 # libFuzzer's last stats line) and crashes. Writes out/fuzz-summary.json. Exits 1 if any target
 # crashed (or, with --runs, fell short of its executions).

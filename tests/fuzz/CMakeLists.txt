@@ -1,4 +1,4 @@
-# Fuzzing harnesses, one per input surface (README "Fuzzing"). Each is an
+# Fuzzing harnesses, one per input surface (docs/design.md, "Fuzzing"). Each is an
 # LLVMFuzzerTestOneInput that builds two ways:
 #  - by default (any compiler) it links replay_main.cpp and ctest runs it on its seed corpus
 #    (label "fuzz"): every input that ever found a bug stays a regression test;

@@ -36,7 +36,7 @@ if(SPRAY_HIL_FULL_FIELD_PASS)
                 RUN_SERIAL)
 endif()
 
-# The fault table on the bus (hil_faults.sh, README "HIL fault suite"): every row of the
+# The fault table on the bus (hil_faults.sh, docs/results.md, "The fault table on a bus"): every row of the
 # supervisor's table injected from outside the daemon, SIGKILL + restart and SIGTERM; DDS on.
 add_executable(hil_faults_check hil_faults_check.cpp)
 spray_warnings(hil_faults_check)

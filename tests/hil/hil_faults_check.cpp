@@ -337,7 +337,7 @@ int main(int argc, char** argv) {
   const auto bound = [&](double deadline_ms) { return 2 * deadline_ms + A; };
   const int64_t kS = 1'000'000'000;
   // A latched fault clears at the operator's spray off once its condition has been gone for its
-  // clear time (README, "Safety supervisor"): no later than the later of fault end + clear time
+  // clear time (docs/safety.md): no later than the later of fault end + clear time
   // and the spray off (dated on the bus by the script's marker 0x7F1 [7, 1] when the command was
   // answered). The command's own way through DDS, seconds in a loaded VM, is the operator's.
   const auto latched_recovered = [&](int64_t fault_end, double clear_ms, const std::optional<StatusRec>& clr,

@@ -3,7 +3,7 @@
 
 The targets are dose within +/-1 %, on-rate distance >= 92 %, reversals <= 5 /s and total
 variation <= 40 V/s. The shipped default meets all of them except the on-rate distance
-(README "Known limits"). This report shows why:
+(docs/results.md, "Known limits"). This report shows why:
 
 1. The ceiling. With the pressure exactly at the rate's pressure wherever the nozzle window
    allows it, the only off-rate metres are where the vehicle is slower than the 1 bar floor's

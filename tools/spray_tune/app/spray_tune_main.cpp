@@ -1,5 +1,5 @@
 // spray-tune: identifies a rig through the daemon's own CAN path and writes a tuned controller
-// config (README "Tuning a new rig: spray-tune").
+// config (docs/tuning.md).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
