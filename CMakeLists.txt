@@ -19,7 +19,7 @@ if(SPRAY_SANITIZE)
   add_link_options(-fsanitize=${SPRAY_SANITIZE})
 endif()
 # Components to configure; lets one part be built while another is being written.
-set(SPRAY_COMPONENTS "control;sim;drivers;daemon;tools;tests" CACHE STRING "Subdirectories to build")
+set(SPRAY_COMPONENTS "control;sim;drivers;daemon;record;tools;tests" CACHE STRING "Subdirectories to build")
 
 include(GNUInstallDirs)
 include(cmake/SprayWarnings.cmake)
@@ -58,7 +58,7 @@ endfunction()
 
 # The allocation counter is a leaf every component's tests may use (daemon/alloc/CMakeLists.txt).
 add_subdirectory(daemon/alloc)
-foreach(component control sim drivers daemon tools tests)
+foreach(component control sim drivers daemon record tools tests)
   if(component IN_LIST SPRAY_COMPONENTS AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -1,0 +1,10 @@
+# The record: as-applied GeoPackage, the job record (EU 2023/564), ISOXML export/import, farm-database
+# sync. No threads or clocks inside the library; the writer thread lives in tools/spray_record.
+find_package(SQLite3 REQUIRED)
+find_package(GEOS CONFIG REQUIRED)
+find_package(pugixml CONFIG REQUIRED)
+pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
+spray_library(spray_record DIR ${CMAKE_CURRENT_SOURCE_DIR}
+  PUBLIC_LIBS spray_control tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  PRIVATE_LIBS SQLite::SQLite3 GEOS::geos_c pugixml::pugixml PkgConfig::PROJ fmt::fmt
+  TEST_LIBS SQLite::SQLite3)
