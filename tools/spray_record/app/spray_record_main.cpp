@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "spray/record/geopackage.hpp"
+#include "spray/record/isoxml.hpp"
 #include "spray/record/job_file.hpp"
 #include "spray/record/job_record.hpp"
 #include "spray/record/synthetic_job.hpp"
@@ -167,6 +168,19 @@ int main(int argc, char** argv) {
   auto* check_cmd = app.add_subcommand("check-job", "validate a job file's [job], [product], [crop]");
   check_cmd->add_option("file", check_file)->required();
 
+  std::string ex_job, ex_gpkg, ex_dir;
+  int ex_epsg = 32631;
+  auto* export_cmd = app.add_subcommand("export-isoxml", "write TASKDATA/TASKDATA.XML + TLG00001 time log of a job");
+  export_cmd->add_option("--job", ex_job, "job file")->required();
+  export_cmd->add_option("--gpkg", ex_gpkg, "GeoPackage with the job's records")->required();
+  export_cmd->add_option("--out", ex_dir, "directory to hold TASKDATA/")->required();
+  export_cmd->add_option("--epsg", ex_epsg, "projected CRS of the GeoPackage");
+
+  std::string im_file, im_task;
+  auto* import_cmd = app.add_subcommand("import-zones", "print the treatment zones of an ISOXML task as GeoJSON");
+  import_cmd->add_option("file", im_file, "TASKDATA.XML")->required();
+  import_cmd->add_option("--task", im_task, "task designator (default: the first task)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) return run(o);
@@ -174,6 +188,35 @@ int main(int argc, char** argv) {
       const JobInfo j = load_job_file(check_file);
       std::printf("%s: job %s, product %s (%s), crop %s: ok\n", check_file.c_str(), j.id.c_str(),
                   j.product.name.c_str(), j.product.authorisation_number.c_str(), j.crop.eppo_code.c_str());
+      return 0;
+    }
+    if (*export_cmd) {
+      JobInfo job = load_job_file(ex_job);
+      if (job.rig_id.empty()) job.rig_id = "rig-a-01";
+      GpkgStore store(ex_gpkg, Crs{ex_epsg});
+      const IsoxmlExport e = export_isoxml(store, job, ex_dir);
+      std::printf("%s: %ld time log records, %.4f ha, %.3f L\n", e.taskdata_path.c_str(), e.records, e.area_ha,
+                  e.volume_l);
+      return 0;
+    }
+    if (*import_cmd) {
+      const Prescription p = import_treatment_zones(im_file, im_task);
+      nlohmann::json fc{{"type", "FeatureCollection"}, {"features", nlohmann::json::array()}};
+      for (const TreatmentZone& z : p.zones) {
+        for (const auto& poly : z.polygons) {
+          nlohmann::json rings = nlohmann::json::array();
+          for (const ZoneRing& r : poly) {
+            nlohmann::json pts = nlohmann::json::array();
+            for (const LonLat& ll : r.points) pts.push_back({ll.lon, ll.lat});
+            if (!r.points.empty()) pts.push_back({r.points.front().lon, r.points.front().lat});
+            rings.push_back(pts);
+          }
+          fc["features"].push_back({{"type", "Feature"},
+                                    {"properties", {{"zone", z.code}, {"name", z.designator}, {"rate_lpha", z.rate_lpha}}},
+                                    {"geometry", {{"type", "Polygon"}, {"coordinates", rings}}}});
+        }
+      }
+      std::printf("%s\n", fc.dump(1).c_str());
       return 0;
     }
   } catch (const JobFileError& e) {
