@@ -29,3 +29,10 @@ add_test(NAME record.isoxml_readback
                  --tool $<TARGET_FILE:spray-record> --job ${PROJECT_SOURCE_DIR}/config/jobs/demo-job.toml
                  --npm-dir ${npm_dir} --out ${CMAKE_CURRENT_BINARY_DIR}/isoxml_out)
 set_tests_properties(record.isoxml_readback PROPERTIES LABELS "record" TIMEOUT 180)
+
+if(TARGET spray-sync)
+  add_test(NAME record.postgis_sync
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/postgis_sync_test.sh $<TARGET_FILE:spray-record>
+                   $<TARGET_FILE:spray-sync> ${PROJECT_SOURCE_DIR}/config/jobs/demo-job.toml)
+  set_tests_properties(record.postgis_sync PROPERTIES LABELS "record" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

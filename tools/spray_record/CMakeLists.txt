@@ -19,3 +19,9 @@ if(SPRAY_BUILD_TESTS)
            COMMAND spray_record_crash_test $<TARGET_FILE:spray-record> ${PROJECT_SOURCE_DIR}/config/jobs/demo-job.toml)
   set_tests_properties(spray_record_crash_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+
+# spray-sync: forwards the GeoPackage to the farm's PostgreSQL + PostGIS, resumable and idempotent.
+add_executable(spray-sync app/spray_sync_main.cpp)
+spray_warnings(spray-sync)
+target_link_libraries(spray-sync PRIVATE spray_record CLI11::CLI11 fmt::fmt)
+install(TARGETS spray-sync RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
