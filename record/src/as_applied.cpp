@@ -5,6 +5,26 @@
 #include <utility>
 
 namespace spray::record {
+namespace {
+
+// Drops points that lie within tol of the line through their kept neighbours: a straight strip
+// keeps its two ends, a curved one keeps its shape (tol = 1 mm, below any GNSS error).
+std::vector<Point> drop_collinear(const std::vector<Point>& in, double tol = 1e-3) {
+  if (in.size() <= 2) return in;
+  std::vector<Point> out{in.front()};
+  for (std::size_t i = 1; i + 1 < in.size(); ++i) {
+    const Point& a = out.back();
+    const Point& c = in[i + 1];
+    const double len = std::hypot(c.x - a.x, c.y - a.y);
+    const double dev = len > 0.0 ? std::abs((c.x - a.x) * (in[i].y - a.y) - (c.y - a.y) * (in[i].x - a.x)) / len
+                                 : std::hypot(in[i].x - a.x, in[i].y - a.y);
+    if (dev > tol) out.push_back(in[i]);
+  }
+  out.push_back(in.back());
+  return out;
+}
+
+}  // namespace
 
 BoomGeometry regular_boom(int n_sections, int nozzles_per_section, double spacing_m,
                           control::NozzleModel nozzle) {
@@ -60,9 +80,10 @@ void IntervalAggregator::close(int i, double t_end) {
   r.area_m2 = g.width_m * st.distance_m;
   r.applied_rate_lpha = r.area_m2 > 0.0 ? r.volume_l / (r.area_m2 * 1e-4) : 0.0;
   // Ring: right edge forward, left edge back; CCW for travel along +heading.
-  r.ring.reserve(st.left.size() * 2 + 1);
-  for (const Point& p : st.right) r.ring.push_back(p);
-  for (auto it = st.left.rbegin(); it != st.left.rend(); ++it) r.ring.push_back(*it);
+  const std::vector<Point> right = drop_collinear(st.right), left = drop_collinear(st.left);
+  r.ring.reserve(left.size() + right.size() + 1);
+  for (const Point& p : right) r.ring.push_back(p);
+  for (auto it = left.rbegin(); it != left.rend(); ++it) r.ring.push_back(*it);
   r.ring.push_back(r.ring.front());
   if (r.area_m2 > 0.0) ready_.push_back(std::move(r));
 }

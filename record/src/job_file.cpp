@@ -127,11 +127,12 @@ JobInfo parse_job_tables(const toml::table& root, std::string_view source_name) 
   JobInfo j;
   {
     TableReader t(root, "job", source_name,
-                  {{"id", true}, {"rig_id", false}, {"field_name", true}, {"operator", true},
+                  {{"id", true}, {"rig_id", false}, {"field_name", true}, {"parcel_id", false}, {"operator", true},
                    {"target_rate_lpha", true}});
     j.id = t.text("id");
     if (t.node("rig_id") != nullptr) j.rig_id = t.text("rig_id");
     j.field_name = t.text("field_name");
+    if (t.node("parcel_id") != nullptr) j.parcel_id = t.text("parcel_id");
     j.operator_name = t.text("operator");
     j.target_rate_lpha = t.number("target_rate_lpha", 0.0, 2000.0, "L/ha");
   }

@@ -218,6 +218,7 @@ nlohmann::json job_record_json(const JobSummary& s, const Coverage& treated) {
       {"rig_id", s.job.rig_id},
       {"operator", s.job.operator_name},
       {"field_name", s.job.field_name},
+      {"parcel_id", s.job.parcel_id.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.job.parcel_id)},
       {"product", {{"name", s.job.product.name}, {"authorisation_number", s.job.product.authorisation_number}}},
       {"crop", {{"eppo_code", s.job.crop.eppo_code},
                 {"bbch", s.job.crop.bbch ? json(*s.job.crop.bbch) : json(nullptr)}}},

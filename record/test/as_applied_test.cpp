@@ -80,3 +80,29 @@ TEST(IntervalAggregator, FlushClosesTheOpenInterval) {
   ASSERT_EQ(last.size(), 1U);
   EXPECT_NEAR(last[0].t_end_s, 1001.4, 1e-6);
 }
+
+TEST(IntervalAggregator, StraightStripsKeepOnlyTheirCorners) {
+  IntervalAggregator agg(regular_boom(1, 4, 0.5), "job", "rig");
+  for (int k = 0; k <= 10; ++k) agg.add(at(1000.0 + 0.1 * k, 0.2 * k, 3.0, 1U));
+  const auto recs = agg.take();
+  ASSERT_EQ(recs.size(), 1U);
+  EXPECT_EQ(recs[0].ring.size(), 5U);  // four corners, closed
+  EXPECT_NEAR(ring_area_m2(recs[0].ring), 4.0, 1e-9);
+}
+
+TEST(IntervalAggregator, CurvedStripsKeepTheirShape) {
+  IntervalAggregator agg(regular_boom(1, 4, 0.5), "job", "rig");
+  for (int k = 0; k <= 10; ++k) {
+    AsAppliedSample s = at(1000.0 + 0.1 * k, 0.0, 3.0, 1U);
+    const double a = 0.05 * k;  // a 4 m radius turn to the left
+    s.x = 4.0 * std::sin(a);
+    s.y = 4.0 - 4.0 * std::cos(a);
+    s.heading_rad = a;
+    agg.add(s);
+  }
+  const auto recs = agg.take();
+  ASSERT_EQ(recs.size(), 1U);
+  EXPECT_EQ(recs[0].ring.size(), 23U);  // every point of both edges
+  // The arc's area between radii 3 and 5 over 0.5 rad: (25 - 9)/2 · 0.5 = 4 m² (chords: a bit less).
+  EXPECT_NEAR(ring_area_m2(recs[0].ring), 4.0, 0.01);
+}

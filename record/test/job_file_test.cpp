@@ -70,6 +70,9 @@ TEST(JobFile, OptionalFieldsMayBeAbsent) {
   const auto j = parse_job_text(t, "job.toml");
   EXPECT_TRUE(j.rig_id.empty());
   EXPECT_FALSE(j.crop.bbch.has_value());
+  EXPECT_TRUE(j.parcel_id.empty());
+  const auto p = parse_job_text(replace(kGood, "operator =", "parcel_id = \"NL-LPIS-4711\"\noperator ="), "job.toml");
+  EXPECT_EQ(p.parcel_id, "NL-LPIS-4711");
   EXPECT_EQ(j.product.dose_unit, "l");
 }
 

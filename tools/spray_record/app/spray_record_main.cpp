@@ -41,11 +41,11 @@ struct RunOptions {
   double interval_s = 1.0;
   double replay_s = 0.0;  // restart this far before the last record (coverage must stop re-spraying)
   double boom_width_m = 24.0;
+  int nozzles_per_section = 2;
   bool progress = false;
 };
 
-BoomGeometry boom_for(const SyntheticJob& sj) {
-  const int per_section = 2;
+BoomGeometry boom_for(const SyntheticJob& sj, int per_section) {
   return regular_boom(sj.sections, per_section, sj.boom_width_m / (sj.sections * per_section),
                       spray::control::make_nozzle_model("03"));
 }
@@ -57,7 +57,7 @@ int run(const RunOptions& o) {
   sj.sections = o.sections;
   sj.boom_width_m = o.boom_width_m;
   sj.target_rate_lpha = job.target_rate_lpha;
-  const BoomGeometry boom = boom_for(sj);
+  const BoomGeometry boom = boom_for(sj, o.nozzles_per_section);
   // The stream's pressure gives the job's rate at its speed (then waves ±5 % around it).
   const double spacing = boom.sections[0].width_m / boom.sections[0].nozzles;
   sj.pressure_bar = boom.nozzle.pressure_bar(spray::control::flow_lpm_for_rate(sj.target_rate_lpha, sj.speed_mps, spacing));
@@ -126,7 +126,9 @@ int run(const RunOptions& o) {
   const double writer_cpu = thread_cpu_s() - cpu0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
-  const nlohmann::json rec = finish_job(store, job);
+  const double finish_cpu0 = thread_cpu_s();
+  const nlohmann::json rec = finish_job(store, job);  // end of job: union of the polygons, job record
+  const double finish_cpu = thread_cpu_s() - finish_cpu0;
   if (!o.record_json.empty()) std::ofstream(o.record_json) << rec.dump(2) << "\n";
   const double stream_s = static_cast<double>(k_end - k0) * sj.dt();
   nlohmann::json stats{{"records_written", written},
@@ -137,6 +139,7 @@ int run(const RunOptions& o) {
                        {"records_per_s_wall", wall > 0 ? static_cast<double>(written) / wall : 0.0},
                        {"writer_cpu_s", writer_cpu},
                        {"writer_cpu_pct_of_stream", stream_s > 0 ? 100.0 * writer_cpu / stream_s : 0.0},
+                       {"finish_job_cpu_s", finish_cpu},
                        {"dropped_samples", dropped.load()},
                        {"masked_section_steps", masked_steps.load()},
                        {"treated_area_ha", rec["treated_area_ha"]},
@@ -158,6 +161,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--epsg", o.epsg, "projected CRS of the positions");
   run_cmd->add_option("--sections", o.sections, "boom sections (1..64)")->check(CLI::Range(1, 64));
   run_cmd->add_option("--boom-width", o.boom_width_m, "boom width [m]");
+  run_cmd->add_option("--nozzles-per-section", o.nozzles_per_section, "nozzles per section")->check(CLI::Range(1, 64));
   run_cmd->add_option("--duration", o.duration_s, "job length [s of stream time]");
   run_cmd->add_option("--speedup", o.speedup, "stream time per wall time (0: unpaced benchmark)");
   run_cmd->add_option("--interval", o.interval_s, "record interval [s]");

@@ -39,6 +39,7 @@ struct JobInfo {
   std::string id;
   std::string rig_id;  // empty: the caller fills in the daemon's rig id
   std::string field_name;
+  std::string parcel_id;  // optional: the IACS/LPIS parcel identifier of the geospatial aid application
   std::string operator_name;
   double target_rate_lpha = 0.0;
   ProductInfo product;
