@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
 #include <string>
 
 using spray::record::JobFileError;
@@ -112,4 +114,19 @@ TEST(JobFile, TomlSyntaxErrorIsAJobFileError) {
 
 TEST(JobFile, MissingFileNamesIt) {
   EXPECT_THROW(spray::record::load_job_file("/nonexistent/job.toml"), JobFileError);
+}
+
+// The job files shipped in config/ (the field job's demo among them, when present) pass the record's
+// checks: a shipped job is never refused at start.
+TEST(JobFile, ShippedJobFilesAreAccepted) {
+  const char* src = std::getenv("SPRAY_SOURCE_DIR");
+  if (src == nullptr) GTEST_SKIP() << "SPRAY_SOURCE_DIR not set";
+  int n = 0;
+  for (const char* rel : {"config/jobs/demo-job.toml", "config/fields/demo/job.toml"}) {
+    const std::string path = std::string(src) + "/" + rel;
+    if (!std::ifstream(path)) continue;
+    EXPECT_NO_THROW(spray::record::load_job_file(path)) << path;
+    ++n;
+  }
+  EXPECT_GE(n, 1);
 }

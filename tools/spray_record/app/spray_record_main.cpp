@@ -43,6 +43,7 @@ struct RunOptions {
   double boom_width_m = 24.0;
   int nozzles_per_section = 2;
   bool progress = false;
+  bool no_drop = false;  // wait for room in the queue instead of dropping (tests that compare runs)
 };
 
 BoomGeometry boom_for(const SyntheticJob& sj, int per_section) {
@@ -98,6 +99,8 @@ int run(const RunOptions& o) {
       }
       if (o.speedup > 0.0) {
         std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(static_cast<double>(k - k0) * sj.dt() / o.speedup));
+      }
+      if (o.speedup > 0.0 && !o.no_drop) {
         if (!queue.try_enqueue(s)) dropped.fetch_add(1, std::memory_order_relaxed);
       } else {
         while (!queue.try_enqueue(s)) std::this_thread::yield();
@@ -166,6 +169,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--speedup", o.speedup, "stream time per wall time (0: unpaced benchmark)");
   run_cmd->add_option("--interval", o.interval_s, "record interval [s]");
   run_cmd->add_option("--replay", o.replay_s, "on restart, replay this many seconds before the last record");
+  run_cmd->add_flag("--no-drop", o.no_drop, "wait when the queue is full instead of dropping the sample");
   run_cmd->add_flag("--progress", o.progress, "print each consumed sample time (for the crash test)");
 
   std::string check_file;

@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
   std::uniform_int_distribution<int> delay_ms(150, 1500);
   const std::vector<std::string> args{tool,       "run",        "--job",      job_file,   "--gpkg",   crash,
                                       "--sections", kSections, "--duration", kDuration, "--speedup", "25",
-                                      "--replay", "2",         "--progress"};
+                                      "--replay", "2",         "--progress", "--no-drop"};
   std::vector<double> losses;
   int integrity_ok = 0, ogr_ok = 0, kills = 0;
   std::printf("%-5s %-10s %-14s %-14s %-9s %-8s\n", "kill", "after_ms", "consumed_t", "committed_end", "loss_s", "records");
