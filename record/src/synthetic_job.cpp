@@ -35,7 +35,8 @@ AsAppliedSample SyntheticJob::sample(long k) const noexcept {
   s.speed_mps = speed_mps;
   s.pressure_bar = pressure_bar * (1.0 + 0.05 * std::sin(s.t_s / 7.0));
   s.target_rate_lpha = target_rate_lpha;
-  s.fix_quality = 4;
+  const double since = static_cast<double>(k) / rate_hz;
+  s.fix_quality = since >= degraded_from_s && since < degraded_to_s ? 5 : 4;
   return s;
 }
 

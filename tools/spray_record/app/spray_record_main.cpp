@@ -114,6 +114,7 @@ int run(const RunOptions& o) {
   const double cpu0 = thread_cpu_s();
   const auto wall0 = std::chrono::steady_clock::now();
   AsAppliedSample s;
+  int last_fix = -1;
   for (;;) {
     if (!queue.try_dequeue(s)) {
       if (done.load(std::memory_order_acquire) && queue.size_approx() == 0) break;
@@ -121,6 +122,13 @@ int run(const RunOptions& o) {
       continue;
     }
     if (agg.add(s)) written += store.write(agg.take());
+    // A fix below RTK fixed is a fault of the job (the field job holds or closes the sections).
+    if (s.fix_quality != 4 && last_fix == 4)
+      store.write_fault(job.id, {s.t_s, "gnss_fix_degraded",
+                                 fmt::format("GNSS fix quality {} below RTK fixed (4)", s.fix_quality)});
+    if (s.fix_quality == 4 && last_fix != 4 && last_fix >= 0)
+      store.write_fault(job.id, {s.t_s, "gnss_fix_restored", "GNSS fix back to RTK fixed"});
+    last_fix = s.fix_quality;
     if (o.progress) std::printf("t %.3f\n", s.t_s);
   }
   feeder.join();

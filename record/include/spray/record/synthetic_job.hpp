@@ -18,6 +18,8 @@ struct SyntheticJob {
   double pressure_bar = 3.0;  // mean; ±5 % wave so the applied rate varies
   double target_rate_lpha = 200.0;
   int sections = 24;
+  // RTK drops to float (GGA quality 5) over [degraded_from_s, degraded_to_s) after t0.
+  double degraded_from_s = 300.0, degraded_to_s = 306.0;
 
   double dt() const noexcept { return 1.0 / rate_hz; }
   double time(long k) const noexcept { return t0_s + static_cast<double>(k) / rate_hz; }
