@@ -20,6 +20,7 @@
 #include "spray/record/isoxml.hpp"
 #include "spray/record/job_file.hpp"
 #include "spray/record/job_record.hpp"
+#include "spray/record/recorder.hpp"
 #include "spray/record/synthetic_job.hpp"
 
 using namespace spray::record;
@@ -109,45 +110,34 @@ int run(const RunOptions& o) {
     done.store(true, std::memory_order_release);
   });
 
-  IntervalAggregator agg(boom, job.id, job.rig_id, o.interval_s);
-  long written = 0;
+  Recorder rec_writer(store, boom, job, o.interval_s);
   const double cpu0 = thread_cpu_s();
   const auto wall0 = std::chrono::steady_clock::now();
   AsAppliedSample s;
-  int last_fix = -1;
   for (;;) {
     if (!queue.try_dequeue(s)) {
       if (done.load(std::memory_order_acquire) && queue.size_approx() == 0) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       continue;
     }
-    if (agg.add(s)) written += store.write(agg.take());
-    // A fix below RTK fixed is a fault of the job (the field job holds or closes the sections).
-    if (s.fix_quality != 4 && last_fix == 4)
-      store.write_fault(job.id, {s.t_s, "gnss_fix_degraded",
-                                 fmt::format("GNSS fix quality {} below RTK fixed (4)", s.fix_quality)});
-    if (s.fix_quality == 4 && last_fix != 4 && last_fix >= 0)
-      store.write_fault(job.id, {s.t_s, "gnss_fix_restored", "GNSS fix back to RTK fixed"});
-    last_fix = s.fix_quality;
+    rec_writer.consume(s);
     if (o.progress) std::printf("t %.3f\n", s.t_s);
   }
   feeder.join();
-  agg.flush();
-  written += store.write(agg.take());
   const double writer_cpu = thread_cpu_s() - cpu0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   const double finish_cpu0 = thread_cpu_s();
-  const nlohmann::json rec = finish_job(store, job);  // end of job: union of the polygons, job record
+  const nlohmann::json rec = rec_writer.finish();  // end of job: last interval, union of the polygons, job record
   const double finish_cpu = thread_cpu_s() - finish_cpu0;
   if (!o.record_json.empty()) std::ofstream(o.record_json) << rec.dump(2) << "\n";
   const double stream_s = static_cast<double>(k_end - k0) * sj.dt();
-  nlohmann::json stats{{"records_written", written},
+  nlohmann::json stats{{"records_written", rec_writer.written()},
                        {"records_total", rec["records"]},
                        {"sections", o.sections},
                        {"stream_s", stream_s},
                        {"wall_s", wall},
-                       {"records_per_s_wall", wall > 0 ? static_cast<double>(written) / wall : 0.0},
+                       {"records_per_s_wall", wall > 0 ? static_cast<double>(rec_writer.written()) / wall : 0.0},
                        {"writer_cpu_s", writer_cpu},
                        {"writer_cpu_pct_of_stream", stream_s > 0 ? 100.0 * writer_cpu / stream_s : 0.0},
                        {"finish_job_cpu_s", finish_cpu},
