@@ -58,8 +58,11 @@ endfunction()
 
 # The allocation counter is a leaf every component's tests may use (daemon/alloc/CMakeLists.txt).
 add_subdirectory(daemon/alloc)
+# record/ (the as-applied record) is built with the tools, which use it, even where an existing
+# cache's SPRAY_COMPONENTS predates it.
 foreach(component control sim drivers daemon record tools tests)
-  if(component IN_LIST SPRAY_COMPONENTS AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
+  if((component IN_LIST SPRAY_COMPONENTS OR (component STREQUAL "record" AND "tools" IN_LIST SPRAY_COMPONENTS))
+     AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
 endforeach()
