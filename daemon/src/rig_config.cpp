@@ -682,6 +682,26 @@ void read_sim(const ConfigView& root, RigConfig& c) {
   // figures count the motor as driven above: the daemon's dead zone c0 ([controller.smc2] c0_v)
   // for a motor valve; every pulse of a time-proportioning valve.
   boom.section_switch_s = v.get_or<double>("section_switch_s", 0.0, {0, 10});
+  // [sim.section_valves]: the section valves as they are (sim/section_valves.hpp).
+  if (auto t = v.optional_table("section_valves")) {
+    const ConfigView& sv = *t;
+    const std::size_t n = boom.nozzles_per_section.size();
+    const double mean_s = sv.get_or<double>("mean_s", boom.section_switch_s, {0, 10});
+    const double spread = sv.get_or<double>("spread_pct", 0.0, {0, 100}) / 100.0;
+    const double open_factor = sv.get_or<double>("open_factor", 1.0, {0, 10});
+    const auto seed = static_cast<uint64_t>(sv.get_or<int64_t>("seed", static_cast<int64_t>(s.seed), {0, 9.0e18}));
+    if (spread > 0.0 || open_factor != 1.0 || mean_s != boom.section_switch_s)
+      sim::spread_section_times(boom, mean_s, spread, open_factor, seed);
+    boom.section_open_s = sv.get_array_or<double>("open_s", boom.section_open_s, {0, 10});
+    boom.section_close_s = sv.get_array_or<double>("close_s", boom.section_close_s, {0, 10});
+    if (!boom.section_open_s.empty() && boom.section_open_s.size() != n)
+      sv.fail("open_s", "needs one time per section of [nozzles] per_section");
+    if (!boom.section_close_s.empty() && boom.section_close_s.size() != n)
+      sv.fail("close_s", "needs one time per section of [nozzles] per_section");
+    boom.section_dead_time_s = sv.get_or<double>("dead_time_s", 0.0, {0, 5});
+    boom.section_drift_factor = sv.get_or<double>("drift_factor", 1.0, {0.1, 10});
+    boom.section_drift_over_s = sv.get_or<double>("drift_over_s", 0.0, {0, 1e6});
+  }
   s.actuator_driven_threshold_v =
       c.loop.actuator == ActuatorKind::MotorVoltage ? c.controllers.smc2.observer.c0_v : 0.0;
   s.rig_a.boom = boom;

@@ -21,7 +21,19 @@ struct BoomLayout {
   // Seconds from a section command to fully open or closed, the open fraction ramping linearly
   // (rigs.md "Section valves and the pressure jump"); 0 = instant, the worst case and the default.
   double section_switch_s = 0.0;
+  // Section valves as they are ([sim.section_valves]): each section's own time to open and to
+  // close (empty: section_switch_s for every section), a dead time from the command to the start
+  // of the ramp, and a drift (wear): every time grows linearly to drift_factor × at drift_over_s.
+  std::vector<double> section_open_s{}, section_close_s{};
+  double section_dead_time_s = 0.0;
+  double section_drift_factor = 1.0;
+  double section_drift_over_s = 0.0;  // 0: no drift
 };
+
+// Per-section times drawn around mean_s: uniform within ±spread_frac, independently per section
+// and direction, opening open_factor × slower; deterministic for a seed (splitmix64).
+void spread_section_times(BoomLayout& boom, double mean_s, double spread_frac, double open_factor,
+                          std::uint64_t seed);
 
 // Throws std::invalid_argument("<who>.<field>: ...") on an empty/oversized/non-positive layout.
 void validate_boom(const BoomLayout& boom, std::string_view who);

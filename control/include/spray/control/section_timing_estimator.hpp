@@ -1,0 +1,100 @@
+#pragma once
+// Each section valve's timing, measured online: for every section and direction the time from
+// the section command to the end-position feedback (SectionFeedback), with a plausible range
+// that starts from the config (told) or from a cautious prior (not told: anything from instant
+// to prior_max_s) and shrinks as switches are measured. The range is what the section-change
+// compensation plans for (bounds()), the supervisor judges a valve's mismatch against
+// (overdue()), and the task controller's lead is computed from (half_travel_s()).
+// The feedback is read on its frame period: a sample is the edge seen less half a period, its
+// uncertainty half a period. The dead time before the ramp cannot be told apart from the travel
+// by the end-position switches: it is the told one, or taken within [0, dead_max_s].
+// Pure: times are passed in; fixed-size state, no allocation after construction.
+#include <array>
+#include <cstdint>
+
+namespace spray::control {
+
+using SectionBits = std::uint64_t;  // bit i = section i
+inline constexpr int kMaxTimedSections = 64;
+
+struct SectionTimingParams {
+  double told_total_s = -1.0;       // command → end position from the config; < 0: not told
+  double told_dead_s = -1.0;        // dead time from the config; < 0: not told
+  double prior_max_s = 2.0;         // not told: no valve is slower than this
+  double dead_max_s = 0.1;          // not told: the dead time is at most this
+  double feedback_period_s = 0.02;  // SectionFeedback frame period
+  double margin_frac = 0.1;         // uncertainty floor once measured: this share ...
+  double margin_s = 0.02;           //   ... or this, whichever is more
+  double blend = 0.3;               // weight of a new sample once 1/n is below it (tracks wear)
+  // Supervisor: a travelling valve is overdue beyond its range's top × (1 + frac) + margin; a
+  // mismatch that no command explains (a valve leaving its end) after mismatch_deadline_s.
+  double mismatch_deadline_s = 0.75;
+  double mismatch_margin_frac = 0.25;
+  double mismatch_margin_s = 0.1;
+  // Maintenance: slower than slow_bound_s (0: off), or slower than the job's first measurement
+  // by slow_share and at least slow_min_s.
+  double slow_bound_s = 0.0;
+  double slow_share = 0.3;
+  double slow_min_s = 0.1;
+};
+
+// One section, one direction.
+struct ValveTiming {
+  int switches = 0;             // measured so far
+  double total_s = 0.0;         // estimate, command → end position
+  double uncertainty_s = 0.0;   // half-width of the plausible range
+  double dead_s = 0.0;          // dead time estimate (told, or the middle of its range)
+  double first_total_s = 0.0;   // the first measured sample (the job's start)
+  double last_sample_s = 0.0;
+  double spread_s = 0.0;        // running mean |innovation|
+  double lo() const noexcept { return total_s > uncertainty_s ? total_s - uncertainty_s : 0.0; }
+  double hi() const noexcept { return total_s + uncertainty_s; }
+  double switch_s() const noexcept { return total_s > dead_s ? total_s - dead_s : 0.0; }
+};
+
+// What a change can expect of its valves: the fastest and the slowest plausible.
+struct SectionRampBounds {
+  double total_lo_s = 0.0, total_hi_s = 0.0;  // command → end position
+  double dead_lo_s = 0.0, dead_hi_s = 0.0;
+};
+
+class SectionTimingEstimator {
+ public:
+  // Throws std::invalid_argument naming the parameter.
+  SectionTimingEstimator(const SectionTimingParams& params, int sections);
+
+  // Every cycle: the sections commanded (as sent this cycle) and the feedback read.
+  void observe(double t_s, SectionBits commanded, SectionBits feedback) noexcept;
+
+  const ValveTiming& timing(int section, bool opening) const noexcept;
+  // Over the sections in `changed`, moving toward open (opening) or closed.
+  SectionRampBounds bounds(SectionBits changed, bool opening) const noexcept;
+  // Expected time from the command to half travel: dead time + half the switching time.
+  double half_travel_s(int section, bool opening) const noexcept;
+  SectionBits overdue() const noexcept { return overdue_; }
+  SectionBits slowed() const noexcept { return slowed_; }           // maintenance warning
+  SectionBits deadline_short() const noexcept { return short_; }    // configured deadline < measured
+  int sections() const noexcept { return count_; }
+  const SectionTimingParams& params() const noexcept { return p_; }
+
+ private:
+  void measure(int section, bool opening, double sample_s) noexcept;
+  double deadline_s(int section, bool opening) const noexcept;
+  ValveTiming& at(int section, bool opening) noexcept {
+    return timing_[static_cast<std::size_t>(2 * section + (opening ? 1 : 0))];
+  }
+
+  SectionTimingParams p_;
+  int count_;
+  std::array<ValveTiming, 2 * kMaxTimedSections> timing_{};
+  std::array<double, kMaxTimedSections> commanded_at_{};   // last command edge
+  std::array<double, kMaxTimedSections> mismatch_since_{}; // NaN-free: valid while bit set
+  SectionBits pending_ = 0;       // edge commanded, end not reached yet
+  SectionBits travelling_ = 0;    // the mismatch began with a command edge
+  SectionBits mismatch_ = 0;
+  SectionBits last_cmd_ = 0;
+  bool started_ = false;
+  SectionBits overdue_ = 0, slowed_ = 0, short_ = 0;
+};
+
+}  // namespace spray::control

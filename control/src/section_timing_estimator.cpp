@@ -1,0 +1,163 @@
+#include "spray/control/section_timing_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace spray::control {
+namespace {
+
+bool bit(SectionBits m, int i) noexcept { return ((m >> i) & 1U) != 0U; }
+
+}  // namespace
+
+SectionTimingEstimator::SectionTimingEstimator(const SectionTimingParams& p, int sections)
+    : p_(p), count_(std::clamp(sections, 0, kMaxTimedSections)) {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("section_valves.") + what);
+  };
+  const auto finite_ge0 = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  require(sections >= 1 && sections <= kMaxTimedSections, "needs 1 to 64 sections");
+  require(std::isfinite(p.told_total_s) && p.told_total_s <= 10.0, "told time must be <= 10 s");
+  require(std::isfinite(p.told_dead_s) && p.told_dead_s <= 5.0, "told dead time must be <= 5 s");
+  require(std::isfinite(p.prior_max_s) && p.prior_max_s > 0.0 && p.prior_max_s <= 10.0,
+          "prior_max_s must be in (0, 10]");
+  require(finite_ge0(p.dead_max_s), "dead_max_s must be >= 0");
+  require(finite_ge0(p.feedback_period_s), "feedback_period_ms must be >= 0");
+  require(finite_ge0(p.margin_frac) && finite_ge0(p.margin_s), "margin must be >= 0");
+  require(std::isfinite(p.blend) && p.blend > 0.0 && p.blend <= 1.0, "blend must be in (0, 1]");
+  require(finite_ge0(p.mismatch_deadline_s) && finite_ge0(p.mismatch_margin_frac) &&
+              finite_ge0(p.mismatch_margin_s),
+          "mismatch deadline and margins must be >= 0");
+  require(finite_ge0(p.slow_bound_s) && finite_ge0(p.slow_share) && finite_ge0(p.slow_min_s),
+          "slow_bound_s, slow_share and slow_min_s must be >= 0");
+  const bool told = p.told_total_s >= 0.0;
+  const double told_dead = std::max(p.told_dead_s, 0.0);
+  for (ValveTiming& v : timing_) {
+    if (told) {
+      v.total_s = p.told_total_s + told_dead;  // trusted until measured
+      v.uncertainty_s = 0.0;
+    } else {
+      v.total_s = v.uncertainty_s = 0.5 * p.prior_max_s;  // anything in [0, prior_max]
+    }
+    v.dead_s = p.told_dead_s >= 0.0 ? p.told_dead_s : 0.5 * std::min(p.dead_max_s, v.total_s);
+  }
+}
+
+const ValveTiming& SectionTimingEstimator::timing(int section, bool opening) const noexcept {
+  const int s = std::clamp(section, 0, kMaxTimedSections - 1);
+  return timing_[static_cast<std::size_t>(2 * s + (opening ? 1 : 0))];
+}
+
+void SectionTimingEstimator::measure(int section, bool opening, double sample) noexcept {
+  ValveTiming& v = at(section, opening);
+  const double e = sample - v.total_s;
+  ++v.switches;
+  if (v.switches == 1) {
+    v.total_s = sample;
+    v.first_total_s = sample;
+    v.spread_s = 0.25 * sample;  // one sample: caution until the next ones agree
+  } else {
+    const double w = std::max(1.0 / v.switches, p_.blend);
+    v.total_s += w * e;
+    v.spread_s += w * (std::fabs(e) - v.spread_s);
+  }
+  v.last_sample_s = sample;
+  v.uncertainty_s = 0.5 * p_.feedback_period_s +
+                    std::max(p_.margin_frac * v.total_s, p_.margin_s) + 2.0 * v.spread_s;
+  if (p_.told_dead_s < 0.0) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
+}
+
+double SectionTimingEstimator::deadline_s(int section, bool opening) const noexcept {
+  const ValveTiming& v = timing(section, opening);
+  const double travel = v.hi() * (1.0 + p_.mismatch_margin_frac) + p_.mismatch_margin_s +
+                        p_.feedback_period_s;
+  // Unmeasured: never shorter than the configured deadline; measured: the valve's own.
+  return v.switches > 0 ? travel : std::max(travel, p_.mismatch_deadline_s);
+}
+
+void SectionTimingEstimator::observe(double t, SectionBits cmd, SectionBits fb) noexcept {
+  if (!std::isfinite(t)) return;
+  if (!started_) {
+    last_cmd_ = cmd;
+    started_ = true;
+  }
+  const SectionBits edges = cmd ^ last_cmd_;
+  last_cmd_ = cmd;
+  overdue_ = 0;
+  for (int i = 0; i < count_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const SectionBits b = SectionBits{1} << i;
+    const bool want_open = bit(cmd, i);
+    if (edges & b) {
+      commanded_at_[k] = t;
+      // At its end already (a reversal before the end was reached): nothing to measure.
+      if (bit(fb, i) != want_open) pending_ |= b;
+      else pending_ &= ~b;
+    }
+    const bool differs = bit(fb, i) != want_open;
+    if (!differs) {
+      if (pending_ & b) {
+        const double sample = std::max(0.0, t - commanded_at_[k] - 0.5 * p_.feedback_period_s);
+        measure(i, want_open, sample);
+      }
+      pending_ &= ~b;
+      mismatch_ &= ~b;
+      travelling_ &= ~b;
+      continue;
+    }
+    if (!(mismatch_ & b)) {
+      mismatch_ |= b;
+      mismatch_since_[k] = (edges & b) ? commanded_at_[k] : t;
+      if (edges & b) travelling_ |= b;
+      else travelling_ &= ~b;
+    }
+    const double deadline = (travelling_ & b) ? deadline_s(i, want_open) : p_.mismatch_deadline_s;
+    if (t - mismatch_since_[k] >= deadline) overdue_ |= b;
+  }
+  // Warnings, from the measured valves.
+  slowed_ = short_ = 0;
+  for (int i = 0; i < count_; ++i) {
+    for (const bool opening : {false, true}) {
+      const ValveTiming& v = timing(i, opening);
+      if (v.switches == 0) continue;
+      const SectionBits b = SectionBits{1} << i;
+      if (v.total_s > p_.mismatch_deadline_s) short_ |= b;
+      const bool over_bound = p_.slow_bound_s > 0.0 && v.total_s > p_.slow_bound_s;
+      const bool slowed = v.switches >= 2 &&
+                          v.total_s > v.first_total_s * (1.0 + p_.slow_share) &&
+                          v.total_s - v.first_total_s >= p_.slow_min_s;
+      if (over_bound || slowed) slowed_ |= b;
+    }
+  }
+}
+
+SectionRampBounds SectionTimingEstimator::bounds(SectionBits changed, bool opening) const noexcept {
+  SectionRampBounds r{};
+  bool any = false;
+  for (int i = 0; i < count_; ++i) {
+    if (!bit(changed, i)) continue;
+    const ValveTiming& v = timing(i, opening);
+    const bool told_dead = p_.told_dead_s >= 0.0;
+    const double d_lo = told_dead ? v.dead_s : 0.0;
+    const double d_hi = told_dead ? v.dead_s : std::min(p_.dead_max_s, v.hi());
+    if (!any) {
+      r = {v.lo(), v.hi(), d_lo, d_hi};
+      any = true;
+      continue;
+    }
+    r.total_lo_s = std::min(r.total_lo_s, v.lo());
+    r.total_hi_s = std::max(r.total_hi_s, v.hi());
+    r.dead_lo_s = std::min(r.dead_lo_s, d_lo);
+    r.dead_hi_s = std::max(r.dead_hi_s, d_hi);
+  }
+  return r;
+}
+
+double SectionTimingEstimator::half_travel_s(int section, bool opening) const noexcept {
+  const ValveTiming& v = timing(section, opening);
+  return std::min(v.dead_s, v.total_s) + 0.5 * v.switch_s();
+}
+
+}  // namespace spray::control

@@ -1,0 +1,120 @@
+// Section valve timing learnt from command → end-position feedback.
+#include "spray/control/section_timing_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace spray::control {
+namespace {
+
+constexpr double kDt = 1e-3;
+
+// A boom whose section i takes close_s[i] / open_s[i]; feedback on a 20 ms frame grid.
+struct Bench {
+  SectionTimingEstimator est;
+  double t = 0.0;
+  SectionBits cmd = 0xF, fb = 0xF, fb_true = 0xF;
+  std::array<double, 4> close_s{}, open_s{}, edge_at{};
+  void run(double s) {
+    for (int k = 0; k < static_cast<int>(s / kDt + 0.5); ++k) {
+      t += kDt;
+      for (int i = 0; i < 4; ++i) {
+        const bool open = (cmd >> i) & 1U;
+        const double T = open ? open_s[static_cast<std::size_t>(i)] : close_s[static_cast<std::size_t>(i)];
+        if (t - edge_at[static_cast<std::size_t>(i)] >= T) {
+          if (open) fb_true |= SectionBits{1} << i;
+          else fb_true &= ~(SectionBits{1} << i);
+        }
+      }
+      if (std::fmod(t + 1e-9, 0.02) < kDt) fb = fb_true;  // a feedback frame
+      est.observe(t, cmd, fb);
+    }
+  }
+  void command(SectionBits m) {
+    for (int i = 0; i < 4; ++i)
+      if (((m ^ cmd) >> i) & 1U) edge_at[static_cast<std::size_t>(i)] = t;
+    cmd = m;
+  }
+};
+
+TEST(SectionTimingEstimator, NotToldStartsFromTheCautiousPrior) {
+  SectionTimingEstimator e({.prior_max_s = 2.0}, 4);
+  const SectionRampBounds b = e.bounds(0b0100, true);
+  EXPECT_DOUBLE_EQ(b.total_lo_s, 0.0);
+  EXPECT_DOUBLE_EQ(b.total_hi_s, 2.0);
+  SectionTimingEstimator told({.told_total_s = 0.5}, 4);
+  EXPECT_DOUBLE_EQ(told.bounds(0b0100, false).total_lo_s, 0.5);
+  EXPECT_DOUBLE_EQ(told.bounds(0b0100, false).total_hi_s, 0.5);
+}
+
+TEST(SectionTimingEstimator, LearnsEachSectionAndDirectionWithinFiveSwitches) {
+  Bench b{SectionTimingEstimator({}, 4)};
+  b.close_s = {0.10, 0.42, 0.70, 1.00};
+  b.open_s = {0.15, 0.63, 1.05, 1.50};
+  b.run(0.5);
+  for (int k = 0; k < 5; ++k) {
+    b.command(0x0);
+    b.run(2.0);
+    b.command(0xF);
+    b.run(2.0);
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (const bool opening : {false, true}) {
+      const ValveTiming& v = b.est.timing(i, opening);
+      const double truth = opening ? b.open_s[static_cast<std::size_t>(i)] : b.close_s[static_cast<std::size_t>(i)];
+      EXPECT_EQ(v.switches, 5);
+      EXPECT_NEAR(v.total_s, truth, std::max(0.1 * truth, 0.02)) << i << opening;
+      EXPECT_LE(v.lo(), truth);
+      EXPECT_GE(v.hi(), truth);
+      EXPECT_LT(v.uncertainty_s, 0.5 * truth + 0.03);  // narrower than the prior's 1 s
+    }
+  }
+  EXPECT_EQ(b.est.overdue(), 0U);
+  EXPECT_EQ(b.est.slowed(), 0U);
+  EXPECT_EQ(b.est.deadline_short(), 0b1100U);  // closes/opens beyond the 0.75 s deadline
+}
+
+TEST(SectionTimingEstimator, StuckValveIsOverdueAgainstItsOwnTime) {
+  Bench b{SectionTimingEstimator({}, 4)};
+  b.close_s = {0.1, 0.1, 0.1, 0.1};
+  b.open_s = {0.1, 0.1, 0.1, 0.1};
+  b.run(0.1);
+  for (int k = 0; k < 3; ++k) {
+    b.command(0x0);
+    b.run(0.5);
+    b.command(0xF);
+    b.run(0.5);
+  }
+  b.close_s[2] = 100.0;  // section 3 jams open
+  b.command(0x0);
+  b.run(0.2);
+  EXPECT_EQ(b.est.overdue(), 0U);
+  b.run(0.25);
+  EXPECT_EQ(b.est.overdue(), 0b0100U);  // before the configured 0.75 s
+}
+
+TEST(SectionTimingEstimator, AValveThatSlowsIsAMaintenanceWarning) {
+  Bench b{SectionTimingEstimator({}, 4)};
+  b.close_s = {0.4, 0.4, 0.4, 0.4};
+  b.open_s = {0.4, 0.4, 0.4, 0.4};
+  b.run(0.1);
+  for (int k = 0; k < 6; ++k) {
+    b.close_s[2] = 0.4 * (1.0 + 0.2 * k);  // section 3 closes slower each time
+    b.command(0x0);
+    b.run(2.0);
+    b.command(0xF);
+    b.run(2.0);
+  }
+  EXPECT_EQ(b.est.slowed(), 0b0100U);
+  EXPECT_EQ(b.est.overdue(), 0U);  // slower, yet within its learnt range: not a fault
+}
+
+TEST(SectionTimingEstimator, RejectsBadParameters) {
+  EXPECT_THROW(SectionTimingEstimator({.prior_max_s = 0.0}, 4), std::invalid_argument);
+  EXPECT_THROW(SectionTimingEstimator({.blend = 0.0}, 4), std::invalid_argument);
+  EXPECT_THROW(SectionTimingEstimator({}, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace spray::control
