@@ -73,8 +73,17 @@ SectionChangeCompensator::SectionChangeCompensator(const SectionCompensationPara
 }
 
 bool SectionChangeCompensator::begin(double t, double n_from, double n_to, double p_set,
-                                     double x_now, double rate, int raise_sign) noexcept {
+                                     double x_now, double rate, int raise_sign,
+                                     double ramp_dead_s, double ramp_switch_s,
+                                     double dead_minus_s, double dead_plus_s,
+                                     double hold_s) noexcept {
   active_ = false;
+  switch_s_ = std::isfinite(ramp_switch_s) && ramp_switch_s >= 0.0 ? std::min(ramp_switch_s, 5.0)
+                                                                   : p_.section_switch_s;
+  dead_s_ = std::isfinite(ramp_dead_s) && ramp_dead_s >= 0.0 ? std::min(ramp_dead_s, 5.0) : 0.0;
+  const auto window = [](double w) { return std::isfinite(w) && w > 0.0 ? std::min(w, 5.0) : 0.0; };
+  dead_minus_s_ = std::min(window(dead_minus_s), dead_s_);
+  dead_plus_s_ = window(dead_plus_s);
   if (!p_.enabled || !(n_from > 0.0) || !(n_to > 0.0) || n_from == n_to || !(p_set > 0.0) ||
       !std::isfinite(t) || !std::isfinite(x_now) || !(rate > 0.0) || !std::isfinite(rate))
     return false;
@@ -103,7 +112,7 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   const auto p_from = [&](double xm) { return m.pressure_at(xm, n_from); };
   const auto p_to = [&](double xm) { return m.pressure_at(xm, n_to); };
 
-  if (p_.section_switch_s <= 0.0) {
+  if (switch_s_ <= 0.0) {
     // Instant section valves: the split with equal deviations either side of the switch,
     // p_from(x) − p_set = p_set − p_to(x).
     double xm_mid = bisect([&](double x) { return p_from(x) + p_to(x) - 2.0 * p_set; }, xm_from, xm_to);
@@ -115,27 +124,61 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
       xm_mid = excess(safe_end) <= 0.0 ? bisect(excess, xm_mid, safe_end) : safe_end;
     }
     pl.x_mid = offset_ + xm_mid;
-    pl.lead_s = std::min(p_.max_lead_s, delay_s_ + std::fabs(xm_mid - xm_from) / rate);
+    // The valves switch dead_s after their command: command them that much earlier.
+    const double lead_split = std::min(p_.max_lead_s, delay_s_ + std::fabs(xm_mid - xm_from) / rate);
+    if (dead_minus_s_ <= 0.0 && dead_plus_s_ <= 0.0) {
+      pl.lead_s = std::max(0.0, lead_split - dead_s_);
+    } else {
+      // The switch comes somewhere in [lead + d_early, lead + d_late]: aim the split at the
+      // expected switch, then keep the late end's old nozzles and the early end's new ones below
+      // the ceiling.
+      const double d_early = dead_s_ - dead_minus_s_, d_late = dead_s_ + dead_plus_s_;
+      const auto seen = [&](double tau) {
+        return xm_from + dir * rate * std::clamp(tau - delay_s_, 0.0, travel_s);
+      };
+      double lead = lead_split - dead_s_;
+      const auto late_excess = [&](double l) { return p_from(seen(l + d_late)) - ceiling; };
+      const auto early_excess = [&](double l) { return p_to(seen(l + d_early)) - ceiling; };
+      const double span = travel_s + d_late + delay_s_;
+      if (late_excess(lead) > 0.0) lead = bisect(late_excess, lead - span, lead);
+      else if (early_excess(lead) > 0.0) lead = bisect(early_excess, lead, lead + span);
+      pl.lead_s = std::clamp(lead, 0.0, p_.max_lead_s);
+    }
   } else {
     // Ramping section valves: the valve follows them one delay ahead. A ramp faster than the
     // valve can follow starts the valve earlier by half the shortfall.
-    const double shortfall_s = std::max(0.0, travel_s - p_.section_switch_s);
-    pl.lead_s = std::min(p_.max_lead_s, delay_s_ + 0.5 * shortfall_s);
+    const double shortfall_s = std::max(0.0, travel_s - switch_s_);
+    pl.lead_s = std::max(0.0, std::min(p_.max_lead_s, delay_s_ + 0.5 * shortfall_s) - dead_s_);
   }
   // Where the valve is as the sensor sees it (one delay late) at the switch.
-  const double seen_at_switch_s = std::clamp(pl.lead_s - delay_s_, 0.0, travel_s);
+  const double seen_at_switch_s = std::clamp(pl.lead_s + dead_s_ - delay_s_, 0.0, travel_s);
   const double xm_switch = xm_from + dir * rate * seen_at_switch_s;
   pl.p_before_switch_bar = p_from(xm_switch);
   pl.p_after_switch_bar = p_to(xm_switch);
   pl.handback_at_s =
-      t + std::max(pl.lead_s + p_.section_switch_s, delay_s_ + travel_s) + p_.handback_s;
+      t + std::max(pl.lead_s + dead_s_ + switch_s_, delay_s_ + travel_s) + p_.handback_s;
+  handback_nominal_s_ = pl.handback_at_s;
+  if (std::isfinite(hold_s) && hold_s > 0.0)
+    pl.handback_at_s = std::max(pl.handback_at_s, t + pl.lead_s + std::min(hold_s, 10.0) + p_.handback_s);
+  rate_ = rate;
+  last_target_ = x_now;
+  settled_ = false;
   active_ = true;
   return true;
 }
 
 double SectionChangeCompensator::ramp_target(double tau_s) const noexcept {
-  const double f = p_.section_switch_s > 0.0 ? std::clamp(tau_s / p_.section_switch_s, 0.0, 1.0) : 1.0;
+  const double f = switch_s_ > 0.0 ? std::clamp(tau_s / switch_s_, 0.0, 1.0) : 1.0;
   return offset_ + model_->position_for(plan_.p_set_bar, plan_.n_from + (plan_.n_to - plan_.n_from) * f);
+}
+
+void SectionChangeCompensator::sections_settled(double t) noexcept {
+  if (!active_ || settled_ || t - plan_.t_request_s < plan_.lead_s) return;
+  settled_ = true;
+  // The valve finishes its move to x_to, the sensor sees it one delay later, then the filters.
+  const double finish_s = std::fabs(plan_.x_to - last_target_) / rate_;
+  plan_.handback_at_s = std::max(handback_nominal_s_, std::min(plan_.handback_at_s,
+                                                               t + delay_s_ + finish_s + p_.handback_s));
 }
 
 CompensationStep SectionChangeCompensator::step(double t) noexcept {
@@ -149,17 +192,18 @@ CompensationStep SectionChangeCompensator::step(double t) noexcept {
     return s;
   }
   s.active = true;
-  if (p_.section_switch_s <= 0.0) {
+  if (switch_s_ <= 0.0 || settled_) {
     s.position_target = plan_.x_to;
   } else {
-    // The valve's own schedule: from max(0, lead − delay) for the ramp's length (shorter when
-    // the lead was capped below the delay), so the sensor sees it as the nozzles ramp.
-    const double start = std::max(0.0, plan_.lead_s - delay_s_);
-    const double end = plan_.lead_s - delay_s_ + p_.section_switch_s;
+    // The valve's own schedule: from max(0, lead + dead − delay) for the ramp's length (shorter
+    // when the lead was capped below the delay), so the sensor sees it as the nozzles ramp.
+    const double start = std::max(0.0, plan_.lead_s + dead_s_ - delay_s_);
+    const double end = plan_.lead_s + dead_s_ - delay_s_ + switch_s_;
     s.position_target = end > start
-        ? ramp_target(p_.section_switch_s * std::clamp((tau - start) / (end - start), 0.0, 1.0))
+        ? ramp_target(switch_s_ * std::clamp((tau - start) / (end - start), 0.0, 1.0))
         : plan_.x_to;
   }
+  last_target_ = s.position_target;
   return s;
 }
 

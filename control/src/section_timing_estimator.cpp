@@ -136,14 +136,18 @@ void SectionTimingEstimator::observe(double t, SectionBits cmd, SectionBits fb) 
 SectionRampBounds SectionTimingEstimator::bounds(SectionBits changed, bool opening) const noexcept {
   SectionRampBounds r{};
   bool any = false;
+  double sum = 0.0;
+  int n = 0;
   for (int i = 0; i < count_; ++i) {
     if (!bit(changed, i)) continue;
     const ValveTiming& v = timing(i, opening);
+    sum += v.total_s;
+    ++n;
     const bool told_dead = p_.told_dead_s >= 0.0;
     const double d_lo = told_dead ? v.dead_s : 0.0;
     const double d_hi = told_dead ? v.dead_s : std::min(p_.dead_max_s, v.hi());
     if (!any) {
-      r = {v.lo(), v.hi(), d_lo, d_hi};
+      r = {v.lo(), v.hi(), 0.0, d_lo, d_hi};
       any = true;
       continue;
     }
@@ -152,6 +156,7 @@ SectionRampBounds SectionTimingEstimator::bounds(SectionBits changed, bool openi
     r.dead_lo_s = std::min(r.dead_lo_s, d_lo);
     r.dead_hi_s = std::max(r.dead_hi_s, d_hi);
   }
+  r.total_s = n > 0 ? sum / n : 0.0;
   return r;
 }
 

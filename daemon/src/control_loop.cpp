@@ -80,6 +80,24 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
   op_.sections_mask = all_sections(config.nozzles_per_section);
   last_command_ = result(0, true, "no command yet");
   valve_trace_.enabled = valve_monitor_ != nullptr;
+  if (config.section_timing_enabled)
+    timing_ = std::make_unique<control::SectionTimingEstimator>(
+        config.section_timing, static_cast<int>(std::min<std::size_t>(config.nozzles_per_section.size(),
+                                                                       control::kMaxTimedSections)));
+}
+
+double ControlLoop::section_lead_s(int section, bool opening) const noexcept {
+  if (!timing_ || section < 0 || section >= timing_->sections()) return 0.0;
+  const bool planned = compensator_ != nullptr && cfg_.compensation.enabled;
+  const double hold = planned ? (opening ? hold_back_open_s_ : hold_back_close_s_) : 0.0;
+  return hold + timing_->half_travel_s(section, opening);
+}
+
+double ControlLoop::section_lead_max_s(bool opening) const noexcept {
+  double m = 0.0;
+  const int n = timing_ ? timing_->sections() : 0;
+  for (int i = 0; i < n; ++i) m = std::max(m, section_lead_s(i, opening));
+  return m;
 }
 
 SectionMask ControlLoop::valid_sections_mask() const noexcept {
@@ -226,6 +244,11 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     }
   }
   const SectionMask sections_fb = in.sections_fb_mask;
+  // The section valves' timing is observed once the first feedback frames can have arrived
+  // (the feedback reads 0 before).
+  constexpr int64_t kTimingWarmupNs = 200'000'000;
+  if (timing_ && timing_start_ns_ < 0) timing_start_ns_ = now;
+  const bool timing_on = timing_ && now - timing_start_ns_ >= kTimingWarmupNs;
   SupervisorInputs si{};
   si.now_ns = now;
   si.pressure_valid = in.pressure_valid;
@@ -237,6 +260,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   si.valve_heartbeat_age_ns = in.valve_heartbeat_age_ns;
   si.sections_cmd_mask = last_.sections_cmd_mask;
   si.sections_fb_mask = sections_fb;
+  if (timing_on) {
+    si.section_deadlines_per_valve = true;  // each valve against its own measured time
+    si.sections_overdue_mask = timing_->overdue();
+  }
   si.bus_state = in.bus_state;
   si.overrun_streak = overrun_streak;
   si.applied_rate_lpha = op_.manual ? 0.0 : applied_rate;
@@ -258,6 +285,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   schedule_sections(wanted, law_may_run, p_set, now);
   control::CompensationStep comp{};
   if (compensating()) {
+    // Every changed section at its end (end-position feedback): the valve may finish its move.
+    if (timing_ && sections_cmd_ == sections_wanted_ &&
+        ((sections_fb ^ sections_cmd_) & valid_sections_mask()) == 0u)
+      compensator_->sections_settled(static_cast<double>(now) * 1e-9);
     comp = compensator_->step(static_cast<double>(now) * 1e-9);
     if (comp.switch_sections) sections_cmd_ = sections_wanted_;
   }
@@ -290,6 +321,8 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
 
   io_.send_valve(volts, enable);
   io_.send_sections(sections_cmd_, now);
+  // The sections commanded now against the feedback read this cycle (before the command).
+  if (timing_on) timing_->observe(static_cast<double>(now) * 1e-9, sections_cmd_, sections_fb);
   can::RigStatus rs{};
   rs.set_point_bar = p_set;
   rs.measured_bar = p_filt;
@@ -344,11 +377,33 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
   sections_wanted_ = wanted;
   // A new request, also in the middle of a move: plan from the sections commanded now and the
   // valve's position estimate (a move under way continues from where it got to).
+  const int n_from = open_nozzles(sections_cmd_, cfg_.nozzles_per_section);
+  const int n_to = open_nozzles(wanted, cfg_.nozzles_per_section);
+  double dead_s = -1.0, switch_s = -1.0, minus_s = 0.0, plus_s = 0.0, hold_s = 0.0;
+  const bool opening = n_to > n_from;
+  if (timing_) {
+    // Plan for the safe end of what the valves may do: closing sections as fast as they
+    // plausibly close, opening ones as slow as they plausibly open. Then the valves can only
+    // leave more nozzles open than planned, which lowers the pressure: never an over-pressure.
+    const SectionMask moving = (wanted ^ sections_cmd_) & (opening ? wanted : ~wanted);
+    const control::SectionRampBounds b = timing_->bounds(moving, opening);
+    dead_s = opening ? b.dead_hi_s : b.dead_lo_s;
+    switch_s = std::max(0.0, (opening ? b.total_hi_s : b.total_lo_s) - dead_s);
+    hold_s = b.total_hi_s;  // the law resumes once the slowest is there (or its feedback says so)
+    if (switch_s < cfg_.section_instant_below_s) {
+      // Instant valves: the switch comes somewhere in the plausible range of the total.
+      switch_s = 0.0;
+      dead_s = b.total_s;
+      minus_s = b.total_s - b.total_lo_s;
+      plus_s = b.total_hi_s - b.total_s;
+    }
+  }
   const bool planned = compensator_->begin(
-      static_cast<double>(now) * 1e-9, open_nozzles(sections_cmd_, cfg_.nozzles_per_section),
-      open_nozzles(wanted, cfg_.nozzles_per_section), p_set, actuator_->position_estimate(),
-      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage());
+      static_cast<double>(now) * 1e-9, n_from, n_to, p_set, actuator_->position_estimate(),
+      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage(), dead_s,
+      switch_s, minus_s, plus_s, hold_s);
   if (!planned) sections_cmd_ = wanted;
+  else (opening ? hold_back_open_s_ : hold_back_close_s_) = compensator_->plan().lead_s;
 }
 
 bool ControlLoop::clamp_rest(const control::SetpointResult& sp, double p_set,
@@ -453,6 +508,21 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   const auto window = setpoint_.speed_window_mps(op_.target_rate_lpha);
   s.hold_speed_min_mps = window.min_mps;
   s.hold_speed_max_mps = window.max_mps;
+  // Section valves' learnt timing
+  if (timing_) {
+    s.section_count = static_cast<uint8_t>(timing_->sections());
+    for (int i = 0; i < timing_->sections(); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      s.section_open_s[k] = timing_->timing(i, true).total_s;
+      s.section_close_s[k] = timing_->timing(i, false).total_s;
+      s.section_open_unc_s[k] = timing_->timing(i, true).uncertainty_s;
+      s.section_close_unc_s[k] = timing_->timing(i, false).uncertainty_s;
+    }
+    s.section_slowed_mask = timing_->slowed();
+    s.section_deadline_short_mask = timing_->deadline_short();
+    s.section_lead_open_s = section_lead_max_s(true);
+    s.section_lead_close_s = section_lead_max_s(false);
+  }
 }
 
 void ControlLoop::publish_status(int64_t now_ns) noexcept {

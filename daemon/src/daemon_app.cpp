@@ -309,6 +309,26 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
         {"deadline_ms", static_cast<double>(cfg.supervisor.valve_not_responding_ns) / 1e6},
         {"max_commanded_deg", v.max_commanded_deg}};
   }
+  if (const control::SectionTimingEstimator* st = loop.section_timing()) {
+    // Section valves' learnt timing (docs/section-valves.md), per section and direction.
+    nlohmann::json secs = nlohmann::json::array();
+    for (int i = 0; i < st->sections(); ++i) {
+      nlohmann::json one = {{"section", i + 1},
+                            {"slowed", ((st->slowed() >> i) & 1U) != 0U},
+                            {"deadline_short", ((st->deadline_short() >> i) & 1U) != 0U}};
+      for (const bool opening : {true, false}) {
+        const control::ValveTiming& v = st->timing(i, opening);
+        one[opening ? "open" : "close"] = {
+            {"switches", v.switches}, {"total_s", v.total_s}, {"uncertainty_s", v.uncertainty_s},
+            {"dead_s", v.dead_s}, {"switch_s", v.switch_s()}, {"first_total_s", v.first_total_s},
+            {"last_sample_s", v.last_sample_s}, {"lead_s", loop.section_lead_s(i, opening)}};
+      }
+      secs.push_back(one);
+    }
+    report["section_valves"] = {{"sections", secs},
+                                {"lead_open_s", loop.section_lead_max_s(true)},
+                                {"lead_close_s", loop.section_lead_max_s(false)}};
+  }
   for (std::size_t i = 0; i < kFaultCount; ++i)
     report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =
         supervisor.fault_counts()[i];

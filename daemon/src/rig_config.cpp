@@ -500,7 +500,11 @@ void read_section_compensation(const ConfigView& root, RigConfig& c) {
   cp.enabled = v.get_or<bool>("enabled", cp.enabled);
   cp.max_lead_s = v.get_or<double>("max_lead_s", cp.max_lead_s, Range::closed(0, 2));
   cp.ceiling_bar = v.get_or<double>("ceiling_bar", cp.ceiling_bar, Range::positive());
-  cp.section_switch_s = v.get_or<double>("section_switch_s", cp.section_switch_s, Range::closed(0, 5));
+  // -1: not told, the daemon measures the section valves ([section_valves]).
+  const double told_s = v.get_or<double>("section_switch_s", cp.section_switch_s, Range::closed(-1, 5));
+  if (told_s < 0.0 && told_s != -1.0) v.fail("section_switch_s", "must be -1 (not told) or in [0, 5]");
+  l.section_timing.told_total_s = told_s;
+  cp.section_switch_s = std::max(told_s, 0.0);
   cp.delay_raise_s = v.get_or<double>("delay_raise_s", cp.delay_raise_s, Range::closed(0, 5));
   cp.delay_lower_s = v.get_or<double>("delay_lower_s", cp.delay_lower_s, Range::closed(0, 5));
   cp.handback_s = v.get_or<double>("handback_s", cp.handback_s, Range::closed(0, 2));
@@ -578,13 +582,50 @@ void read_valve_monitor(const ConfigView& root, RigConfig& c) {
     if (m.response_delay_min_s > m.response_delay_s)
       v.fail("response_delay_min_ms", "must be at most response_delay_ms");
   }
-  m.hold_off_s = l.compensation.section_switch_s + m.response_delay_s;
+  m.hold_off_s = (l.section_timing.told_total_s >= 0.0 ? l.compensation.section_switch_s
+                                                       : l.section_timing.prior_max_s) +
+                 m.response_delay_s;
   if (l.valve_monitor_enabled) {
     checked(t ? *t : root, "", [&] {
       control::ValveResponseMonitor probe(m, 1.0 / c.loop_rate_hz);
       return 0;
     });
   }
+}
+
+// [section_valves]: each section valve's timing learnt online (control/section_timing_estimator.hpp,
+// docs/section-valves.md). Absent: learning off, the told [section_compensation] time is used.
+void read_section_valves(const ConfigView& root, RigConfig& c) {
+  auto& l = c.loop;
+  auto& p = l.section_timing;
+  p.mismatch_deadline_s = static_cast<double>(c.supervisor.section_mismatch_ns) * 1e-9;
+  p.feedback_period_s = c.sim.nodes.section_feedback_period_ms * 1e-3;
+  const auto t = root.optional_table("section_valves");
+  if (!t) {
+    l.section_timing_enabled = false;
+    return;
+  }
+  const ConfigView& v = *t;
+  l.section_timing_enabled = v.get_or<bool>("learn", true);
+  p.told_dead_s = v.get_or<double>("dead_time_s", p.told_dead_s, Range::closed(-1, 5));  // -1: not told
+  if (p.told_dead_s < 0.0 && p.told_dead_s != -1.0) v.fail("dead_time_s", "must be -1 (not told) or in [0, 5]");
+  p.prior_max_s = v.get_or<double>("prior_max_s", p.prior_max_s, {0, 10, true, false});
+  p.dead_max_s = v.get_or<double>("dead_max_s", p.dead_max_s, Range::closed(0, 5));
+  p.feedback_period_s = v.get_or<double>("feedback_period_ms", p.feedback_period_s * 1e3, Range::closed(0, 1000)) / 1e3;
+  p.margin_frac = v.get_or<double>("margin_pct", p.margin_frac * 100.0, Range::closed(0, 100)) / 100.0;
+  p.margin_s = v.get_or<double>("margin_ms", p.margin_s * 1e3, Range::closed(0, 5000)) / 1e3;
+  p.blend = v.get_or<double>("blend", p.blend, {0, 1, true, false});
+  p.mismatch_margin_frac =
+      v.get_or<double>("mismatch_margin_pct", p.mismatch_margin_frac * 100.0, Range::closed(0, 1000)) / 100.0;
+  p.mismatch_margin_s = v.get_or<double>("mismatch_margin_ms", p.mismatch_margin_s * 1e3, Range::closed(0, 10000)) / 1e3;
+  p.slow_bound_s = v.get_or<double>("slow_bound_s", p.slow_bound_s, Range::closed(0, 10));
+  p.slow_share = v.get_or<double>("slow_share_pct", p.slow_share * 100.0, Range::closed(0, 1000)) / 100.0;
+  p.slow_min_s = v.get_or<double>("slow_min_s", p.slow_min_s, Range::closed(0, 10));
+  l.section_instant_below_s = v.get_or<double>("instant_below_s", l.section_instant_below_s, Range::closed(0, 1));
+  checked(v, "", [&] {
+    control::SectionTimingEstimator probe(p, static_cast<int>(l.nozzles_per_section.size()));
+    return 0;
+  });
 }
 
 void read_dds(const ConfigView& root, RigConfig& c) {
@@ -732,6 +773,7 @@ RigConfig load_rig_config(const ConfigDocument& doc) {
   read_controllers(root, c);
   c.supervisor = load_supervisor_config(root.table("supervisor"));
   read_section_compensation(root, c);
+  read_section_valves(root, c);
   read_valve_monitor(root, c);
   read_dds(root, c);
   read_sim(root, c);

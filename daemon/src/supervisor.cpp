@@ -247,15 +247,20 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
 
   update(FaultId::ValveHeartbeatLost, judged(cond(!valve_fresh)), 0, c.valve_heartbeat_clear_ns,
          false, in);
+  const bool per_valve = in.section_deadlines_per_valve;
   const bool mismatch =
-      ((in.sections_cmd_mask ^ in.sections_fb_mask) & c.section_monitor_mask) != 0;
-  update(FaultId::SectionMismatch, judged(cond(mismatch)), c.section_mismatch_ns,
+      per_valve ? (in.sections_overdue_mask & c.section_monitor_mask) != 0
+                : ((in.sections_cmd_mask ^ in.sections_fb_mask) & c.section_monitor_mask) != 0;
+  // Per valve, "overdue" already waited its deadline: the close time counts from there on.
+  update(FaultId::SectionMismatch, judged(cond(mismatch)), per_valve ? 0 : c.section_mismatch_ns,
          c.section_mismatch_clear_ns, false, in);
   {
     Track& t = track(FaultId::SectionMismatch);
+    const int64_t close_after =
+        per_valve ? c.section_mismatch_close_ns - c.section_mismatch_ns : c.section_mismatch_close_ns;
     if (!t.active) {
       section_escalated_ = false;
-    } else if (t.present_run && now - t.present_since >= c.section_mismatch_close_ns) {
+    } else if (t.present_run && now - t.present_since >= close_after) {
       section_escalated_ = true;
       t.latched = true;  // a closed stuck section would otherwise reopen and fail again
     }

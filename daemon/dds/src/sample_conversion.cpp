@@ -109,6 +109,18 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.setpoint_status = in.setpoint_status;
   out.hold_speed_min_mps = in.hold_speed_min_mps;
   out.hold_speed_max_mps = in.hold_speed_max_mps;
+  // section valves' learnt timing
+  out.section_count = in.section_count;
+  for (std::size_t i = 0; i < in.section_open_s.size(); ++i) {
+    out.section_open_s[i] = in.section_open_s[i];
+    out.section_close_s[i] = in.section_close_s[i];
+    out.section_open_unc_s[i] = in.section_open_unc_s[i];
+    out.section_close_unc_s[i] = in.section_close_unc_s[i];
+  }
+  out.section_slowed_mask = in.section_slowed_mask;
+  out.section_deadline_short_mask = in.section_deadline_short_mask;
+  out.section_lead_open_s = in.section_lead_open_s;
+  out.section_lead_close_s = in.section_lead_close_s;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {

@@ -96,8 +96,20 @@ class SectionChangeCompensator {
   // pressure. Returns false (no plan: the sections switch at once and the law handles it) when
   // disabled, on a non-finite input, when either side has no nozzle open, or when the map says
   // the valve need not move.
+  // ramp_dead_s / ramp_switch_s (>= 0) plan this change for section valves that start to move
+  // that long after the command and take that long (the learnt timing at its safe end: the
+  // fastest plausible for closing sections, the slowest for opening ones); < 0: the params'.
+  // Instant valves expected to switch ramp_dead_s after the command, but anywhere in
+  // [ramp_dead_s − dead_minus_s, ramp_dead_s + dead_plus_s]: the split is aimed at the expected
+  // switch, moved so that neither end of the window puts a side above the ceiling.
   bool begin(double t_s, double n_from, double n_to, double p_set_bar, double x_now,
-             double rate, int raise_sign) noexcept;
+             double rate, int raise_sign, double ramp_dead_s = -1.0,
+             double ramp_switch_s = -1.0, double dead_minus_s = 0.0,
+             double dead_plus_s = 0.0, double hold_s = 0.0) noexcept;
+  // hold_s (begin): the valves may take this long after their command (the slowest plausible):
+  // the law resumes only after that, or once sections_settled() says they reached their end,
+  // whichever is first; meanwhile the valve holds the position for the new nozzles.
+  void sections_settled(double t_s) noexcept;
   CompensationStep step(double t_s) noexcept;
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
@@ -113,6 +125,13 @@ class SectionChangeCompensator {
   std::unique_ptr<ValvePositionModel> model_;
   SectionChangePlan plan_{};
   double delay_s_ = 0.0;      // of the move's direction
+  double switch_s_ = 0.0;     // the section valves this plan assumes
+  double dead_s_ = 0.0;
+  double dead_minus_s_ = 0.0, dead_plus_s_ = 0.0;
+  double handback_nominal_s_ = 0.0;  // the plan's own end, before any hold for slower valves
+  double rate_ = 0.0;
+  double last_target_ = 0.0;
+  bool settled_ = false;
   double offset_ = 0.0;       // valve position − model position at the start
   bool active_ = false;
 };

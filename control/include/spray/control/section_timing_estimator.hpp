@@ -55,6 +55,7 @@ struct ValveTiming {
 // What a change can expect of its valves: the fastest and the slowest plausible.
 struct SectionRampBounds {
   double total_lo_s = 0.0, total_hi_s = 0.0;  // command → end position
+  double total_s = 0.0;                        // the estimates' mean
   double dead_lo_s = 0.0, dead_hi_s = 0.0;
 };
 

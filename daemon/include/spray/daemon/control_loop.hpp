@@ -12,6 +12,7 @@
 #include "spray/control/actuator_shaping.hpp"
 #include "spray/control/pressure_filters.hpp"
 #include "spray/control/section_change_compensator.hpp"
+#include "spray/control/section_timing_estimator.hpp"
 #include "spray/control/setpoint.hpp"
 #include "spray/control/speed_filter.hpp"
 #include "spray/control/valve_response_monitor.hpp"
@@ -63,6 +64,10 @@ struct ControlLoopConfig {
   OperatorLimits limits{};
   double telemetry_rate_hz = 100.0;
   double status_rate_hz = 2.0;
+  // Section valves' timing learnt online ([section_valves]): plans, mismatch deadlines, leads.
+  bool section_timing_enabled = false;
+  control::SectionTimingParams section_timing{};
+  double section_instant_below_s = 0.03;  // a planned switch shorter than this is instant
 };
 
 // The operator's (or task controller's) intent, as the loop holds it.
@@ -142,6 +147,12 @@ class ControlLoop {
   uint64_t telemetry_dropped() const noexcept { return telemetry_dropped_; }
   const GainTrace& gain_trace() const noexcept { return gains_; }
   const ValveMonitorTrace& valve_monitor_trace() const noexcept { return valve_trace_; }
+  // Section valves: the learnt timing (null when [section_valves] learn = false), and the expected
+  // time from a section request issued now until that valve is at half travel: compensation
+  // hold-back + dead time + half the switching time. Const, no allocation (task controllers).
+  const control::SectionTimingEstimator* section_timing() const noexcept { return timing_.get(); }
+  double section_lead_s(int section, bool opening) const noexcept;
+  double section_lead_max_s(bool opening) const noexcept;
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
@@ -197,6 +208,11 @@ class ControlLoop {
   uint64_t cycles_ = 0, overruns_ = 0, skipped_ = 0, heap_allocations_ = 0;
   double lat_p50_us_ = 0, lat_p99_us_ = 0, lat_max_us_ = 0;
   std::array<SupervisorEvent, Supervisor::kEventCapacity> events_{};
+  // Section valves' timing (section_timing_estimator.hpp) and the hold-back of the last plan
+  // of each direction (what a request issued now is expected to wait).
+  std::unique_ptr<control::SectionTimingEstimator> timing_;
+  int64_t timing_start_ns_ = -1;
+  double hold_back_open_s_ = 0.0, hold_back_close_s_ = 0.0;
 };
 
 }  // namespace spray::daemon

@@ -106,6 +106,10 @@ struct SupervisorInputs {
   // section change); not_responding = driven, and the pressure does not follow.
   bool valve_response_judged = false;
   bool valve_not_responding = false;
+  // Section valves judged each against its own measured time (section_timing_estimator.hpp):
+  // section_mismatch when a monitored section is overdue, no common deadline.
+  bool section_deadlines_per_valve = false;
+  SectionMask sections_overdue_mask = 0;
 };
 
 // What the loop must do this cycle. Exactly one of allow_control, motor_stop, drive_to_relief

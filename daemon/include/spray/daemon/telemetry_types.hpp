@@ -77,6 +77,14 @@ struct StatusSnapshot {
   uint8_t setpoint_status = 0;
   double hold_speed_min_mps = std::numeric_limits<double>::quiet_NaN();
   double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
+  // Section valves' learnt timing (docs/section-valves.md): per section, command → end position
+  // and its uncertainty; sections slowing (maintenance) or slower than section_mismatch_ms; the
+  // time from a section request now to half travel (max over sections), for task controllers.
+  uint8_t section_count = 0;
+  std::array<double, kMaxSections> section_open_s{}, section_close_s{};
+  std::array<double, kMaxSections> section_open_unc_s{}, section_close_unc_s{};
+  SectionMask section_slowed_mask = 0, section_deadline_short_mask = 0;
+  double section_lead_open_s = 0, section_lead_close_s = 0;
 };
 
 }  // namespace spray::daemon
