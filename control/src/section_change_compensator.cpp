@@ -81,6 +81,17 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   switch_s_ = std::isfinite(ramp_switch_s) && ramp_switch_s >= 0.0 ? std::min(ramp_switch_s, 5.0)
                                                                    : p_.section_switch_s;
   dead_s_ = std::isfinite(ramp_dead_s) && ramp_dead_s >= 0.0 ? std::min(ramp_dead_s, 5.0) : 0.0;
+  if (n_ramps_ > 0) {
+    // The envelope of the valves' own ramps.
+    double first = 1e9, last = 0.0;
+    for (int i = 0; i < n_ramps_; ++i) {
+      const SectionRamp& r = ramps_[static_cast<std::size_t>(i)];
+      first = std::min(first, r.dead_s);
+      last = std::max(last, r.dead_s + r.switch_s);
+    }
+    dead_s_ = first;
+    switch_s_ = last - first;
+  }
   const auto window = [](double w) { return std::isfinite(w) && w > 0.0 ? std::min(w, 5.0) : 0.0; };
   dead_minus_s_ = std::min(window(dead_minus_s), dead_s_);
   dead_plus_s_ = window(dead_plus_s);
@@ -111,6 +122,17 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   const double travel_s = std::fabs(dx) / rate;
   const auto p_from = [&](double xm) { return m.pressure_at(xm, n_from); };
   const auto p_to = [&](double xm) { return m.pressure_at(xm, n_to); };
+  if (switch_s_ > 0.0 && n_to < n_from && travel_s > switch_s_ &&
+      p_to(xm_from + dir * rate * switch_s_) > std::max(p_.ceiling_bar, p_set)) {
+    // Closing valves faster than the return valve can follow, with the new nozzles' pressure
+    // above the ceiling by the time they are closed: plan it as an instant switch somewhere in
+    // the ramp's span, which keeps that end below the ceiling.
+    dead_minus_s_ += 0.5 * switch_s_;
+    dead_plus_s_ += 0.5 * switch_s_;
+    dead_s_ += 0.5 * switch_s_;
+    switch_s_ = 0.0;
+    n_ramps_ = 0;
+  }
 
   if (switch_s_ <= 0.0) {
     // Instant section valves: the split with equal deviations either side of the switch,
@@ -167,9 +189,33 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   return true;
 }
 
+void SectionChangeCompensator::set_section_ramps(const SectionRamp* ramps, int n) noexcept {
+  n_ramps_ = 0;
+  if (ramps == nullptr) return;
+  for (int i = 0; i < n && n_ramps_ < kMaxSectionRamps; ++i) {
+    const SectionRamp& r = ramps[i];
+    if (!std::isfinite(r.nozzles) || !std::isfinite(r.dead_s) || !std::isfinite(r.switch_s)) continue;
+    ramps_[static_cast<std::size_t>(n_ramps_++)] = {r.nozzles, std::clamp(r.dead_s, 0.0, 5.0),
+                                                    std::clamp(r.switch_s, 0.0, 5.0)};
+  }
+}
+
 double SectionChangeCompensator::ramp_target(double tau_s) const noexcept {
-  const double f = switch_s_ > 0.0 ? std::clamp(tau_s / switch_s_, 0.0, 1.0) : 1.0;
-  return offset_ + model_->position_for(plan_.p_set_bar, plan_.n_from + (plan_.n_to - plan_.n_from) * f);
+  double n = 0.0;
+  if (n_ramps_ > 0) {
+    // τ counts from the first valve's start (command + dead_s_).
+    const double since_command = tau_s + dead_s_;
+    n = plan_.n_from;
+    for (int i = 0; i < n_ramps_; ++i) {
+      const SectionRamp& r = ramps_[static_cast<std::size_t>(i)];
+      const double x = since_command - r.dead_s;
+      n += r.nozzles * (r.switch_s > 0.0 ? std::clamp(x / r.switch_s, 0.0, 1.0) : (x >= 0.0 ? 1.0 : 0.0));
+    }
+  } else {
+    const double f = switch_s_ > 0.0 ? std::clamp(tau_s / switch_s_, 0.0, 1.0) : 1.0;
+    n = plan_.n_from + (plan_.n_to - plan_.n_from) * f;
+  }
+  return offset_ + model_->position_for(plan_.p_set_bar, n);
 }
 
 void SectionChangeCompensator::sections_settled(double t) noexcept {

@@ -390,7 +390,26 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
     dead_s = opening ? b.dead_hi_s : b.dead_lo_s;
     switch_s = std::max(0.0, (opening ? b.total_hi_s : b.total_lo_s) - dead_s);
     hold_s = b.total_hi_s;  // the law resumes once the slowest is there (or its feedback says so)
-    if (switch_s < cfg_.section_instant_below_s) {
+    // Each changed valve on its own ramp, at its own safe end.
+    std::array<control::SectionRamp, control::kMaxSectionRamps> ramps{};
+    int n_ramps = 0;
+    bool any_ramp = false;
+    const SectionMask changed = wanted ^ sections_cmd_;
+    const bool told_dead = timing_->params().told_dead_s >= 0.0;
+    for (int i = 0; i < timing_->sections() && n_ramps < control::kMaxSectionRamps; ++i) {
+      if (!((changed >> i) & 1u)) continue;
+      const bool opens = (wanted >> i) & 1u;
+      const control::ValveTiming& v = timing_->timing(i, opens);
+      const double d = told_dead ? v.dead_s : opens ? std::min(timing_->params().dead_max_s, v.hi()) : 0.0;
+      double T = std::max(0.0, (opens ? v.hi() : v.lo()) - d);
+      if (T < cfg_.section_instant_below_s) T = 0.0;
+      else any_ramp = true;
+      const double n_i = static_cast<double>(cfg_.nozzles_per_section[static_cast<std::size_t>(i)]);
+      ramps[static_cast<std::size_t>(n_ramps++)] = {opens ? n_i : -n_i, d, T};
+    }
+    compensator_->set_section_ramps(ramps.data(), any_ramp ? n_ramps : 0);
+    if (any_ramp) switch_s = std::max(switch_s, cfg_.section_instant_below_s);  // not the instant path
+    if (!any_ramp) {
       // Instant valves: the switch comes somewhere in the plausible range of the total.
       switch_s = 0.0;
       dead_s = b.total_s;

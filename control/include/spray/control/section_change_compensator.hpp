@@ -16,6 +16,7 @@
 //      that holds p_set at the ramping nozzle count, one delay ahead;
 //   3. ends once the move has reached the sensor, so the loop hands back to the law bumplessly.
 // Pure: no clock (times are passed in), no allocation after construction.
+#include <array>
 #include <cstdint>
 #include <memory>
 
@@ -78,6 +79,15 @@ struct SectionChangePlan {
   double p_before_switch_bar = 0.0, p_after_switch_bar = 0.0;
 };
 
+// One section valve of a change, as a plan assumes it: nozzles it adds (+, opening) or removes
+// (−, closing), linearly over switch_s from dead_s after its command.
+struct SectionRamp {
+  double nozzles = 0.0;
+  double dead_s = 0.0;
+  double switch_s = 0.0;
+};
+inline constexpr int kMaxSectionRamps = 64;
+
 struct CompensationStep {
   bool active = false;            // the compensator owns the valve this cycle
   bool switch_sections = false;   // the new section mask is to be commanded (from now on)
@@ -110,6 +120,10 @@ class SectionChangeCompensator {
   // the law resumes only after that, or once sections_settled() says they reached their end,
   // whichever is first; meanwhile the valve holds the position for the new nozzles.
   void sections_settled(double t_s) noexcept;
+  // The next begin() follows these valves each on its own ramp (the nozzle count is their sum)
+  // instead of one linear ramp; its ramp_dead_s / ramp_switch_s are then their envelope. At most
+  // kMaxSectionRamps; n = 0 clears.
+  void set_section_ramps(const SectionRamp* ramps, int n) noexcept;
   CompensationStep step(double t_s) noexcept;
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
@@ -132,6 +146,8 @@ class SectionChangeCompensator {
   double rate_ = 0.0;
   double last_target_ = 0.0;
   bool settled_ = false;
+  std::array<SectionRamp, kMaxSectionRamps> ramps_{};
+  int n_ramps_ = 0;
   double offset_ = 0.0;       // valve position − model position at the start
   bool active_ = false;
 };
