@@ -57,7 +57,7 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample) n
   if (v.switches == 1) {
     v.total_s = sample;
     v.first_total_s = sample;
-    v.spread_s = 0.25 * sample;  // one sample: caution until the next ones agree
+    v.spread_s = 0.1 * sample;  // one sample: caution until the next ones agree
   } else {
     const double w = std::max(1.0 / v.switches, p_.blend);
     v.total_s += w * e;
