@@ -1,0 +1,176 @@
+#!/usr/bin/python3
+"""Rig A section valves as they are: the robustness table for section valves (docs/section-valves.md).
+
+Runs spray-rigd in simulated time with config/rig-a.toml, nothing told about the section valves
+(section_compensation.section_switch_s = -1: the daemon learns them), on the sections scenarios at
+2.0 and 2.8 m/s. One row per simulated valve: mean time T (closing; opening 50 % slower), each
+section and direction drawn within +/-30 % of it, 50 ms dead time; and a drift row (0.5-s valves
+growing to 2x over the run). Each row runs on the nominal rig and on every robustness corner of
+robustness.py (delays +/-25 %, dead zone +/-15 %, K_m +/-15 %, noise x1.5): the table shows the
+worst over them.
+
+Per row and speed: supervisor faults (any over_pressure, a latched shutdown), the worst peak while
+learning, and "after learning" (benchmarks.md: changes whose every section and direction switched
+twice before): worst peak with the rigs.md instant-valve floor of those changes beside it, and
+the slowest recovery. Targets: no fault from the first switch; after learning peak <= 1.3 x floor
+(T <= 0.1 s), <= 10 % (T >= 0.5 s), recovery <= 0.5 s. Then, for the nominal rig, the learnt
+time of each section and direction against the simulated one, and the maintenance warnings.
+
+  /usr/bin/python3 tools/reports/section_valves.py [--rigd BUILD/daemon/spray-rigd] [--json out.json]
+                                                   [--nominal-only] [--set KEY=VALUE ...]
+"""
+import argparse
+import json
+import os
+import tomllib
+
+from spray_reports import ROOT, add_rigd_argument, check_rigd, fmt, run_rigd
+from robustness import corners
+from sections import CONFIG, SCENARIOS, Hydraulics, other_faults
+
+TIMES = [0.0, 0.1, 0.2, 0.5, 0.7, 1.0]
+SPREAD_PCT, OPEN_FACTOR, DEAD_S = 30, 1.5, 0.05
+DRIFT = (0.5, 2.0)  # mean time, factor reached at the end of the run
+NOTHING_TOLD = ["section_compensation.section_switch_s=-1"]
+
+
+def valve_sets(mean_s, drift=None, duration_s=32.0):
+    sets = [f"sim.section_valves.mean_s={mean_s}", f"sim.section_valves.spread_pct={SPREAD_PCT}",
+            f"sim.section_valves.open_factor={OPEN_FACTOR}", f"sim.section_valves.dead_time_s={DEAD_S}"]
+    if drift:
+        sets += [f"sim.section_valves.drift_factor={drift}", f"sim.section_valves.drift_over_s={duration_s}"]
+    return sets
+
+
+def learnt_changes(changes):
+    """Indices of the changes whose every changed section and direction had two switches before."""
+    seen, out = {}, []
+    for i, c in enumerate(changes):
+        moved = [(b, bool((c["to_mask"] >> b) & 1)) for b in range(64)
+                 if ((c["from_mask"] ^ c["to_mask"]) >> b) & 1]
+        if moved and all(seen.get(k, 0) >= 2 for k in moved):
+            out.append(i)
+        for k in moved:
+            seen[k] = seen.get(k, 0) + 1
+    return out
+
+
+def figures(report, hyd, p_set):
+    ch = report["control"]["sections"]
+    faults = other_faults(report)
+    learnt = learnt_changes(ch)
+    floor = max((hyd.floor_pct(p_set, hyd.nozzles(ch[i]["from_mask"]), hyd.nozzles(ch[i]["to_mask"]))
+                 for i in learnt), default=float("nan"))
+    rec = [ch[i]["recovery_s"] for i in learnt]
+    return {"faults": faults,
+            "over_pressure": any(k.startswith("over_pressure") for k in faults),
+            "latched": bool(faults.get("over_pressure_hard") or faults.get("section_mismatch")),
+            "peak_all": max(c["peak_deviation_pct"] for c in ch),
+            "peak_learnt": max((ch[i]["peak_deviation_pct"] for i in learnt), default=float("nan")),
+            "floor_learnt": floor,
+            "recovery_learnt": None if any(r is None for r in rec) else max(rec, default=0.0),
+            "learnt_changes": len(learnt)}
+
+
+def worst(a, b):
+    if a is None:
+        return b
+    r = dict(a)
+    r["faults"] = {k: max(a["faults"].get(k, 0), b["faults"].get(k, 0)) for k in {**a["faults"], **b["faults"]}}
+    for k in ("over_pressure", "latched"):
+        r[k] = a[k] or b[k]
+    for k in ("peak_all", "peak_learnt"):
+        r[k] = max(a[k], b[k])
+    r["recovery_learnt"] = (None if a["recovery_learnt"] is None or b["recovery_learnt"] is None
+                            else max(a["recovery_learnt"], b["recovery_learnt"]))
+    return r
+
+
+def target(mean_s, f):
+    if mean_s <= 0.1:
+        return f"<= {1.3 * f['floor_learnt']:.1f} (1.3 x floor)"
+    return "<= 10" if mean_s >= 0.5 else "-"
+
+
+def met(mean_s, f):
+    ok = not f["over_pressure"] and not f["latched"]
+    if mean_s <= 0.1:
+        ok &= f["peak_learnt"] <= 1.3 * f["floor_learnt"]
+    elif mean_s >= 0.5:
+        ok &= f["peak_learnt"] <= 10.0
+    return ok and f["recovery_learnt"] is not None and f["recovery_learnt"] <= 0.5
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    add_rigd_argument(ap)
+    ap.add_argument("--json", help="also write all reports here")
+    ap.add_argument("--nominal-only", action="store_true", help="skip the robustness corners")
+    ap.add_argument("--set", action="append", default=[], help="extra spray-rigd --set for every run")
+    a = ap.parse_args()
+    check_rigd(a.rigd)
+    with open(os.path.join(ROOT, CONFIG), "rb") as f:
+        cfg = tomllib.load(f)
+    hyd = Hydraulics(cfg)
+    rig_corners = [("nominal", [])] + ([] if a.nominal_only else
+                                       [(n, s) for n, s in corners(cfg["sim"]["rig_a"]) if s])
+    rows = [(f"T {t:.1f} s", t, valve_sets(t)) for t in TIMES]
+    rows.append((f"T {DRIFT[0]:.1f} s, drift to {DRIFT[1]:.0f}x", DRIFT[0], valve_sets(DRIFT[0], DRIFT[1])))
+
+    print(f"Section valves as they are, {CONFIG}, nothing told (learnt online), sections scenarios;")
+    print(f"each section and direction within +/-{SPREAD_PCT} % of T, opening {OPEN_FACTOR}x slower, "
+          f"{1e3 * DEAD_S:.0f} ms dead time; worst over {len(rig_corners)} rig corner(s)\n")
+    print("| plant valves | m/s | faults | latched | peak while learning % | learnt: peak % "
+          "| floor % | target % | recovery s | meets |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    reports, nominal = {}, {}
+    for name, mean_s, vsets in rows:
+        for mps, scen in SCENARIOS:
+            p_set = hyd.set_point(mps)
+            w = None
+            for cname, csets in rig_corners:
+                r = run_rigd(a.rigd, CONFIG, scen, None, a.set + NOTHING_TOLD + vsets + csets)
+                reports[f"{name}, {mps} m/s, {cname}"] = r
+                if cname == "nominal":
+                    nominal[(name, mps)] = r
+                w = worst(w, figures(r, hyd, p_set))
+            faults = ", ".join(f"{k} x{v}" for k, v in w["faults"].items() if v) or "none"
+            print(f"| {name} | {mps} | {faults} | {'yes' if w['latched'] else 'no'} | {w['peak_all']:.1f} "
+                  f"| {w['peak_learnt']:.1f} | {w['floor_learnt']:.1f} | {target(mean_s, w)} "
+                  f"| {fmt(w['recovery_learnt'], '.2f')} | {'yes' if met(mean_s, w) else 'no'} |")
+
+    print("\nLearnt (command -> end position, +/- uncertainty) against simulated, nominal rig at 2.0 m/s:")
+    print("| plant valves | section | close: simulated s | learnt s | open: simulated s | learnt s "
+          "| switches c/o | warnings |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, mean_s, _ in rows:
+        r = nominal[(name, 2.0)]
+        sv = r.get("section_valves")
+        if not sv:
+            continue
+        sim = sv.get("simulated", {})
+        dead, drift = sim.get("dead_time_s", 0.0), sim.get("drift_factor", 1.0)
+        for s in sv["sections"]:
+            i = s["section"] - 1
+            c, o = s["close"], s["open"]
+            if c["switches"] == 0 and o["switches"] == 0:
+                continue
+            sim_c = dead + sim["close_s"][i] if sim else float("nan")
+            sim_o = dead + sim["open_s"][i] if sim else float("nan")
+            d = "" if drift == 1.0 else f" (-> {dead + drift * sim['close_s'][i]:.3f})"
+            do = "" if drift == 1.0 else f" (-> {dead + drift * sim['open_s'][i]:.3f})"
+            warn = ", ".join(w for w, on in (("slowed", s["slowed"]), ("slower than section_mismatch_ms",
+                                                                      s["deadline_short"])) if on) or "-"
+            print(f"| {name} | {s['section']} | {sim_c:.3f}{d} | {c['total_s']:.3f} +/- {c['uncertainty_s']:.3f} "
+                  f"| {sim_o:.3f}{do} | {o['total_s']:.3f} +/- {o['uncertainty_s']:.3f} "
+                  f"| {c['switches']}/{o['switches']} | {warn} |")
+    print("\nTargets (issue): no over_pressure fault and no latched shutdown in any row from the first switch;"
+          "\nafter learning peak <= 1.3 x floor for T <= 0.1 s, <= 10 % for T >= 0.5 s, recovery <= 0.5 s."
+          "\nThe floor is the rigs.md instant-valve floor of the learnt changes (ideal pre-positioning).")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(reports, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
