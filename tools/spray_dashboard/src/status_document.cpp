@@ -16,6 +16,27 @@ void add_setpoint(nlohmann::ordered_json& j, const S& s) {
   if (!sp.empty()) j["setpoint"] = std::move(sp);
 }
 
+// Section valves' learnt timing (docs/section-valves.md): shown when the IDL carries it.
+template <typename S>
+void add_section_valves(nlohmann::ordered_json& j, const S& s) {
+  if constexpr (requires { s.section_lead_open_s; }) {
+    nlohmann::ordered_json v;
+    auto secs = nlohmann::ordered_json::array();
+    for (int i = 0; i < static_cast<int>(s.section_count) && i < 64; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      secs.push_back({{"section", i + 1},
+                      {"open_s", s.section_open_s[k]}, {"open_unc_s", s.section_open_unc_s[k]},
+                      {"close_s", s.section_close_s[k]}, {"close_unc_s", s.section_close_unc_s[k]},
+                      {"slowed", ((s.section_slowed_mask >> i) & 1U) != 0U},
+                      {"deadline_short", ((s.section_deadline_short_mask >> i) & 1U) != 0U}});
+    }
+    v["sections"] = std::move(secs);
+    v["lead_open_s"] = s.section_lead_open_s;
+    v["lead_close_s"] = s.section_lead_close_s;
+    j["section_valves"] = std::move(v);
+  }
+}
+
 }  // namespace
 
 nlohmann::ordered_json dashboard_part(const FaultHistory& history, const DashboardInfo& info) {
@@ -39,6 +60,7 @@ nlohmann::ordered_json status_document(const spray_rig_Status& s, const FaultHis
                                        const DashboardInfo& info) {
   nlohmann::ordered_json j = daemon::status_to_json(s);
   add_setpoint(j, s);
+  add_section_valves(j, s);
   j["dashboard"] = dashboard_part(history, info);
   return j;
 }

@@ -177,6 +177,34 @@
       ' µs, heap ' + l.heap_allocations + ' · CAN rx ' + c.rx + ' tx ' + c.tx + ' errors ' + c.error_frames +
       ' · ' + s.version + ' · ' + s.config_identity;
     renderSetpoint(lastFrame ? lastFrame.sp_status : 0, s.setpoint);
+    renderValves(s.section_valves);
+  }
+  // Section valves' learnt timing and maintenance warnings ("section 3 closes in 0.71 s, was 0.42 s").
+  const firstSeen = {};
+  function renderValves(v) {
+    const panel = $('valves-panel');
+    if (!v || !v.sections) { panel.hidden = true; return; }
+    panel.hidden = false;
+    const body = $('valves-table').tBodies[0];
+    body.textContent = '';
+    const warn = [];
+    v.sections.forEach((x) => {
+      const tr = document.createElement('tr');
+      if (x.slowed) tr.className = 'slowed';
+      [String(x.section), fmt(x.open_s, 2) + ' ± ' + fmt(x.open_unc_s, 2), fmt(x.close_s, 2) + ' ± ' + fmt(x.close_unc_s, 2)]
+        .forEach((t) => { const td = document.createElement('td'); td.textContent = t; tr.appendChild(td); });
+      body.appendChild(tr);
+      const f = firstSeen[x.section] || (firstSeen[x.section] = { open_s: x.open_s, close_s: x.close_s });
+      if (x.slowed) {
+        const closing = x.close_s - f.close_s >= x.open_s - f.open_s;
+        warn.push('section ' + x.section + (closing ? ' closes in ' + fmt(x.close_s, 2) + ' s, was ' + fmt(f.close_s, 2)
+                                                     : ' opens in ' + fmt(x.open_s, 2) + ' s, was ' + fmt(f.open_s, 2)) + ' s');
+      }
+      if (x.deadline_short) warn.push('section ' + x.section + ' is slower than section_mismatch_ms');
+    });
+    $('valves-warn').textContent = warn.join(' · ');
+    $('lead-open').textContent = fmt(v.lead_open_s, 2);
+    $('lead-close').textContent = fmt(v.lead_close_s, 2);
   }
   function chip(text, cls) {
     const s = document.createElement('span');
