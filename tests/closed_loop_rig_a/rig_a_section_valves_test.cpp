@@ -1,0 +1,83 @@
+// Section valves as they are (docs/section-valves.md): the shipped config told nothing about the
+// valves (section_compensation.section_switch_s = -1) learns them, never trips an over-pressure
+// or latches, and a valve that slows is a maintenance warning, not a fault. The figures are
+// tools/reports/section_valves.py.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "closed_loop_run.hpp"
+
+namespace {
+
+using spray::test::ClosedLoopRun;
+using spray::test::run_closed_loop;
+
+std::vector<std::string> valves(double mean_s, double drift = 1.0) {
+  std::vector<std::string> s{"section_compensation.section_switch_s=-1",
+                             "sim.section_valves.mean_s=" + std::to_string(mean_s),
+                             "sim.section_valves.spread_pct=30", "sim.section_valves.open_factor=1.5",
+                             "sim.section_valves.dead_time_s=0.05"};
+  if (drift != 1.0) {
+    s.push_back("sim.section_valves.drift_factor=" + std::to_string(drift));
+    s.push_back("sim.section_valves.drift_over_s=32");
+  }
+  return s;
+}
+
+int count(const ClosedLoopRun& r, const char* fault) {
+  return r.report.at("supervisor").at("fault_counts").at(fault).get<int>();
+}
+
+// The table, nominal rig: 2.8 m/s (5.9 bar, 0.6 bar under the soft limit) is the hard one.
+TEST(RigASectionValves, NothingToldNeverOverPressureFromTheFirstSwitch) {
+  for (const double t : {0.0, 0.2, 0.5, 1.0}) {
+    for (const char* scen : {"config/scenarios/sections.toml", "config/scenarios/sections-2.8.toml"}) {
+      const ClosedLoopRun r = run_closed_loop("config/rig-a.toml", scen, "", valves(t));
+      EXPECT_EQ(count(r, "over_pressure"), 0) << scen << " T=" << t;
+      EXPECT_EQ(count(r, "over_pressure_hard"), 0) << scen << " T=" << t;
+      EXPECT_EQ(count(r, "section_mismatch"), 0) << scen << " T=" << t;
+    }
+  }
+}
+
+// Each switched section's learnt time (command → end position) against the simulated one.
+TEST(RigASectionValves, LearntTimesMatchTheSimulatedValves) {
+  const ClosedLoopRun r = run_closed_loop("config/rig-a.toml", "config/scenarios/sections.toml", "", valves(0.5));
+  const auto& sv = r.report.at("section_valves");
+  const auto& sim = sv.at("simulated");
+  const double dead = sim.at("dead_time_s").get<double>();
+  int checked = 0;
+  for (const auto& s : sv.at("sections")) {
+    const auto i = static_cast<std::size_t>(s.at("section").get<int>() - 1);
+    for (const char* dir : {"open", "close"}) {
+      const auto& v = s.at(dir);
+      if (v.at("switches").get<int>() < 2) continue;
+      const double truth = dead + sim.at(std::string(dir) + "_s").at(i).get<double>();
+      const double learnt = v.at("total_s").get<double>();
+      EXPECT_NEAR(learnt, truth, std::max(0.1 * truth, 0.02)) << "section " << i + 1 << " " << dir;
+      EXPECT_LE(v.at("total_s").get<double>() - v.at("uncertainty_s").get<double>(), truth);
+      EXPECT_GE(v.at("total_s").get<double>() + v.at("uncertainty_s").get<double>(), truth);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 6);
+  EXPECT_GT(sv.at("lead_open_s").get<double>(), 0.0);
+  EXPECT_GT(sv.at("lead_close_s").get<double>(), 0.0);
+}
+
+TEST(RigASectionValves, AValveThatWearsIsAWarningNotAFault) {
+  const ClosedLoopRun r = run_closed_loop("config/rig-a.toml", "config/scenarios/sections-2.8.toml", "",
+                                          valves(0.5, 2.0));
+  bool slowed = false;
+  for (const auto& s : r.report.at("section_valves").at("sections")) slowed |= s.at("slowed").get<bool>();
+  EXPECT_TRUE(slowed);
+  EXPECT_EQ(count(r, "over_pressure"), 0);
+  EXPECT_EQ(count(r, "over_pressure_hard"), 0);
+  EXPECT_EQ(count(r, "section_mismatch"), 0);
+}
+
+}  // namespace
