@@ -33,15 +33,19 @@ SectionTimingEstimator::SectionTimingEstimator(const SectionTimingParams& p, int
   require(finite_ge0(p.slow_bound_s) && finite_ge0(p.slow_share) && finite_ge0(p.slow_min_s),
           "slow_bound_s, slow_share and slow_min_s must be >= 0");
   const bool told = p.told_total_s >= 0.0;
-  const double told_dead = std::max(p.told_dead_s, 0.0);
+  // A told switching time without a told dead time is the config's ramp from the command on.
+  if (told && p_.told_dead_s < 0.0) p_.told_dead_s = 0.0;
+  const double told_dead = std::max(p_.told_dead_s, 0.0);
   for (ValveTiming& v : timing_) {
     if (told) {
       v.total_s = p.told_total_s + told_dead;  // trusted until measured
       v.uncertainty_s = 0.0;
+      v.told_s = v.total_s;
+      v.confirms_told = true;
     } else {
       v.total_s = v.uncertainty_s = 0.5 * p.prior_max_s;  // anything in [0, prior_max]
     }
-    v.dead_s = p.told_dead_s >= 0.0 ? p.told_dead_s : 0.5 * std::min(p.dead_max_s, v.total_s);
+    v.dead_s = p_.told_dead_s >= 0.0 ? p_.told_dead_s : 0.5 * std::min(p_.dead_max_s, v.total_s);
   }
 }
 
@@ -57,16 +61,23 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample) n
   if (v.switches == 1) {
     v.total_s = sample;
     v.first_total_s = sample;
-    v.spread_s = 0.1 * sample;  // one sample: caution until the next ones agree
+    // One sample: caution until the next ones agree, unless it agrees with the told time.
+    v.spread_s = p_.told_total_s >= 0.0 ? std::min(0.1 * sample, std::fabs(sample - p_.told_total_s))
+                                        : 0.1 * sample;
   } else {
     const double w = std::max(1.0 / v.switches, p_.blend);
     v.total_s += w * e;
     v.spread_s += w * (std::fabs(e) - v.spread_s);
   }
   v.last_sample_s = sample;
+  // The frame grid alone scatters samples by a mean |difference| of a third of the period: only
+  // the scatter beyond it widens the range.
+  const double scatter = std::max(0.0, v.spread_s - p_.feedback_period_s / 3.0);
   v.uncertainty_s = 0.5 * p_.feedback_period_s +
-                    std::max(p_.margin_frac * v.total_s, p_.margin_s) + 2.0 * v.spread_s;
+                    std::max(p_.margin_frac * v.total_s, p_.margin_s) + 2.0 * scatter;
   if (p_.told_dead_s < 0.0) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
+  v.confirms_told = v.told_s >= 0.0 && std::fabs(v.total_s - v.told_s) <=
+                                           0.5 * p_.feedback_period_s + std::max(p_.margin_frac * v.told_s, p_.margin_s);
 }
 
 double SectionTimingEstimator::deadline_s(int section, bool opening) const noexcept {
@@ -78,6 +89,11 @@ double SectionTimingEstimator::deadline_s(int section, bool opening) const noexc
 }
 
 void SectionTimingEstimator::observe(double t, SectionBits cmd, SectionBits fb) noexcept {
+  command(t, cmd, fb);
+  feedback(t, fb);
+}
+
+void SectionTimingEstimator::command(double t, SectionBits cmd, SectionBits fb) noexcept {
   if (!std::isfinite(t)) return;
   if (!started_) {
     last_cmd_ = cmd;
@@ -85,19 +101,33 @@ void SectionTimingEstimator::observe(double t, SectionBits cmd, SectionBits fb) 
   }
   const SectionBits edges = cmd ^ last_cmd_;
   last_cmd_ = cmd;
+  for (int i = 0; i < count_; ++i) {
+    const SectionBits b = SectionBits{1} << i;
+    if (!(edges & b)) continue;
+    const auto k = static_cast<std::size_t>(i);
+    commanded_at_[k] = t;
+    // At its end already (a reversal before the end was reached): nothing to measure.
+    if (bit(fb, i) != bit(cmd, i)) {
+      pending_ |= b;
+      mismatch_ |= b;
+      travelling_ |= b;
+      mismatch_since_[k] = t;
+    } else {
+      pending_ &= ~b;
+      mismatch_ &= ~b;
+      travelling_ &= ~b;
+    }
+  }
+}
+
+void SectionTimingEstimator::feedback(double t, SectionBits fb) noexcept {
+  if (!std::isfinite(t) || !started_) return;
   overdue_ = 0;
   for (int i = 0; i < count_; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const SectionBits b = SectionBits{1} << i;
-    const bool want_open = bit(cmd, i);
-    if (edges & b) {
-      commanded_at_[k] = t;
-      // At its end already (a reversal before the end was reached): nothing to measure.
-      if (bit(fb, i) != want_open) pending_ |= b;
-      else pending_ &= ~b;
-    }
-    const bool differs = bit(fb, i) != want_open;
-    if (!differs) {
+    const bool want_open = bit(last_cmd_, i);
+    if (bit(fb, i) == want_open) {
       if (pending_ & b) {
         const double sample = std::max(0.0, t - commanded_at_[k] - 0.5 * p_.feedback_period_s);
         measure(i, want_open, sample);
@@ -107,11 +137,10 @@ void SectionTimingEstimator::observe(double t, SectionBits cmd, SectionBits fb) 
       travelling_ &= ~b;
       continue;
     }
-    if (!(mismatch_ & b)) {
+    if (!(mismatch_ & b)) {  // a valve that left its end by itself
       mismatch_ |= b;
-      mismatch_since_[k] = (edges & b) ? commanded_at_[k] : t;
-      if (edges & b) travelling_ |= b;
-      else travelling_ &= ~b;
+      travelling_ &= ~b;
+      mismatch_since_[k] = t;
     }
     const double deadline = (travelling_ & b) ? deadline_s(i, want_open) : p_.mismatch_deadline_s;
     if (t - mismatch_since_[k] >= deadline) overdue_ |= b;
@@ -141,7 +170,7 @@ SectionRampBounds SectionTimingEstimator::bounds(SectionBits changed, bool openi
   for (int i = 0; i < count_; ++i) {
     if (!bit(changed, i)) continue;
     const ValveTiming& v = timing(i, opening);
-    sum += v.total_s;
+    sum += v.confirms_told ? v.told_s : v.total_s;
     ++n;
     const bool told_dead = p_.told_dead_s >= 0.0;
     const double d_lo = told_dead ? v.dead_s : 0.0;

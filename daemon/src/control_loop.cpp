@@ -249,6 +249,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   constexpr int64_t kTimingWarmupNs = 200'000'000;
   if (timing_ && timing_start_ns_ < 0) timing_start_ns_ = now;
   const bool timing_on = timing_ && now - timing_start_ns_ >= kTimingWarmupNs;
+  if (timing_on) timing_->feedback(static_cast<double>(now) * 1e-9, sections_fb);
   SupervisorInputs si{};
   si.now_ns = now;
   si.pressure_valid = in.pressure_valid;
@@ -322,7 +323,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   io_.send_valve(volts, enable);
   io_.send_sections(sections_cmd_, now);
   // The sections commanded now against the feedback read this cycle (before the command).
-  if (timing_on) timing_->observe(static_cast<double>(now) * 1e-9, sections_cmd_, sections_fb);
+  if (timing_on) timing_->command(static_cast<double>(now) * 1e-9, sections_cmd_, sections_fb);
   can::RigStatus rs{};
   rs.set_point_bar = p_set;
   rs.measured_bar = p_filt;

@@ -328,6 +328,20 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     report["section_valves"] = {{"sections", secs},
                                 {"lead_open_s", loop.section_lead_max_s(true)},
                                 {"lead_close_s", loop.section_lead_max_s(false)}};
+    if (simulation != nullptr) {
+      // The simulated valves, to set the learnt times against (before any drift).
+      const sim::BoomLayout& b =
+          cfg.sim.plant == sim::PlantKind::RigA ? cfg.sim.rig_a.boom : cfg.sim.rig_b.boom;
+      const std::size_t n = b.nozzles_per_section.size();
+      std::vector<double> open_s(n, b.section_switch_s), close_s(n, b.section_switch_s);
+      if (b.section_open_s.size() == n) open_s = b.section_open_s;
+      if (b.section_close_s.size() == n) close_s = b.section_close_s;
+      report["section_valves"]["simulated"] = {{"open_s", open_s},
+                                               {"close_s", close_s},
+                                               {"dead_time_s", b.section_dead_time_s},
+                                               {"drift_factor", b.section_drift_factor},
+                                               {"drift_over_s", b.section_drift_over_s}};
+    }
   }
   for (std::size_t i = 0; i < kFaultCount; ++i)
     report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =

@@ -727,7 +727,9 @@ void read_sim(const ConfigView& root, RigConfig& c) {
   if (auto t = v.optional_table("section_valves")) {
     const ConfigView& sv = *t;
     const std::size_t n = boom.nozzles_per_section.size();
-    const double mean_s = sv.get_or<double>("mean_s", boom.section_switch_s, {0, 10});
+    double mean_s = sv.get_or<double>("mean_s", -1.0, {-1, 10});  // -1: sim.section_switch_s
+    if (mean_s < 0.0 && mean_s != -1.0) sv.fail("mean_s", "must be -1 (sim.section_switch_s) or in [0, 10]");
+    if (mean_s < 0.0) mean_s = boom.section_switch_s;
     const double spread = sv.get_or<double>("spread_pct", 0.0, {0, 100}) / 100.0;
     const double open_factor = sv.get_or<double>("open_factor", 1.0, {0, 10});
     const auto seed = static_cast<uint64_t>(sv.get_or<int64_t>("seed", static_cast<int64_t>(s.seed), {0, 9.0e18}));

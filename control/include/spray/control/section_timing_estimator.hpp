@@ -47,8 +47,14 @@ struct ValveTiming {
   double first_total_s = 0.0;   // the first measured sample (the job's start)
   double last_sample_s = 0.0;
   double spread_s = 0.0;        // running mean |innovation|
-  double lo() const noexcept { return total_s > uncertainty_s ? total_s - uncertainty_s : 0.0; }
-  double hi() const noexcept { return total_s + uncertainty_s; }
+  // The told time, within the frame grid and the margin of the estimate: planned as told.
+  bool confirms_told = false;
+  double told_s = -1.0;
+  double lo() const noexcept {
+    if (confirms_told) return told_s;
+    return total_s > uncertainty_s ? total_s - uncertainty_s : 0.0;
+  }
+  double hi() const noexcept { return confirms_told ? told_s : total_s + uncertainty_s; }
   double switch_s() const noexcept { return total_s > dead_s ? total_s - dead_s : 0.0; }
 };
 
@@ -64,7 +70,10 @@ class SectionTimingEstimator {
   // Throws std::invalid_argument naming the parameter.
   SectionTimingEstimator(const SectionTimingParams& params, int sections);
 
-  // Every cycle: the sections commanded (as sent this cycle) and the feedback read.
+  // Every cycle: feedback() with the feedback read (before the supervisor judges overdue()),
+  // command() with the sections commanded this cycle and that same feedback. observe() is both.
+  void feedback(double t_s, SectionBits feedback) noexcept;
+  void command(double t_s, SectionBits commanded, SectionBits feedback) noexcept;
   void observe(double t_s, SectionBits commanded, SectionBits feedback) noexcept;
 
   const ValveTiming& timing(int section, bool opening) const noexcept;
