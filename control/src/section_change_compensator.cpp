@@ -93,6 +93,7 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     switch_s_ = last - first;
   }
   const auto window = [](double w) { return std::isfinite(w) && w > 0.0 ? std::min(w, 5.0) : 0.0; };
+  valve_wait_s_ = 0.0;
   dead_minus_s_ = std::min(window(dead_minus_s), dead_s_);
   dead_plus_s_ = window(dead_plus_s);
   if (!p_.enabled || !(n_from > 0.0) || !(n_to > 0.0) || n_from == n_to || !(p_set > 0.0) ||
@@ -162,8 +163,11 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
       const auto late_excess = [&](double l) { return p_from(seen(l + d_late)) - ceiling; };
       const auto early_excess = [&](double l) { return p_to(seen(l + d_early)) - ceiling; };
       const double span = travel_s + d_late + delay_s_;
-      if (late_excess(lead) > 0.0) lead = bisect(late_excess, lead - span, lead);
+      const bool late_binds = late_excess(lead) > 0.0;
+      if (late_binds) lead = bisect(late_excess, lead - span, lead);
       else if (early_excess(lead) > 0.0) lead = bisect(early_excess, lead, lead + span);
+      // The late end needs the switch before the request: the return valve waits instead.
+      if (late_binds) valve_wait_s_ = std::max(0.0, -lead);
       pl.lead_s = std::clamp(lead, 0.0, p_.max_lead_s);
     }
   } else {
@@ -173,12 +177,12 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     pl.lead_s = std::max(0.0, std::min(p_.max_lead_s, delay_s_ + 0.5 * shortfall_s) - dead_s_);
   }
   // Where the valve is as the sensor sees it (one delay late) at the switch.
-  const double seen_at_switch_s = std::clamp(pl.lead_s + dead_s_ - delay_s_, 0.0, travel_s);
+  const double seen_at_switch_s = std::clamp(pl.lead_s + dead_s_ - delay_s_ - valve_wait_s_, 0.0, travel_s);
   const double xm_switch = xm_from + dir * rate * seen_at_switch_s;
   pl.p_before_switch_bar = p_from(xm_switch);
   pl.p_after_switch_bar = p_to(xm_switch);
   pl.handback_at_s =
-      t + std::max(pl.lead_s + dead_s_ + switch_s_, delay_s_ + travel_s) + p_.handback_s;
+      t + std::max(pl.lead_s + dead_s_ + switch_s_, valve_wait_s_ + delay_s_ + travel_s) + p_.handback_s;
   handback_nominal_s_ = pl.handback_at_s;
   if (std::isfinite(hold_s) && hold_s > 0.0)
     pl.handback_at_s = std::max(pl.handback_at_s, t + pl.lead_s + std::min(hold_s, 10.0) + p_.handback_s);
@@ -239,7 +243,7 @@ CompensationStep SectionChangeCompensator::step(double t) noexcept {
   }
   s.active = true;
   if (switch_s_ <= 0.0 || settled_) {
-    s.position_target = plan_.x_to;
+    s.position_target = tau < valve_wait_s_ && !settled_ ? plan_.x_from : plan_.x_to;
   } else {
     // The valve's own schedule: from max(0, lead + dead − delay) for the ramp's length (shorter
     // when the lead was capped below the delay), so the sensor sees it as the nozzles ramp.

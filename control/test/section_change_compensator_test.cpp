@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -119,4 +120,48 @@ TEST(SectionChangeCompensator, RefusesBadParameters) {
   EXPECT_THROW(rig_a({.max_lead_s = -1.0}), std::invalid_argument);
   EXPECT_THROW(rig_a({.section_switch_s = std::nan("")}), std::invalid_argument);
   EXPECT_THROW(SectionChangeCompensator({}, nullptr), std::invalid_argument);
+}
+
+// Learnt section valves (section_timing_estimator.hpp): each valve on its own ramp; the law is held
+// back until the slowest plausible valve is there, or until the feedback says they all are.
+TEST(SectionChangeCompensator, EachValveOnItsOwnRampAndHeldForTheSlowest) {
+  SectionChangeCompensator c = rig_a();
+  // 12 -> 6: section 3 closes in 0.2 s at once, section 4 in 0.4 s after 0.1 s of dead time.
+  const SectionRamp ramps[] = {{-3.0, 0.0, 0.2}, {-3.0, 0.1, 0.4}};
+  c.set_section_ramps(ramps, 2);
+  ASSERT_TRUE(c.begin(0.0, 12, 6, 3.0, 0.0, kRate, +1, 0.0, 0.5, 0.0, 0.0, /*hold_s=*/1.2));
+  const SectionChangePlan& p = c.plan();
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double x0 = m.position_for(3.0, 12);
+  // Valve time τ holds p_set for the nozzles the sensor will see one delay (0.2 s) later.
+  const double tau = p.lead_s - 0.2 + 0.2;  // 0.2 s after the command reaches the nozzles
+  const double n = 12 - 3.0 * 1.0 - 3.0 * (0.1 / 0.4);
+  EXPECT_NEAR(c.step(tau).position_target, m.position_for(3.0, n) - x0, 1e-6);
+  EXPECT_GE(p.handback_at_s, p.lead_s + 1.2);  // the slowest plausible valve
+  // Both sections report closed early: the valve finishes its move, the law resumes after it.
+  const double t_fb = p.lead_s + 0.5;
+  c.sections_settled(t_fb);
+  EXPECT_DOUBLE_EQ(c.step(t_fb).position_target, p.x_to);
+  EXPECT_LT(c.plan().handback_at_s, p.lead_s + 1.2);
+  EXPECT_TRUE(c.step(t_fb + 0.1).active);
+  EXPECT_FALSE(c.step(c.plan().handback_at_s).active);
+}
+
+// Instant valves whose switch may come early or late: aimed at the expected switch, and neither
+// end of the window above the ceiling.
+TEST(SectionChangeCompensator, AnUncertainSwitchKeepsBothEndsBelowTheCeiling) {
+  SectionChangeCompensator exact = rig_a();
+  ASSERT_TRUE(exact.begin(0.0, 3, 12, 5.0, 0.0, kRate, +1));
+  SectionChangeCompensator late = rig_a();
+  ASSERT_TRUE(late.begin(0.0, 3, 12, 5.0, 0.0, kRate, +1, 0.0, 0.0, 0.0, /*plus=*/0.2));
+  // The old nozzles still open 0.2 s after the planned switch: the split moves earlier.
+  EXPECT_LT(late.plan().lead_s, exact.plan().lead_s);
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double x_from = m.position_for(5.0, 3);
+  // The latest switch sees the valve where its target was one delay (0.1 s) before.
+  const double t_late = late.plan().lead_s + 0.2;
+  double x = late.plan().x_from;
+  for (double t = 0.0; t < t_late - 0.1; t += 1e-3)  // full speed toward the target
+    x += std::clamp(late.step(t).position_target - x, -kRate * 1e-3, kRate * 1e-3);
+  EXPECT_LE(m.pressure_at(x_from + (x - late.plan().x_from), 3), 6.4 + 0.05);
 }

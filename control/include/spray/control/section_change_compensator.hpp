@@ -142,6 +142,7 @@ class SectionChangeCompensator {
   double switch_s_ = 0.0;     // the section valves this plan assumes
   double dead_s_ = 0.0;
   double dead_minus_s_ = 0.0, dead_plus_s_ = 0.0;
+  double valve_wait_s_ = 0.0;  // the return valve starts this long after the request
   double handback_nominal_s_ = 0.0;  // the plan's own end, before any hold for slower valves
   double rate_ = 0.0;
   double last_target_ = 0.0;
