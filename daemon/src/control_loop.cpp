@@ -537,6 +537,8 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
       s.section_close_s[k] = timing_->timing(i, false).total_s;
       s.section_open_unc_s[k] = timing_->timing(i, true).uncertainty_s;
       s.section_close_unc_s[k] = timing_->timing(i, false).uncertainty_s;
+      s.section_open_first_s[k] = timing_->timing(i, true).first_total_s;
+      s.section_close_first_s[k] = timing_->timing(i, false).first_total_s;
     }
     s.section_slowed_mask = timing_->slowed();
     s.section_deadline_short_mask = timing_->deadline_short();

@@ -116,6 +116,8 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
     out.section_close_s[i] = in.section_close_s[i];
     out.section_open_unc_s[i] = in.section_open_unc_s[i];
     out.section_close_unc_s[i] = in.section_close_unc_s[i];
+    out.section_open_first_s[i] = in.section_open_first_s[i];
+    out.section_close_first_s[i] = in.section_close_first_s[i];
   }
   out.section_slowed_mask = in.section_slowed_mask;
   out.section_deadline_short_mask = in.section_deadline_short_mask;

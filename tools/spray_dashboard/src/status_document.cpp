@@ -27,6 +27,8 @@ void add_section_valves(nlohmann::ordered_json& j, const S& s) {
       secs.push_back({{"section", i + 1},
                       {"open_s", s.section_open_s[k]}, {"open_unc_s", s.section_open_unc_s[k]},
                       {"close_s", s.section_close_s[k]}, {"close_unc_s", s.section_close_unc_s[k]},
+                      {"open_first_s", s.section_open_first_s[k]},
+                      {"close_first_s", s.section_close_first_s[k]},
                       {"slowed", ((s.section_slowed_mask >> i) & 1U) != 0U},
                       {"deadline_short", ((s.section_deadline_short_mask >> i) & 1U) != 0U}});
     }

@@ -41,5 +41,24 @@ TEST(StatusDocument, IsStaleWithoutTelemetryOrWhenItIsOld) {
   EXPECT_EQ(dashboard_part(h, info)["stale"], false);
 }
 
+// The section valves panel: learnt times per section, the job's first, warnings, leads.
+TEST(StatusDocument, CarriesTheSectionValvesLearntTiming) {
+  spray_rig_Status s{};
+  s.section_count = 2;
+  s.section_close_s[1] = 0.71;
+  s.section_close_first_s[1] = 0.42;
+  s.section_slowed_mask = 0b10;
+  s.section_lead_open_s = 0.55;
+  const auto j = status_document(s, FaultHistory{}, DashboardInfo{});
+  const auto& v = j["section_valves"];
+  ASSERT_EQ(v["sections"].size(), 2u);
+  EXPECT_EQ(v["sections"][1]["section"], 2);
+  EXPECT_EQ(v["sections"][1]["close_s"], 0.71);
+  EXPECT_EQ(v["sections"][1]["close_first_s"], 0.42);
+  EXPECT_EQ(v["sections"][1]["slowed"], true);
+  EXPECT_EQ(v["sections"][0]["slowed"], false);
+  EXPECT_EQ(v["lead_open_s"], 0.55);
+}
+
 }  // namespace
 }  // namespace spray::dashboard

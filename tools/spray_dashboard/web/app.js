@@ -179,8 +179,8 @@
     renderSetpoint(lastFrame ? lastFrame.sp_status : 0, s.setpoint);
     renderValves(s.section_valves);
   }
-  // Section valves' learnt timing and maintenance warnings ("section 3 closes in 0.71 s, was 0.42 s").
-  const firstSeen = {};
+  // Section valves' learnt timing and maintenance warnings ("section 3 closes in 0.71 s, was 0.42 s",
+  // against the job's first measured switch).
   function renderValves(v) {
     const panel = $('valves-panel');
     if (!v || !v.sections) { panel.hidden = true; return; }
@@ -194,7 +194,7 @@
       [String(x.section), fmt(x.open_s, 2) + ' ± ' + fmt(x.open_unc_s, 2), fmt(x.close_s, 2) + ' ± ' + fmt(x.close_unc_s, 2)]
         .forEach((t) => { const td = document.createElement('td'); td.textContent = t; tr.appendChild(td); });
       body.appendChild(tr);
-      const f = firstSeen[x.section] || (firstSeen[x.section] = { open_s: x.open_s, close_s: x.close_s });
+      const f = { open_s: x.open_first_s, close_s: x.close_first_s };
       if (x.slowed) {
         const closing = x.close_s - f.close_s >= x.open_s - f.open_s;
         warn.push('section ' + x.section + (closing ? ' closes in ' + fmt(x.close_s, 2) + ' s, was ' + fmt(f.close_s, 2)

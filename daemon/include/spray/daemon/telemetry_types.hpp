@@ -83,6 +83,7 @@ struct StatusSnapshot {
   uint8_t section_count = 0;
   std::array<double, kMaxSections> section_open_s{}, section_close_s{};
   std::array<double, kMaxSections> section_open_unc_s{}, section_close_unc_s{};
+  std::array<double, kMaxSections> section_open_first_s{}, section_close_first_s{};  // job's first
   SectionMask section_slowed_mask = 0, section_deadline_short_mask = 0;
   double section_lead_open_s = 0, section_lead_close_s = 0;
 };
