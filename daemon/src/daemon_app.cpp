@@ -331,6 +331,40 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                      {"spraying_s", jt.spraying_s},
                      {"mean_rate_lpha", jt.area_ha > 0 ? jt.volume_l / jt.area_ha : 0.0}};
   }
+  if (const control::SectionTimingEstimator* st = loop.section_timing()) {
+    // Section valves' learnt timing (docs/section-valves.md), per section and direction.
+    nlohmann::json secs = nlohmann::json::array();
+    for (int i = 0; i < st->sections(); ++i) {
+      nlohmann::json one = {{"section", i + 1},
+                            {"slowed", ((st->slowed() >> i) & 1U) != 0U},
+                            {"deadline_short", ((st->deadline_short() >> i) & 1U) != 0U}};
+      for (const bool opening : {true, false}) {
+        const control::ValveTiming& v = st->timing(i, opening);
+        one[opening ? "open" : "close"] = {
+            {"switches", v.switches}, {"total_s", v.total_s}, {"uncertainty_s", v.uncertainty_s},
+            {"dead_s", v.dead_s}, {"switch_s", v.switch_s()}, {"first_total_s", v.first_total_s},
+            {"last_sample_s", v.last_sample_s}, {"lead_s", loop.section_lead_s(i, opening)}};
+      }
+      secs.push_back(one);
+    }
+    report["section_valves"] = {{"sections", secs},
+                                {"lead_open_s", loop.section_lead_max_s(true)},
+                                {"lead_close_s", loop.section_lead_max_s(false)}};
+    if (simulation != nullptr) {
+      // The simulated valves, to set the learnt times against (before any drift).
+      const sim::BoomLayout& b =
+          cfg.sim.plant == sim::PlantKind::RigA ? cfg.sim.rig_a.boom : cfg.sim.rig_b.boom;
+      const std::size_t n = b.nozzles_per_section.size();
+      std::vector<double> open_s(n, b.section_switch_s), close_s(n, b.section_switch_s);
+      if (b.section_open_s.size() == n) open_s = b.section_open_s;
+      if (b.section_close_s.size() == n) close_s = b.section_close_s;
+      report["section_valves"]["simulated"] = {{"open_s", open_s},
+                                               {"close_s", close_s},
+                                               {"dead_time_s", b.section_dead_time_s},
+                                               {"drift_factor", b.section_drift_factor},
+                                               {"drift_over_s", b.section_drift_over_s}};
+    }
+  }
   for (std::size_t i = 0; i < kFaultCount; ++i)
     report["supervisor"]["fault_counts"][std::string(to_string(static_cast<FaultId>(i)))] =
         supervisor.fault_counts()[i];

@@ -83,6 +83,15 @@ struct StatusSnapshot {
   // Below this ground speed an applied rate means nothing (the machine is stopping or starting:
   // the supervisor's speed_resume_mps): the dashboard neither shows nor charts it there.
   double rate_min_speed_mps = 0;
+  // Section valves' learnt timing (docs/section-valves.md): per section, command → end position
+  // and its uncertainty; sections slowing (maintenance) or slower than section_mismatch_ms; the
+  // time from a section request now to half travel (max over sections), for task controllers.
+  uint8_t section_count = 0;
+  std::array<double, kMaxSections> section_open_s{}, section_close_s{};
+  std::array<double, kMaxSections> section_open_unc_s{}, section_close_unc_s{};
+  std::array<double, kMaxSections> section_open_first_s{}, section_close_first_s{};  // job's first
+  SectionMask section_slowed_mask = 0, section_deadline_short_mask = 0;
+  double section_lead_open_s = 0, section_lead_close_s = 0;
 };
 
 }  // namespace spray::daemon
