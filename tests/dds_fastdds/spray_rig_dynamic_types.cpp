@@ -18,6 +18,7 @@ DynamicTypeBuilderFactory& factory() { return *DynamicTypeBuilderFactory::get_in
 
 // The IDL's constants, by hand (spray_rig.idl).
 constexpr uint32_t kMaxFaults = 16;       // const MAX_FAULTS
+constexpr uint32_t kMaxSections = 64;     // const MAX_SECTIONS
 constexpr uint32_t kShortNameBound = 23;  // typedef string<23> ShortName
 constexpr uint32_t kLongTextBound = 95;   // string<95>
 
@@ -67,6 +68,11 @@ DynamicType_ptr u64() { return factory().create_uint64_type(); }
 DynamicType_ptr u32() { return factory().create_uint32_type(); }
 DynamicType_ptr octet() { return factory().create_byte_type(); }
 DynamicType_ptr boolean() { return factory().create_bool_type(); }
+DynamicType_ptr f64_sections() {
+  DynamicTypeBuilder_ptr a = factory().create_array_builder(f64(), {kMaxSections});
+  if (!a) throw std::runtime_error("dynamic type: cannot create double[MAX_SECTIONS]");
+  return a->build();
+}
 
 }  // namespace
 
@@ -110,6 +116,13 @@ DynamicType_ptr make_status_type(bool keyed) {
   // Job totals and the rate display's minimum speed
   for (const char* m : {"job_area_ha", "job_volume_l", "job_spraying_s", "rate_min_speed_mps"})
     s.add(m, f64());
+  // Section valves' learnt timing
+  s.add("section_count", octet());
+  for (const char* m : {"section_open_s", "section_close_s", "section_open_unc_s",
+                        "section_close_unc_s", "section_open_first_s", "section_close_first_s"})
+    s.add(m, f64_sections());
+  s.add("section_slowed_mask", u64()).add("section_deadline_short_mask", u64());
+  s.add("section_lead_open_s", f64()).add("section_lead_close_s", f64());
   return s.build();
 }
 
