@@ -1,0 +1,128 @@
+#pragma once
+// Wheel speed and a ground-based speed (radar, GNSS over CAN or gpsd) fused into one estimate of
+// the true ground speed, with an online estimate of the wheel's factor (slip × calibration).
+// - The wheel is fast (every frame, no latency) but biased: wheel = true · f, f = (1 + slip) · cal.
+// - The ground source is unbiased (up to its mounting) but may be late (GNSS 0.1–0.2 s) and drop
+//   out (radar over water, GNSS fix loss).
+// Two Kalman filters:
+// 1. f, a random walk over distance travelled (slip changes with the soil, not with time):
+//    z = wheel(t_g − latency) / ground(t_g), the wheel taken from a short history at the instant
+//    the ground measurement refers to.
+// 2. (v, a), constant acceleration with white jerk; measured by wheel / f̂ (its variance includes
+//    f̂'s uncertainty, so the wheel counts for less while f̂ is unsure) and by the ground speed
+//    through H = [1, −latency] (v(t − L) ≈ v − a·L).
+// On a ground dropout the estimate carries on from the wheel and the last f̂; f̂'s variance grows
+// by slip_q_per_m per metre travelled, which the (v, a) filter sees as a growing wheel variance.
+// A ratio z farther than disagreement_bound from f̂ (wheel spin, a radar blocked by crop) is not
+// learnt from; sustained for disagreement_confirm_s it raises `disagreement`, and while raised
+// the wheel is left out: the estimate follows the ground speed.
+// Magnitudes only (the caller keeps the direction). Pure: no clocks, no allocation in update().
+#include <array>
+#include <cstdint>
+
+namespace spray::control {
+
+enum class GroundSpeedSourceKind : uint8_t { None, Radar, Gnss, MachineSelected };
+const char* to_string(GroundSpeedSourceKind k) noexcept;
+
+// One ground-speed measurement, whatever carried it (a CAN PGN, gpsd).
+struct GroundSpeedMeasurement {
+  double speed_mps = 0.0;   // magnitude
+  int64_t timestamp_ns = 0; // receive time on the caller's clock
+  double latency_s = 0.0;   // the speed refers to timestamp − latency
+  GroundSpeedSourceKind source = GroundSpeedSourceKind::None;
+  bool valid = false;       // ISO 11783-7 NA/error, stale or from a wrong address: false
+};
+
+struct WheelSpeedMeasurement {
+  double speed_mps = 0.0;   // magnitude, as the wheel sensor reports it
+  int64_t timestamp_ns = 0;
+  bool valid = false;
+};
+
+struct SpeedFusionParams {
+  double wheel_calibration = 1.0;   // the wheel's factor with no slip (learnt, or the 100 m drive)
+  double wheel_sigma_mps = 0.06;    // σ of a wheel frame (soil noise ±0.1 m/s uniform ≈ 0.058)
+  double ground_sigma_frac = 0.003; // σ of a ground frame, fraction of the speed (radar ≈ 0.2–0.5 %)
+  double ground_sigma_floor_mps = 0.01;
+  double jerk_psd = 0.1;            // (v, a) filter: white-jerk density, m²/s⁵
+  double slip_q_per_m = 2e-5;       // variance added to f per metre travelled (slip wanders)
+  double initial_slip_sigma = 0.05; // σ of f before the first ground measurement
+  double min_speed_mps = 0.5;       // below this f is not learnt (the ratio is all noise)
+  double dropout_warn_s = 2.0;      // ground silent this long (after it was seen): warning
+  double disagreement_bound = 0.12; // |z − f̂| beyond this is a disagreement, not slip
+  double disagreement_confirm_s = 0.3;
+  double disagreement_clear_s = 1.0;
+};
+
+struct SpeedFusionState {
+  double speed_mps = 0.0;        // fused true-speed estimate
+  double accel_mps2 = 0.0;
+  double speed_sigma_mps = 0.0;  // 1σ of speed_mps
+  double wheel_factor = 1.0;     // f̂ = (1 + slip) · calibration
+  double wheel_factor_sigma = 0.0;
+  double slip = 0.0;             // f̂ / calibration − 1
+  bool ground_seen = false;      // a valid ground measurement arrived at least once
+  double ground_age_s = 0.0;     // since the last valid ground measurement
+  GroundSpeedSourceKind ground_source = GroundSpeedSourceKind::None;  // of the last one
+  bool dropout_warning = false;  // ground_seen and silent for dropout_warn_s
+  bool disagreement = false;     // wheel and ground disagree beyond the bound
+  uint64_t ground_updates = 0, ratio_updates = 0, ratio_rejected = 0;
+};
+
+class SpeedFusion {
+ public:
+  // Throws std::invalid_argument naming the parameter.
+  explicit SpeedFusion(const SpeedFusionParams& params);
+
+  // One step of dt_s. `wheel`/`ground`: a frame that is new this step, else null.
+  const SpeedFusionState& update(double dt_s, const WheelSpeedMeasurement* wheel,
+                                 const GroundSpeedMeasurement* ground) noexcept;
+  const SpeedFusionState& state() const noexcept { return st_; }
+  const SpeedFusionParams& params() const noexcept { return p_; }
+
+ private:
+  struct WheelPoint {
+    int64_t t_ns = 0;
+    double v = 0.0;
+  };
+  static constexpr std::size_t kHistory = 32;  // ≥ 3 s of 100 ms wheel frames
+  static constexpr double kGroundLiveS = 0.35;  // ground older than this no longer vetoes the wheel
+  bool wheel_at(int64_t t_ns, double& v) const noexcept;
+  void predict(double dt_s) noexcept;
+  void correct(double y, double h1, double r) noexcept;
+  void learn_ratio(const GroundSpeedMeasurement& g) noexcept;
+
+  SpeedFusionParams p_;
+  SpeedFusionState st_{};
+  bool initialised_ = false;
+  double v_ = 0.0, a_ = 0.0, p00_ = 0.0, p01_ = 0.0, p11_ = 0.0;
+  double f_ = 1.0, pf_ = 0.0;
+  double disagree_s_ = 0.0, agree_s_ = 0.0;
+  bool last_ratio_out_ = false;  // the last ratio was beyond the disagreement bound
+  std::array<WheelPoint, kHistory> hist_{};
+  std::size_t hist_n_ = 0, hist_head_ = 0;
+};
+
+// Learns the wheel's calibration factor (wheel distance per true metre) from a run with a ground
+// source: the ratio of the distances both measured over the same stretch, counted only while
+// both are fresh and the vehicle moves faster than min_speed_mps. On hard ground (no slip) this
+// is the "drive 100 m" calibration without the measured 100 m.
+class WheelCalibrationLearner {
+ public:
+  explicit WheelCalibrationLearner(double min_speed_mps = 0.5, double min_distance_m = 100.0);
+  // Both speeds over dt_s; either invalid: nothing counts.
+  void add(double dt_s, double wheel_mps, bool wheel_valid, double ground_mps,
+           bool ground_valid) noexcept;
+  double wheel_distance_m() const noexcept { return wheel_m_; }
+  double ground_distance_m() const noexcept { return ground_m_; }
+  bool done() const noexcept { return ground_m_ >= min_distance_m_; }
+  // wheel / ground distance; NaN before any ground distance.
+  double factor() const noexcept;
+
+ private:
+  double min_speed_mps_, min_distance_m_;
+  double wheel_m_ = 0.0, ground_m_ = 0.0;
+};
+
+}  // namespace spray::control

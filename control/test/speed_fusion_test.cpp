@@ -1,0 +1,204 @@
+#include "spray/control/speed_fusion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+using namespace spray::control;
+
+namespace {
+
+// A vehicle at true speed v(t), a wheel of factor f(t) with ±0.1 m/s uniform soil noise every
+// 100 ms, and a ground source (σ 0.3 %) every 100 ms, `latency_s` late; 1 ms steps.
+struct Drive {
+  SpeedFusion fusion;
+  std::mt19937_64 rng{7};
+  std::uniform_real_distribution<double> soil{-0.1, 0.1};
+  std::normal_distribution<double> unit{0.0, 1.0};
+  int64_t t_ns = 0;
+  double latency_s = 0.0;
+  double claimed_latency_s = -1.0;  // what the measurement says; < 0: the true latency
+  double mean_err = 0.0;  // signed (fused − true) / true, distance-weighted, of the last drive()
+  explicit Drive(const SpeedFusionParams& p = {}) : fusion(p) {}
+
+  // Steps for `seconds`; returns the largest |fused − true| / true seen after `settle_s`.
+  template <class V, class F, class G>
+  double drive(double seconds, V v_of_t, F f_of_t, G ground_on, double settle_s = 0.0) {
+    double worst = 0.0, sum = 0.0, dist = 0.0;
+    const int64_t end = t_ns + static_cast<int64_t>(seconds * 1e9);
+    const int64_t start = t_ns;
+    while (t_ns < end) {
+      t_ns += 1'000'000;
+      const double t = static_cast<double>(t_ns) * 1e-9;
+      const bool frame = t_ns % 100'000'000 == 0;
+      WheelSpeedMeasurement w{};
+      GroundSpeedMeasurement g{};
+      if (frame) {
+        w = {v_of_t(t) * f_of_t(t) + soil(rng), t_ns, true};
+        const double vg = v_of_t(t - latency_s);
+        g = {vg * (1.0 + 0.003 * unit(rng)), t_ns,
+             claimed_latency_s < 0.0 ? latency_s : claimed_latency_s, GroundSpeedSourceKind::Radar,
+             ground_on(t)};
+      }
+      const auto& s = fusion.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
+      if (static_cast<double>(t_ns - start) * 1e-9 >= settle_s && v_of_t(t) > 0.5) {
+        const double e = (s.speed_mps - v_of_t(t)) / v_of_t(t);
+        worst = std::max(worst, std::fabs(e));
+        sum += e * v_of_t(t);
+        dist += v_of_t(t);
+      }
+    }
+    mean_err = dist > 0.0 ? sum / dist : 0.0;
+    return worst;
+  }
+};
+
+auto constant(double v) { return [v](double) { return v; }; }
+auto always(bool b) { return [b](double) { return b; }; }
+
+}  // namespace
+
+TEST(SpeedFusion, LearnsTheWheelFactorAndTracksTheTrueSpeed) {
+  Drive r;
+  const double f = 1.06 * 1.015;  // 6 % slip, 1.5 % calibration error
+  const double worst = r.drive(30.0, constant(2.0), constant(f), always(true), 5.0);
+  const auto& s = r.fusion.state();
+  EXPECT_NEAR(s.wheel_factor, f, 0.015);
+  EXPECT_NEAR(s.slip, f - 1.0, 0.015);
+  EXPECT_LT(std::fabs(r.mean_err), 0.002);  // no bias left: the slip is gone from the speed
+  EXPECT_LT(worst, 0.025);                  // every 1 ms step (a wheel alone: ±5 % and +7.6 %)
+  EXPECT_LT(s.wheel_factor_sigma, 0.02);
+  EXPECT_FALSE(s.disagreement);
+  EXPECT_FALSE(s.dropout_warning);
+  EXPECT_GT(s.ratio_updates, 200u);
+}
+
+TEST(SpeedFusion, WithoutAGroundSourceItIsTheCalibratedWheel) {
+  Drive r({.wheel_calibration = 1.02});
+  r.drive(10.0, constant(2.0), constant(1.02), always(false));
+  const auto& s = r.fusion.state();
+  EXPECT_FALSE(s.ground_seen);
+  EXPECT_FALSE(s.dropout_warning);  // never seen: nothing dropped out
+  EXPECT_NEAR(s.speed_mps, 2.0, 0.05);
+  EXPECT_DOUBLE_EQ(s.wheel_factor, 1.02);
+}
+
+TEST(SpeedFusion, DropoutCarriesOnFromTheWheelAndTheLastSlipWithGrowingUncertainty) {
+  Drive r({.dropout_warn_s = 2.0});
+  const double f = 1.076;
+  r.drive(20.0, constant(2.0), constant(f), always(true));
+  const double sigma_before = r.fusion.state().wheel_factor_sigma;
+  // 5 s without the ground: warning after 2 s, the speed on average within 2 % (wheel / last f̂).
+  const double worst = r.drive(1.9, constant(2.0), constant(f), always(false));
+  const double mean1 = r.mean_err;
+  EXPECT_FALSE(r.fusion.state().dropout_warning);
+  const double worst2 = r.drive(3.1, constant(2.0), constant(f), always(false));
+  EXPECT_LT(std::fabs(1.9 * mean1 + 3.1 * r.mean_err) / 5.0, 0.02);
+  const auto& s = r.fusion.state();
+  EXPECT_TRUE(s.dropout_warning);
+  EXPECT_NEAR(s.ground_age_s, 5.0, 0.11);
+  EXPECT_LT(std::max(worst, worst2), 0.08);  // the wheel's soil noise is back
+  // stated growth: σ_f² grows by slip_q_per_m per metre (10 m here).
+  const double q = SpeedFusionParams{}.slip_q_per_m;
+  EXPECT_NEAR(s.wheel_factor_sigma * s.wheel_factor_sigma,
+              sigma_before * sigma_before + q * 10.0, 0.2 * q * 10.0);
+  // Back: the warning clears with the first ground frame.
+  r.drive(0.2, constant(2.0), constant(f), always(true));
+  EXPECT_FALSE(r.fusion.state().dropout_warning);
+}
+
+TEST(SpeedFusion, WheelSpinRaisesTheDisagreementAndTheSpeedFollowsTheGround) {
+  Drive r;
+  r.drive(20.0, constant(2.0), constant(1.06), always(true));
+  const double f_before = r.fusion.state().wheel_factor;
+  bool raised = false;
+  double worst = 0.0;
+  for (int i = 0; i < 20; ++i) {  // 2 s of 30 % spin
+    worst = std::max(worst, r.drive(0.1, constant(2.0), constant(1.30), always(true)));
+    raised = raised || r.fusion.state().disagreement;
+  }
+  EXPECT_TRUE(raised);
+  EXPECT_LT(worst, 0.03);  // the fused speed stays on the ground speed, not 30 % above it
+  EXPECT_NEAR(r.fusion.state().wheel_factor, f_before, 0.005);  // the spin was not learnt as slip
+  EXPECT_GT(r.fusion.state().ratio_rejected, 10u);
+  r.drive(2.0, constant(2.0), constant(1.06), always(true));
+  EXPECT_FALSE(r.fusion.state().disagreement);  // clears once they agree again
+}
+
+TEST(SpeedFusion, AWetPatchStepInSlipIsLearntNotFlagged) {
+  Drive r;
+  r.drive(15.0, constant(2.0), constant(1.06), always(true));
+  r.drive(10.0, constant(2.0), constant(1.12), always(true));
+  EXPECT_FALSE(r.fusion.state().disagreement);
+  EXPECT_NEAR(r.fusion.state().wheel_factor, 1.12, 0.01);
+}
+
+TEST(SpeedFusion, GnssLatencyIsCompensatedOnARamp) {
+  // 0.6 m/s² from 1 to 3 m/s with a GNSS speed 0.15 s late: measured as v − a·L.
+  auto ramp = [](double t) { return t < 10.0 ? 1.0 : std::min(3.0, 1.0 + 0.6 * (t - 10.0)); };
+  Drive late;
+  late.latency_s = 0.15;
+  late.drive(10.5, ramp, constant(1.05), always(true));  // and the first 0.5 s of the ramp
+  const double with = late.drive(3.5, ramp, constant(1.05), always(true));
+  EXPECT_LT(with, 0.04);
+  EXPECT_LT(std::fabs(late.mean_err), 0.005);
+  // The same frames taken as on time: the estimate lags the ramp.
+  Drive naive;
+  naive.latency_s = 0.15;
+  naive.claimed_latency_s = 0.0;
+  naive.drive(10.5, ramp, constant(1.05), always(true));
+  naive.drive(3.5, ramp, constant(1.05), always(true));
+  EXPECT_LT(naive.mean_err, -0.01);
+  EXPECT_LT(std::fabs(late.mean_err), 0.5 * std::fabs(naive.mean_err));
+  EXPECT_GT(late.fusion.state().ground_updates, 100u);
+}
+
+TEST(SpeedFusion, InvalidGroundFramesAreIgnored) {
+  Drive r;
+  r.drive(5.0, constant(2.0), constant(1.0), always(false));
+  EXPECT_FALSE(r.fusion.state().ground_seen);
+  GroundSpeedMeasurement nan{std::nan(""), r.t_ns, 0.0, GroundSpeedSourceKind::Radar, true};
+  r.fusion.update(1e-3, nullptr, &nan);
+  EXPECT_FALSE(r.fusion.state().ground_seen);
+}
+
+TEST(SpeedFusion, RejectsBadParameters) {
+  EXPECT_THROW(SpeedFusion({.wheel_calibration = 0.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.wheel_calibration = 3.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.wheel_sigma_mps = -1.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.disagreement_bound = std::nan("")}), std::invalid_argument);
+}
+
+TEST(WheelCalibrationLearner, LearnsTheFactorWithin0p3PercentOverA100mRun) {
+  // Hard ground, no slip: wheel = 1.015 · true + soil noise; GNSS speed σ 0.5 %, 10 Hz held.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> soil(-0.1, 0.1);
+  std::normal_distribution<double> gnss(0.0, 0.01);
+  WheelCalibrationLearner l;
+  double w = 0.0, g = 0.0;
+  for (int k = 0; k < 60'000 && !l.done(); ++k) {
+    if (k % 100 == 0) {
+      w = 2.0 * 1.015 + soil(rng);
+      g = 2.0 + gnss(rng);
+    }
+    l.add(1e-3, w, true, g, true);
+  }
+  EXPECT_TRUE(l.done());
+  EXPECT_NEAR(l.ground_distance_m(), 100.0, 0.1);
+  EXPECT_NEAR(l.factor(), 1.015, 0.003 * 1.015);
+}
+
+TEST(WheelCalibrationLearner, CountsOnlyWhileBothAreValidAndMoving) {
+  WheelCalibrationLearner l(0.5, 100.0);
+  EXPECT_TRUE(std::isnan(l.factor()));
+  l.add(1.0, 2.0, false, 2.0, true);
+  l.add(1.0, 2.0, true, 2.0, false);
+  l.add(1.0, 0.2, true, 0.2, true);  // too slow
+  EXPECT_EQ(l.ground_distance_m(), 0.0);
+  l.add(1.0, 2.1, true, 2.0, true);
+  EXPECT_DOUBLE_EQ(l.factor(), 1.05);
+  EXPECT_FALSE(l.done());
+  EXPECT_THROW(WheelCalibrationLearner(0.5, 0.0), std::invalid_argument);
+}
