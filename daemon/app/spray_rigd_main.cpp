@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
   app.add_flag("--check-config", o.check_config, "validate the configuration and exit");
   app.add_option("--telemetry-csv", o.telemetry_csv, "write telemetry (decimated) as CSV");
   app.add_option("--report", o.report, "write the run report as JSON");
+  app.add_option("--wheel-calibration-out", o.wheel_calibration_out,
+                 "after a run with a radar or GNSS speed (>= 100 m): write the learnt wheel "
+                 "calibration as a [speed_fusion] TOML fragment");
   app.add_option("--plot", o.plot, "PNG of set point, pressure, valve command and speed (needs --telemetry-csv)");
   app.add_option("--record-can", o.record_can, "--sim: record the bus as a candump -L log");
   app.add_option("--replay-commands", o.replay_commands, "--replay: write the commands it would send");

@@ -65,6 +65,8 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
       ch_(channels),
       filter_(config.filters),
       speed_filter_(config.speed_filter),
+      fusion_(config.speed_fusion),
+      fused_filter_(config.fused_speed_filter),
       setpoint_(config.setpoint),
       actuator_(make_actuator(config)),
       compensator_(make_section_compensator(config)),
@@ -152,6 +154,40 @@ void ControlLoop::set_loop_stats(const CycleScheduler& sched, uint64_t heap_allo
   }
 }
 
+void ControlLoop::fuse_speed(int64_t now) noexcept {
+  const can::GroundSpeed& gs = io_.speed();
+  const auto wheel = gs.fresh_from(can::SpeedSource::WheelBased, now);
+  control::WheelSpeedMeasurement w{};
+  const bool w_new = wheel && wheel->timestamp_ns != wheel_stamp_ns_;
+  if (w_new) {
+    wheel_stamp_ns_ = wheel->timestamp_ns;
+    w = {std::fabs(wheel->speed_mps), wheel->timestamp_ns, true};
+  }
+  // Ground: the radar PGN, else the machine selected speed when its source is ground-based,
+  // navigation-based or blended (ISO 11783-7: 1, 2, 3), not the wheel (0) or n/a (7).
+  control::GroundSpeedMeasurement g{};
+  auto ground = gs.fresh_from(can::SpeedSource::GroundBased, now);
+  double latency = cfg_.ground_based_latency_s;
+  control::GroundSpeedSourceKind kind = control::GroundSpeedSourceKind::Radar;
+  if (!ground) {
+    ground = gs.fresh_from(can::SpeedSource::MachineSelected, now);
+    if (ground && !(ground->selected_source >= 1 && ground->selected_source <= 3)) ground.reset();
+    latency = cfg_.machine_selected_latency_s;
+    kind = ground && ground->selected_source == 2 ? control::GroundSpeedSourceKind::Gnss
+                                                   : control::GroundSpeedSourceKind::MachineSelected;
+  }
+  const bool g_new = ground && ground->timestamp_ns != ground_stamp_ns_;
+  if (g_new) {
+    ground_stamp_ns_ = ground->timestamp_ns;
+    g = {std::fabs(ground->speed_mps), ground->timestamp_ns, latency, kind, true};
+  }
+  fusion_frame_ = w_new || g_new;
+  fusion_.update(dt_s_, w_new ? &w : nullptr, g_new ? &g : nullptr);
+  // Raw wheel distance against ground distance (the calibration factor, no slip assumed).
+  calib_.add(dt_s_, wheel ? wheel->speed_mps : 0.0, wheel.has_value(),
+             ground ? ground->speed_mps : 0.0, ground.has_value());
+}
+
 void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept {
   const int64_t now = tick.woke_ns;
   ch_.loop_alive.fetch_add(1, std::memory_order_relaxed);
@@ -188,9 +224,19 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     speed_frame = in.speed->timestamp_ns != speed_stamp_ns_;
     speed_stamp_ns_ = in.speed->timestamp_ns;
   }
-  const double v_est =
-      have_speed_ ? speed_filter_.update(speed_mps_, dt_s_, control::kNaN, speed_frame).speed_mps
-                  : 0.0;
+  if (cfg_.speed_fusion_enabled) fuse_speed(now);
+  const bool fused = cfg_.speed_fusion_enabled && fusion_.state().ground_seen;
+  double v_est = 0.0;
+  if (fused) {
+    // Direction from the selected frame; the fused magnitude.
+    const double sign = speed_mps_ < 0.0 ? -1.0 : 1.0;
+    v_est = fused_filter_.update(sign * fusion_.state().speed_mps, dt_s_, control::kNaN,
+                                 fusion_frame_)
+                .speed_mps;
+  } else if (have_speed_) {
+    const double cal = cfg_.speed_fusion.wheel_calibration;  // 1 unless learnt: x / 1 == x
+    v_est = speed_filter_.update(speed_mps_ / cal, dt_s_, control::kNaN, speed_frame).speed_mps;
+  }
 
   // 2. Set point: from rate and filtered speed (000 eq. 1), or manual.
   control::SetpointResult sp{};
@@ -305,6 +351,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   last_.p_set_bar = p_set;
   last_.speed_mps = speed_mps_;
   last_.speed_for_setpoint_mps = v_est;
+  last_.speed_fusion = fusion_.state();
   last_.applied_rate_lpha = sections_cmd_ != 0u ? applied_rate : 0.0;
   last_.valve_cmd_v = volts;
   last_.valve_enabled = enable;
@@ -453,6 +500,17 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   const auto window = setpoint_.speed_window_mps(op_.target_rate_lpha);
   s.hold_speed_min_mps = window.min_mps;
   s.hold_speed_max_mps = window.max_mps;
+  // speed fusion
+  const control::SpeedFusionState& f = fusion_.state();
+  s.speed_fusion_active = cfg_.speed_fusion_enabled && f.ground_seen;
+  s.speed_slip = s.speed_fusion_active ? f.slip : control::kNaN;
+  s.speed_slip_sigma = s.speed_fusion_active ? f.wheel_factor_sigma : control::kNaN;
+  s.speed_fused_mps = s.speed_fusion_active ? f.speed_mps : control::kNaN;
+  s.speed_fused_sigma_mps = s.speed_fusion_active ? f.speed_sigma_mps : control::kNaN;
+  s.speed_ground_source = static_cast<uint8_t>(f.ground_source);
+  s.speed_ground_age_s = f.ground_seen ? f.ground_age_s : control::kNaN;
+  s.speed_ground_dropout = s.speed_fusion_active && f.dropout_warning;
+  s.speed_sources_disagree = s.speed_fusion_active && f.disagreement;
 }
 
 void ControlLoop::publish_status(int64_t now_ns) noexcept {

@@ -31,10 +31,29 @@ void ScenarioOperator::drive(double t_s, ControlLoop& loop) noexcept {
   first_ = false;
 }
 
+namespace {
+
+// The marked windows of the speed figures: the scenario's ground dropouts and wheel spins.
+std::vector<sim::SpeedWindow> speed_windows(const sim::Scenario* scenario) {
+  std::vector<sim::SpeedWindow> w;
+  if (scenario == nullptr) return w;
+  for (const auto& d : scenario->radar.dropouts)
+    if (scenario->radar.enabled) w.push_back({"radar_dropout", d.t_s, d.duration_s});
+  for (const auto& d : scenario->gnss.dropouts)
+    if (scenario->gnss.enabled) w.push_back({"gnss_dropout", d.t_s, d.duration_s});
+  for (const auto& s : scenario->vehicle.spins) w.push_back({"wheel_spin", s.t_s, s.duration_s});
+  return w;
+}
+
+}  // namespace
+
 SimCoSimulation::SimCoSimulation(const sim::SimConfig& config, const can::DbcDatabase& db,
                                  can::VirtualCanBus& hub, const sim::Scenario* scenario,
                                  double duration_s, double dt_s)
-    : hub_(hub), world_(config, db, hub.endpoint("rig-sim"), scenario, duration_s, dt_s) {
+    : hub_(hub),
+      world_(config, db, hub.endpoint("rig-sim"), scenario, duration_s, dt_s),
+      speed_(speed_windows(scenario), static_cast<std::size_t>(duration_s / dt_s) + 16),
+      dt_s_(dt_s) {
   if (scenario != nullptr) operator_.emplace(*scenario);
   world_.set_hub(&hub);
 }
@@ -51,6 +70,21 @@ void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexc
   const OperatorState& op = loop.operator_state();
   world_.record(now_ns, loop.last().p_set_bar, op.spray_on,
                 op.manual ? std::nan("") : op.target_rate_lpha);
+  // speed figures, from the true ground speed
+  sim::SpeedSample s{};
+  s.t_s = world_.time_s(now_ns);
+  s.dt_s = dt_s_;
+  s.spraying = op.spray_on && world_.plant().effective_open_nozzles() > 0.0;
+  s.true_mps = world_.vehicle().true_speed_mps();
+  s.wheel_mps = world_.vehicle().wheel_speed_mps();
+  s.setpoint_mps = loop.last().speed_for_setpoint_mps;
+  s.nozzle_flow_lpm = world_.plant().nozzle_flow_lpm();
+  s.open_nozzles = world_.plant().effective_open_nozzles();
+  s.nozzle_spacing_m = world_.plant().boom().nozzle_spacing_m;
+  s.target_rate_lpha = op.manual ? 0.0 : op.target_rate_lpha;
+  s.dropout_warning = loop.last().speed_fusion.dropout_warning;
+  s.disagreement = loop.last().speed_fusion.disagreement;
+  speed_.record(s);
 }
 
 ReplayBus::ReplayBus(std::vector<can::CandumpEntry> entries,

@@ -4,7 +4,9 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -296,6 +298,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                                   {"ti_min_s", g.ti_min_s}, {"ti_max_s", g.ti_max_s},
                                   {"td_min_s", g.td_min_s}, {"td_max_s", g.td_max_s}};
   report["supervisor"] = {{"transitions", supervisor.transitions()}};
+  report["speed"] = speed_json(loop, simulation);
   if (const ValveMonitorTrace& v = loop.valve_monitor_trace(); v.enabled) {
     // How close normal operation came to valve_not_responding: the longest run of cycles the
     // monitor said "not responding", against the deadline.
@@ -334,6 +337,29 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     }
   }
   if (!o.report.empty()) write_json_file(o.report, report);
+  if (!o.wheel_calibration_out.empty()) {
+    // Speed fusion: the "drive 100 m" calibration without the measured 100 m.
+    const control::WheelCalibrationLearner& c = loop.wheel_calibration();
+    if (!c.done()) {
+      spdlog::error("--wheel-calibration-out: only {:.1f} m with both a wheel and a ground speed "
+                    "(need {:.0f} m); nothing written",
+                    c.ground_distance_m(), 100.0);
+      return {1, {}, {}};
+    }
+    std::FILE* f = std::fopen(o.wheel_calibration_out.c_str(), "w");
+    if (f == nullptr) {
+      spdlog::error("{}: cannot write: {}", o.wheel_calibration_out, std::strerror(errno));
+      return {1, {}, {}};
+    }
+    std::fprintf(f,
+                 "# Learnt by spray-rigd from the %s speed: wheel %.2f m over ground %.2f m.\n"
+                 "# Copy into the rig's config (or pass with --set). Hard ground: slip counts too.\n"
+                 "[speed_fusion]\nwheel_calibration = %.5f\n",
+                 control::to_string(loop.speed_fusion().state().ground_source),
+                 c.wheel_distance_m(), c.ground_distance_m(), c.factor());
+    std::fclose(f);
+    spdlog::info("wheel calibration {:.5f} written to {}", c.factor(), o.wheel_calibration_out);
+  }
 
   const double factor = d.wall_s > 0 ? d.duration_s / d.wall_s : 0.0;
   if (o.print_summary) {

@@ -695,6 +695,49 @@ void read_sim(const ConfigView& root, RigConfig& c) {
   s.nodes.sections = c.io.sections;
 }
 
+// [speed_fusion]: wheel + ground-based speed (control/speed_fusion.hpp). The set point's filter on
+// the fused speed is [setpoint]'s with its own play, steady-model q and frame noise: the fused
+// speed has no soil noise left to hide.
+void read_speed_fusion(const ConfigView& root, RigConfig& c) {
+  auto& l = c.loop;
+  auto& f = l.speed_fusion;
+  l.fused_speed_filter = l.speed_filter;
+  auto& ff = l.fused_speed_filter;
+  ff.play_mps = 0.0;
+  ff.steady_q = 0.0;
+  ff.measurement_noise_mps = 0.01;
+  const auto t = root.optional_table("speed_fusion");
+  if (!t) return;
+  const ConfigView& v = *t;
+  l.speed_fusion_enabled = v.get_or<bool>("enabled", l.speed_fusion_enabled);
+  f.wheel_calibration = v.get_or<double>("wheel_calibration", f.wheel_calibration, {0.5, 2});
+  f.wheel_sigma_mps = v.get_or<double>("wheel_sigma_mps", f.wheel_sigma_mps, {0, 5, true, false});
+  f.ground_sigma_frac = v.get_or<double>("ground_sigma_pct", f.ground_sigma_frac * 100, {0, 50}) / 100;
+  f.ground_sigma_floor_mps =
+      v.get_or<double>("ground_sigma_floor_mps", f.ground_sigma_floor_mps, {0, 5, true, false});
+  f.jerk_psd = v.get_or<double>("jerk_psd", f.jerk_psd, {0, 1e4, true, false});
+  f.slip_q_per_m = v.get_or<double>("slip_q_per_m", f.slip_q_per_m, {0, 1});
+  f.initial_slip_sigma = v.get_or<double>("initial_slip_sigma", f.initial_slip_sigma, {0, 1, true, false});
+  f.min_speed_mps = v.get_or<double>("min_speed_mps", f.min_speed_mps, {0, 20});
+  f.dropout_warn_s = v.get_or<double>("dropout_warn_s", f.dropout_warn_s, {0, 3600, true, false});
+  f.disagreement_bound =
+      v.get_or<double>("disagreement_pct", f.disagreement_bound * 100, {0, 100, true, false}) / 100;
+  f.disagreement_confirm_s = v.get_or<double>("disagreement_confirm_s", f.disagreement_confirm_s, {0, 60});
+  f.disagreement_clear_s = v.get_or<double>("disagreement_clear_s", f.disagreement_clear_s, {0, 60});
+  l.ground_based_latency_s = v.get_or<double>("ground_based_latency_s", l.ground_based_latency_s, {0, 2});
+  l.machine_selected_latency_s =
+      v.get_or<double>("machine_selected_latency_s", l.machine_selected_latency_s, {0, 2});
+  ff.play_mps = v.get_or<double>("setpoint_play_mps", ff.play_mps, {0, 1});
+  ff.steady_q = v.get_or<double>("setpoint_steady_q", ff.steady_q, {0, 100});
+  ff.measurement_noise_mps =
+      v.get_or<double>("setpoint_noise_mps", ff.measurement_noise_mps, {0, 10, true, false});
+  checked(v, "", [&] {
+    control::SpeedFusion probe(f);
+    control::SpeedFilter probe2(ff);
+    return 0;
+  });
+}
+
 }  // namespace
 
 RigConfig load_rig_config(const ConfigDocument& doc) {
@@ -715,6 +758,7 @@ RigConfig load_rig_config(const ConfigDocument& doc) {
   read_valve_monitor(root, c);
   read_dds(root, c);
   read_sim(root, c);
+  read_speed_fusion(root, c);
   c.io.sections.section_count = static_cast<int>(c.loop.nozzles_per_section.size());
   c.sim.nodes.sections = c.io.sections;
   doc.check_no_unknown_keys();

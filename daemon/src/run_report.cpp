@@ -1,5 +1,8 @@
 #include "spray/daemon/run_report.hpp"
 
+#include "spray/daemon/control_loop.hpp"
+#include "spray/daemon/cosimulation.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -128,6 +131,45 @@ void write_json_file(const std::string& path, const nlohmann::json& j) {
   if (!f) throw std::runtime_error(path + ": cannot write report: " + std::strerror(errno));
   f << j.dump(2) << '\n';
   if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+// speed fusion
+nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simulation) {
+  const control::SpeedFusionState& f = loop.speed_fusion().state();
+  const control::WheelCalibrationLearner& c = loop.wheel_calibration();
+  nlohmann::json j = {
+      {"fusion_active", f.ground_seen},
+      {"ground_source", control::to_string(f.ground_source)},
+      {"slip_estimate_pct", 100.0 * f.slip},
+      {"wheel_factor", f.wheel_factor},
+      {"wheel_factor_sigma", f.wheel_factor_sigma},
+      {"ground_updates", f.ground_updates},
+      {"ratio_updates", f.ratio_updates},
+      {"ratio_rejected", f.ratio_rejected},
+      {"wheel_calibration_learnt",
+       {{"factor", c.ground_distance_m() > 0.0 ? nlohmann::json(c.factor()) : nlohmann::json()},
+        {"ground_distance_m", c.ground_distance_m()},
+        {"wheel_distance_m", c.wheel_distance_m()},
+        {"done", c.done()}}}};
+  if (simulation != nullptr) {
+    const sim::SpeedFiguresReport r = simulation->speed_figures().report();
+    j["slip_pct"] = {{"mean", r.slip_mean_pct}, {"min", r.slip_min_pct}, {"max", r.slip_max_pct}};
+    j["setpoint_speed_error_pct"] = {{"mean", r.speed_error_mean_pct},
+                                     {"p95", r.speed_error_p95_pct}};
+    j["spraying_distance_m"] = r.spraying_distance_m;
+    nlohmann::json w = nlohmann::json::array();
+    for (const auto& x : r.windows)
+      w.push_back({{"kind", x.window.kind},
+                   {"t_s", x.window.t_s},
+                   {"duration_s", x.window.duration_s},
+                   {"dose_error_pct", x.dose_error_pct},
+                   {"max_speed_error_pct", x.max_speed_error_pct},
+                   {"mean_speed_error_pct", x.mean_speed_error_pct},
+                   {"dropout_warning", x.dropout_warning},
+                   {"disagreement", x.disagreement}});
+    j["windows"] = w;
+  }
+  return j;
 }
 
 }  // namespace spray::daemon

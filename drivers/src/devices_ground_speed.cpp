@@ -46,6 +46,9 @@ const DbcMessage& j1939_message(const DbcDatabase& db, const SpeedSourceConfig& 
   return *m;
 }
 
+// ISO 11783-7 PGN 61474 "machine selected speed source" (3 bits), as rig-a.dbc names it.
+constexpr const char* kSelectedSourceSignal = "MachineSelectedSpeedSource";
+
 uint8_t configured_sa(const DbcMessage& m, const SpeedSourceConfig& s) {
   return s.source_address == -1 ? j1939::source_address(m.id) : static_cast<uint8_t>(s.source_address);
 }
@@ -71,6 +74,9 @@ GroundSpeed::GroundSpeed(const DbcDatabase& db, const GroundSpeedConfig& config)
         throw std::invalid_argument("ground_speed.sources.direction_signal '" + sc.direction_signal +
                                     "' must be a 2-bit J1939 state");
       }
+    }
+    if (sc.source == SpeedSource::MachineSelected) {
+      if (m.find_signal(kSelectedSourceSignal) != nullptr) s.selected = resolve_signal(m, kSelectedSourceSignal);
     }
   }
 }
@@ -122,6 +128,7 @@ DecodeResult GroundSpeed::decode_sample(Source& s, const CanFrame& frame) const 
   sample.direction = dir;
   sample.source = s.kind;
   sample.timestamp_ns = frame.timestamp_ns;
+  if (s.selected.valid()) sample.selected_source = static_cast<int>(decode(s.selected, frame).bits);
   s.latest = sample;
   s.fresh.mark(frame.timestamp_ns);
   return DecodeResult::Accepted;
@@ -134,6 +141,16 @@ bool GroundSpeed::serves(const Source& s, int64_t now_ns) const noexcept {
 std::optional<GroundSpeedSample> GroundSpeed::latest(int64_t now_ns) const noexcept {
   for (std::size_t i = 0; i < source_count_; ++i) {
     if (serves(sources_[i], now_ns)) return sources_[i].latest;
+  }
+  return std::nullopt;
+}
+
+std::optional<GroundSpeedSample> GroundSpeed::fresh_from(SpeedSource source,
+                                                         int64_t now_ns) const noexcept {
+  for (std::size_t i = 0; i < source_count_; ++i) {
+    if (sources_[i].kind == source) {
+      return serves(sources_[i], now_ns) ? sources_[i].latest : std::nullopt;
+    }
   }
   return std::nullopt;
 }

@@ -172,6 +172,31 @@ TEST_F(GroundSpeedTest, PriorityOrderIsConfigurable) {
   EXPECT_EQ(only_wheel.on_frame(speed_frame(kSelected, 3000, 1)), DecodeResult::NotMine);
 }
 
+// Speed fusion reads each source by itself, with the same validity rules as latest().
+TEST_F(GroundSpeedTest, FreshFromServesOneSourceWithItsValidityAndTheSelectedSource) {
+  GroundSpeed rx(db, config);
+  ASSERT_EQ(rx.on_frame(speed_frame(kWheel, 2100, 1, 1000 * kMs)), DecodeResult::Accepted);
+  ASSERT_EQ(rx.on_frame(speed_frame(kGround, 2000, 1, 1000 * kMs)), DecodeResult::Accepted);
+  // byte 7: direction forward (bits 0-1), source navigation-based = 2 (bits 2-4)
+  ASSERT_EQ(rx.on_frame(speed_frame(kSelected, 1990, 0x01 | (2 << 2), 1000 * kMs)), DecodeResult::Accepted);
+  EXPECT_DOUBLE_EQ(rx.fresh_from(SpeedSource::WheelBased, 1100 * kMs)->speed_mps, 2.1);
+  EXPECT_DOUBLE_EQ(rx.fresh_from(SpeedSource::GroundBased, 1100 * kMs)->speed_mps, 2.0);
+  EXPECT_EQ(rx.fresh_from(SpeedSource::GroundBased, 1100 * kMs)->selected_source, -1);
+  EXPECT_EQ(rx.fresh_from(SpeedSource::MachineSelected, 1100 * kMs)->selected_source, 2);
+  // stale after 300 ms; "not available" withdraws it at once
+  EXPECT_FALSE(rx.fresh_from(SpeedSource::GroundBased, 1301 * kMs).has_value());
+  ASSERT_EQ(rx.on_frame(speed_frame(kGround, 0xFFFF, 1, 1110 * kMs)), DecodeResult::NotAvailable);
+  EXPECT_FALSE(rx.fresh_from(SpeedSource::GroundBased, 1110 * kMs).has_value());
+  EXPECT_TRUE(rx.fresh_from(SpeedSource::WheelBased, 1110 * kMs).has_value());
+  ASSERT_EQ(rx.on_frame(speed_frame(kSelected, 1990, 0x02 | (2 << 2), 1120 * kMs)), DecodeResult::BadDirection);
+  EXPECT_FALSE(rx.fresh_from(SpeedSource::MachineSelected, 1120 * kMs).has_value());
+  ASSERT_EQ(rx.on_frame(speed_frame(kSelected, 1990, 0x01 | (7 << 2), 1130 * kMs)), DecodeResult::Accepted);
+  EXPECT_EQ(rx.fresh_from(SpeedSource::MachineSelected, 1130 * kMs)->selected_source, 7);
+  config.sources.resize(1);
+  GroundSpeed only_selected(db, config);
+  EXPECT_FALSE(only_selected.fresh_from(SpeedSource::WheelBased, 0).has_value());
+}
+
 TEST_F(GroundSpeedTest, EmulatorAndDecoderAgree) {
   GroundSpeedEmulator tractor(db, config);
   GroundSpeed rx(db, config);

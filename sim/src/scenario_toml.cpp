@@ -108,12 +108,100 @@ class Reader {
   std::string path_;
 };
 
+std::uint64_t seed_of(const Reader& r, const toml::node& n, const std::string& key) {
+  const auto* i = n.as_integer();
+  if (!i || i->get() < 0) r.fail(n.source(), key, "must be an integer >= 0");
+  return static_cast<std::uint64_t>(i->get());
+}
+
+// Wheel slip and calibration in [vehicle] (vehicle.hpp).
+void load_slip(const Reader& r, const toml::table& ve, Scenario& s) {
+  VehicleParams& v = s.vehicle;
+  if (const auto* n = ve.get("slip_mean")) v.slip_mean = r.ranged(*n, "vehicle.slip_mean", -0.5, 1.0);
+  if (const auto* n = ve.get("slip_spread")) v.slip_spread = r.ranged(*n, "vehicle.slip_spread", 0.0, 0.5);
+  if (const auto* n = ve.get("slip_correlation_m"))
+    v.slip_correlation_m = r.ranged(*n, "vehicle.slip_correlation_m", 0.0, 1e5, true);
+  if (const auto* n = ve.get("slip_seed")) v.slip_seed = seed_of(r, *n, "vehicle.slip_seed");
+  if (const auto* n = ve.get("wheel_calibration"))
+    v.wheel_calibration = r.ranged(*n, "vehicle.wheel_calibration", 0.5, 2.0);
+  if (const auto* n = ve.get("wet_patch")) {
+    const toml::array& a = r.array(*n, "vehicle.wet_patch");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string k = "vehicle.wet_patch[" + std::to_string(i) + "]";
+      const toml::table& e = r.table(a[i], k);
+      r.reject_unknown(e, k, {"from_m", "to_m", "slip"});
+      SlipPatch p;
+      p.from_m = r.ranged(r.require(e, k, "from_m"), k + ".from_m", 0.0, 1e6);
+      const toml::node& to = r.require(e, k, "to_m");
+      p.to_m = r.ranged(to, k + ".to_m", 0.0, 1e6);
+      if (!(p.to_m > p.from_m)) r.fail(to.source(), k + ".to_m", "must be greater than from_m");
+      p.slip = r.ranged(r.require(e, k, "slip"), k + ".slip", -0.5, 1.0);
+      v.wet_patches.push_back(p);
+    }
+  }
+  if (const auto* n = ve.get("spin")) {
+    const toml::array& a = r.array(*n, "vehicle.spin");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string k = "vehicle.spin[" + std::to_string(i) + "]";
+      const toml::table& e = r.table(a[i], k);
+      r.reject_unknown(e, k, {"t_s", "duration_s", "slip"});
+      SlipSpin p;
+      p.t_s = r.ranged(r.require(e, k, "t_s"), k + ".t_s", 0.0, s.duration_s);
+      p.duration_s = r.ranged(r.require(e, k, "duration_s"), k + ".duration_s", 0.0, 1e6);
+      p.slip = r.ranged(r.require(e, k, "slip"), k + ".slip", -0.5, 1.0);
+      v.spins.push_back(p);
+    }
+  }
+}
+
+// [radar] / [gnss]: a ground-based speed sensor (ground_speed_sensor.hpp).
+void load_ground_sensor(const Reader& r, const toml::table& root, const std::string& name,
+                        GroundSensorBus default_bus, double duration_s, GroundSensorParams& g) {
+  const toml::node* node = root.get(name);
+  g.bus = default_bus;
+  if (node == nullptr) return;
+  const toml::table& t = r.table(*node, name);
+  r.reject_unknown(t, name, {"enabled", "pgn", "noise_frac", "noise_mps", "bias_frac", "latency_s",
+                             "period_ms", "dropout", "dropouts", "seed"});
+  g.enabled = true;
+  if (const auto* n = t.get("enabled")) g.enabled = r.boolean(*n, name + ".enabled");
+  if (const auto* n = t.get("pgn")) {
+    const std::string v = r.string(*n, name + ".pgn");
+    if (v == "ground") g.bus = GroundSensorBus::GroundBased;
+    else if (v == "machine") g.bus = GroundSensorBus::MachineSelected;
+    else r.fail(n->source(), name + ".pgn", "must be \"ground\" (65097) or \"machine\" (61474), got \"" + v + "\"");
+  }
+  if (const auto* n = t.get("noise_frac")) g.noise_frac = r.ranged(*n, name + ".noise_frac", 0.0, 0.5);
+  if (const auto* n = t.get("noise_mps")) g.noise_mps = r.ranged(*n, name + ".noise_mps", 0.0, 5.0);
+  if (const auto* n = t.get("bias_frac")) g.bias_frac = r.ranged(*n, name + ".bias_frac", -0.5, 0.5);
+  if (const auto* n = t.get("latency_s")) g.latency_s = r.ranged(*n, name + ".latency_s", 0.0, 5.0);
+  if (const auto* n = t.get("period_ms"))
+    g.period_ms = static_cast<int>(r.ranged(*n, name + ".period_ms", 1.0, 10000.0));
+  if (const auto* n = t.get("dropout")) {
+    const std::string v = r.string(*n, name + ".dropout");
+    if (v == "not_available") g.dropout = DropoutKind::NotAvailable;
+    else if (v == "silent") g.dropout = DropoutKind::Silent;
+    else r.fail(n->source(), name + ".dropout", "must be \"not_available\" or \"silent\", got \"" + v + "\"");
+  }
+  if (const auto* n = t.get("dropouts")) {
+    const toml::array& a = r.array(*n, name + ".dropouts");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string k = name + ".dropouts[" + std::to_string(i) + "]";
+      const toml::table& e = r.table(a[i], k);
+      r.reject_unknown(e, k, {"t_s", "duration_s"});
+      g.dropouts.push_back({r.ranged(r.require(e, k, "t_s"), k + ".t_s", 0.0, duration_s),
+                            r.ranged(r.require(e, k, "duration_s"), k + ".duration_s", 0.0, 1e6)});
+    }
+  }
+  if (const auto* n = t.get("seed")) g.seed = seed_of(r, *n, name + ".seed");
+}
+
 }  // namespace
 
 Scenario load_scenario_toml(const toml::table& root, std::string_view path) {
   const Reader r(path);
   Scenario s;
-  r.reject_unknown(root, "", {"scenario", "vehicle", "events"});
+  r.reject_unknown(root, "", {"scenario", "vehicle", "events", "radar", "gnss"});
 
   const toml::table& sc = r.table(r.require(root, "", "scenario"), "scenario");
   r.reject_unknown(sc, "scenario", {"name", "description", "rig", "duration_s", "set_point"});
@@ -137,7 +225,9 @@ Scenario load_scenario_toml(const toml::table& root, std::string_view path) {
   }
 
   const toml::table& ve = r.table(r.require(root, "", "vehicle"), "vehicle");
-  r.reject_unknown(ve, "vehicle", {"speed", "soil_noise_mps", "soil_noise_period_s", "seed"});
+  r.reject_unknown(ve, "vehicle", {"speed", "soil_noise_mps", "soil_noise_period_s", "seed",
+                                   "slip_mean", "slip_spread", "slip_correlation_m", "slip_seed",
+                                   "wheel_calibration", "wet_patch", "spin"});
   r.events(r.require(ve, "vehicle", "speed"), "vehicle.speed", {"t_s", "mps"}, s.duration_s,
            [&](const toml::table& e, const std::string& k, double t) {
              const double v = r.ranged(r.require(e, k, "mps"), k + ".mps", -20.0, 20.0);
@@ -154,6 +244,10 @@ Scenario load_scenario_toml(const toml::table& root, std::string_view path) {
     if (!i || i->get() < 0) r.fail(n->source(), "vehicle.seed", "must be an integer >= 0");
     s.vehicle.seed = static_cast<std::uint64_t>(i->get());
   }
+
+  load_slip(r, ve, s);
+  load_ground_sensor(r, root, "radar", GroundSensorBus::GroundBased, s.duration_s, s.radar);
+  load_ground_sensor(r, root, "gnss", GroundSensorBus::MachineSelected, s.duration_s, s.gnss);
 
   const toml::table& ev = r.table(r.require(root, "", "events"), "events");
   r.reject_unknown(ev, "events", {"pressure_set", "target_rate", "sections", "spray"});

@@ -8,7 +8,7 @@
 namespace spray::sim {
 
 Vehicle::Vehicle(std::vector<SpeedPoint> profile, const VehicleParams& params)
-    : profile_(std::move(profile)), params_(params), rng_(params.seed) {
+    : profile_(std::move(profile)), params_(params), rng_(params.seed), slip_rng_(params.slip_seed) {
   for (std::size_t i = 0; i < profile_.size(); ++i) {
     if (!std::isfinite(profile_[i].t_s) || !std::isfinite(profile_[i].speed_mps)) {
       throw std::invalid_argument("Vehicle: speed profile point " + std::to_string(i) + " is not finite");
@@ -24,9 +24,55 @@ Vehicle::Vehicle(std::vector<SpeedPoint> profile, const VehicleParams& params)
   if (!(params_.soil_noise_period_s > 0.0) || !std::isfinite(params_.soil_noise_period_s)) {
     throw std::invalid_argument("VehicleParams.soil_noise_period_s must be positive");
   }
+  const auto bad = [](double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; };
+  if (bad(params_.slip_mean, -0.5, 1.0) || bad(params_.slip_spread, 0.0, 0.5)) {
+    throw std::invalid_argument("VehicleParams.slip_mean/slip_spread out of range");
+  }
+  if (!(params_.slip_correlation_m > 0.0) || !std::isfinite(params_.slip_correlation_m)) {
+    throw std::invalid_argument("VehicleParams.slip_correlation_m must be positive");
+  }
+  if (bad(params_.wheel_calibration, 0.5, 2.0)) {
+    throw std::invalid_argument("VehicleParams.wheel_calibration must lie within [0.5, 2]");
+  }
+  for (const auto& p : params_.wet_patches) {
+    if (bad(p.slip, -0.5, 1.0) || !(p.to_m > p.from_m) || !std::isfinite(p.to_m) || p.from_m < 0.0) {
+      throw std::invalid_argument("VehicleParams.wet_patches: need 0 <= from_m < to_m and slip in [-0.5, 1]");
+    }
+  }
+  for (const auto& p : params_.spins) {
+    if (bad(p.slip, -0.5, 1.0) || bad(p.duration_s, 0.0, 1e6) || bad(p.t_s, 0.0, 1e6)) {
+      throw std::invalid_argument("VehicleParams.spins: need t_s, duration_s >= 0 and slip in [-0.5, 1]");
+    }
+  }
   noise_a_ = uniform_(rng_);
   noise_b_ = uniform_(rng_);
+  if (params_.slip_spread > 0.0) slip_x_ = gauss_(slip_rng_);  // stationary start
   sample_at(0.0);
+}
+
+double Vehicle::true_speed_at_mps(double t_s) const noexcept {
+  return std::abs(speed_at_mps(profile_, t_s));
+}
+
+bool Vehicle::has_slip() const noexcept {
+  return params_.slip_mean != 0.0 || params_.slip_spread != 0.0 || !params_.wet_patches.empty() ||
+         !params_.spins.empty() || params_.wheel_calibration != 1.0;
+}
+
+double Vehicle::slip_at(double t_s, double ds_m) noexcept {
+  if (params_.slip_spread > 0.0 && ds_m > 0.0) {
+    // Exact discretisation of the Gauss–Markov process over ds: unit variance is kept.
+    const double phi = std::exp(-ds_m / params_.slip_correlation_m);
+    slip_x_ = phi * slip_x_ + std::sqrt(1.0 - phi * phi) * gauss_(slip_rng_);
+  }
+  for (const auto& s : params_.spins) {
+    if (t_s >= s.t_s && t_s < s.t_s + s.duration_s) return s.slip;
+  }
+  double mean = params_.slip_mean;
+  for (const auto& p : params_.wet_patches) {
+    if (distance_m_ >= p.from_m && distance_m_ < p.to_m) mean = p.slip;
+  }
+  return mean + params_.slip_spread * slip_x_;
 }
 
 double Vehicle::soil_noise_at(double t_s) noexcept {
@@ -43,11 +89,18 @@ double Vehicle::soil_noise_at(double t_s) noexcept {
 
 void Vehicle::sample_at(double t_s) noexcept {
   const double v = speed_at_mps(profile_, t_s);
+  const double ds = 0.5 * (true_speed_mps_ + std::abs(v)) * (t_s - t_s_prev_);
+  t_s_prev_ = t_s;
   true_speed_mps_ = std::abs(v);
   if (v < 0.0) direction_ = Direction::Reverse;
   if (v > 0.0) direction_ = Direction::Forward;  // at rest the last direction holds
   const double n = soil_noise_at(t_s);
-  wheel_speed_mps_ = true_speed_mps_ > 0.0 ? std::max(0.0, true_speed_mps_ + n) : 0.0;
+  double wheel_true = true_speed_mps_;
+  if (has_slip()) {
+    slip_ = slip_at(t_s, ds);
+    wheel_true = true_speed_mps_ * (1.0 + slip_) * params_.wheel_calibration;
+  }
+  wheel_speed_mps_ = true_speed_mps_ > 0.0 ? std::max(0.0, wheel_true + n) : 0.0;
 }
 
 void Vehicle::step(double dt_s) noexcept {

@@ -179,3 +179,63 @@ TEST(ScenarioToml, TableEntryPointUsesThePathInMessages) {
 
 }  // namespace
 }  // namespace spray::sim
+
+namespace spray::sim {
+namespace {
+
+// Wheel slip, radar and GNSS ([vehicle] slip keys, [radar], [gnss]).
+TEST(ScenarioToml, ShippedSlipScenarios) {
+  const Scenario w = load_scenario_file(repo_file("config/scenarios/field-pass-slip-wheel.toml"));
+  EXPECT_DOUBLE_EQ(w.vehicle.slip_mean, 0.06);
+  EXPECT_DOUBLE_EQ(w.vehicle.slip_spread, 0.03);
+  EXPECT_DOUBLE_EQ(w.vehicle.wheel_calibration, 1.015);
+  ASSERT_EQ(w.vehicle.wet_patches.size(), 1U);
+  EXPECT_DOUBLE_EQ(w.vehicle.wet_patches[0].slip, 0.12);
+  EXPECT_FALSE(w.radar.enabled);
+  EXPECT_FALSE(w.gnss.enabled);
+  const Scenario r = load_scenario_file(repo_file("config/scenarios/field-pass-slip-radar.toml"));
+  EXPECT_TRUE(r.radar.enabled);
+  EXPECT_EQ(r.radar.bus, GroundSensorBus::GroundBased);
+  const Scenario g = load_scenario_file(repo_file("config/scenarios/field-pass-slip-gnss.toml"));
+  EXPECT_TRUE(g.gnss.enabled);
+  EXPECT_EQ(g.gnss.bus, GroundSensorBus::MachineSelected);
+  EXPECT_DOUBLE_EQ(g.gnss.latency_s, 0.15);
+  const Scenario d = load_scenario_file(repo_file("config/scenarios/field-pass-radar-dropout.toml"));
+  ASSERT_EQ(d.radar.dropouts.size(), 1U);
+  EXPECT_DOUBLE_EQ(d.radar.dropouts[0].duration_s, 5.0);
+  const Scenario s = load_scenario_file(repo_file("config/scenarios/field-pass-wheel-spin.toml"));
+  ASSERT_EQ(s.vehicle.spins.size(), 1U);
+  EXPECT_DOUBLE_EQ(s.vehicle.spins[0].slip, 0.30);
+  const Scenario f = load_scenario_file(repo_file("config/scenarios/field-pass.toml"));
+  EXPECT_FALSE(f.radar.enabled);  // the shipped field pass: the wheel only, as before
+  EXPECT_EQ(f.vehicle.slip_mean, 0.0);
+  EXPECT_EQ(f.vehicle.wheel_calibration, 1.0);
+}
+
+TEST(ScenarioToml, SlipAndSensorErrorsNameTheKey) {
+  const std::string head =
+      "[scenario]\nname = \"x\"\nrig = \"rig-a\"\nduration_s = 10\nset_point = \"rate\"\n"
+      "[events]\ntarget_rate = [ { t_s = 0, l_per_ha = 200 } ]\n";
+  const std::string veh = "[vehicle]\nspeed = [ { t_s = 0, mps = 2 } ]\n";
+  auto error_of = [&](const std::string& text) {
+    try {
+      parse_scenario_toml(head + text, "t.toml");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of(veh + "wheel_calibration = 3.0\n").find("t.toml:10:21: vehicle.wheel_calibration: must lie within"),
+            std::string::npos) << error_of(veh + "wheel_calibration = 3.0\n");
+  EXPECT_NE(error_of(veh + "wet_patch = [ { from_m = 20, to_m = 10, slip = 0.1 } ]\n")
+                .find("vehicle.wet_patch[0].to_m: must be greater than from_m"),
+            std::string::npos);
+  EXPECT_NE(error_of(veh + "[radar]\npgn = \"wheel\"\n").find("radar.pgn: must be"), std::string::npos);
+  EXPECT_NE(error_of(veh + "[gnss]\nlatency = 0.1\n").find("gnss.latency: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(veh + "[radar]\ndropouts = [ { t_s = 20, duration_s = 1 } ]\n")
+                .find("radar.dropouts[0].t_s: must lie within"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace spray::sim

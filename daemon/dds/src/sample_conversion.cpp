@@ -109,6 +109,16 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.setpoint_status = in.setpoint_status;
   out.hold_speed_min_mps = in.hold_speed_min_mps;
   out.hold_speed_max_mps = in.hold_speed_max_mps;
+  // speed fusion
+  out.speed_fusion_active = in.speed_fusion_active;
+  out.speed_slip = in.speed_slip;
+  out.speed_slip_sigma = in.speed_slip_sigma;
+  out.speed_fused_mps = in.speed_fused_mps;
+  out.speed_fused_sigma_mps = in.speed_fused_sigma_mps;
+  out.speed_ground_source = in.speed_ground_source;
+  out.speed_ground_age_s = in.speed_ground_age_s;
+  out.speed_ground_dropout = in.speed_ground_dropout;
+  out.speed_sources_disagree = in.speed_sources_disagree;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {

@@ -32,6 +32,8 @@ std::unique_ptr<Plant> make_plant(const SimConfig& config) {
 SimWorld::SimWorld(const SimConfig& config, const can::DbcDatabase& db, can::CanBus& bus,
                    const Scenario* scenario, double duration_s, double dt_s)
     : plant_(make_plant(config)),
+      radar_(scenario != nullptr ? scenario->radar : GroundSensorParams{}),
+      gnss_(scenario != nullptr ? scenario->gnss : GroundSensorParams{}),
       metrics_(duration_s, dt_s, metrics_options(config, scenario)),
       dt_s_(dt_s) {
   nodes_ = std::make_unique<SimulatedRigNodes>(db, config.nodes, *plant_, bus);
@@ -53,7 +55,19 @@ void SimWorld::step(int64_t now_ns) noexcept {
     dt = 0.0;
   }
   vehicle_->step(dt);
-  nodes_->step(now_ns, dt, vehicle_->wheel_speed_mps(), vehicle_->direction() == Direction::Reverse);
+  const bool reverse = vehicle_->direction() == Direction::Reverse;
+  nodes_->step(now_ns, dt, vehicle_->wheel_speed_mps(), reverse);
+  const double t = time_s(now_ns);
+  for (GroundSpeedSensor* s : {&radar_, &gnss_}) {
+    if (!s->params().enabled) continue;
+    const GroundSensorFrame f =
+        s->step(t, vehicle_->true_speed_at_mps(t - s->params().latency_s));
+    if (f.due)
+      nodes_->send_ground_speed(s->params().bus == GroundSensorBus::GroundBased
+                                    ? can::SpeedSource::GroundBased
+                                    : can::SpeedSource::MachineSelected,
+                                f.available, f.speed_mps, reverse);
+  }
 }
 
 void SimWorld::record(int64_t now_ns, double p_set_bar, bool spray_on,

@@ -1,5 +1,6 @@
 #include "spray/sim/simulated_rig_nodes.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "spray/can/devices/canopen.hpp"
@@ -39,7 +40,29 @@ SimulatedRigNodes::SimulatedRigNodes(const can::DbcDatabase& db,
                                            config.sections.command_signal)),
       section_fb_sig_(can::resolve_signal(db, config.sections.feedback_message,
                                           config.sections.feedback_signal)),
-      section_heartbeat_(db, config.sections.heartbeat, config.sections.node_id) {}
+      section_heartbeat_(db, config.sections.heartbeat, config.sections.node_id) {
+  for (const auto& src : config.speed.sources) {
+    if (src.source != can::SpeedSource::MachineSelected) continue;
+    const can::DbcMessage* m = db.find_message(src.message);
+    if (m != nullptr && m->find_signal("MachineSelectedSpeedSource") != nullptr)
+      selected_source_sig_ = can::resolve_signal(*m, "MachineSelectedSpeedSource");
+  }
+}
+
+void SimulatedRigNodes::send_ground_speed(can::SpeedSource source, bool available,
+                                          double speed_mps, bool reverse,
+                                          int selected_source) noexcept {
+  const uint64_t speed_bits =
+      available ? static_cast<uint64_t>(std::llround(std::fabs(speed_mps) / 0.001)) : 0xFFFF;
+  can::CanFrame f{};
+  if (!sent_ok(speed_ecu_.encode_bits(source, std::min<uint64_t>(speed_bits, 0xFFFF),
+                                      reverse ? 0b00 : 0b01, f)))
+    return;
+  if (source == can::SpeedSource::MachineSelected && selected_source_sig_.valid() &&
+      selected_source >= 0)
+    can::encode_bits(selected_source_sig_, static_cast<uint64_t>(selected_source), f);
+  send(f);
+}
 
 bool SimulatedRigNodes::due(int64_t now_ns, int64_t& next_ns, int period_ms) const noexcept {
   if (period_ms <= 0 || now_ns < next_ns) return false;

@@ -14,6 +14,7 @@
 #include "spray/control/section_change_compensator.hpp"
 #include "spray/control/setpoint.hpp"
 #include "spray/control/speed_filter.hpp"
+#include "spray/control/speed_fusion.hpp"
 #include "spray/control/valve_response_monitor.hpp"
 #include "spray/daemon/controller_bank.hpp"
 #include "spray/daemon/cycle_scheduler.hpp"
@@ -63,6 +64,14 @@ struct ControlLoopConfig {
   OperatorLimits limits{};
   double telemetry_rate_hz = 100.0;
   double status_rate_hz = 2.0;
+  // Speed fusion ([speed_fusion]): once a ground-based speed (PGN 65097, or 61474 when the
+  // tractor says it chose a ground or navigation source) has been seen, the set point uses the
+  // fused speed through fused_speed_filter; before that, the wheel through speed_filter as ever.
+  bool speed_fusion_enabled = true;
+  control::SpeedFusionParams speed_fusion{};
+  control::SpeedFilterParams fused_speed_filter{};
+  double ground_based_latency_s = 0.0;     // PGN 65097 (a radar: none to speak of)
+  double machine_selected_latency_s = 0.15;  // PGN 61474 (GNSS: 0.1–0.2 s)
 };
 
 // The operator's (or task controller's) intent, as the loop holds it.
@@ -79,6 +88,7 @@ struct CycleResult {
   int64_t t_ns = 0;
   double p_raw_bar = 0, p_filt_bar = 0, p_set_bar = 0;
   double speed_mps = 0, speed_for_setpoint_mps = 0;
+  control::SpeedFusionState speed_fusion{};  // speed fusion: this cycle's state
   double applied_rate_lpha = 0;
   double valve_cmd_v = 0;
   bool valve_enabled = false;
@@ -142,6 +152,9 @@ class ControlLoop {
   uint64_t telemetry_dropped() const noexcept { return telemetry_dropped_; }
   const GainTrace& gain_trace() const noexcept { return gains_; }
   const ValveMonitorTrace& valve_monitor_trace() const noexcept { return valve_trace_; }
+  // Speed fusion: its state, and the wheel calibration learnt from the ground source so far.
+  const control::SpeedFusion& speed_fusion() const noexcept { return fusion_; }
+  const control::WheelCalibrationLearner& wheel_calibration() const noexcept { return calib_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
@@ -162,6 +175,13 @@ class ControlLoop {
   LoopChannels& ch_;
   control::PressureFilterChain filter_;
   control::SpeedFilter speed_filter_;
+  // speed fusion
+  void fuse_speed(int64_t now) noexcept;
+  control::SpeedFusion fusion_;
+  control::SpeedFilter fused_filter_;
+  int64_t wheel_stamp_ns_ = -1, ground_stamp_ns_ = -1;
+  bool fusion_frame_ = false;  // a wheel or ground frame was new this cycle
+  control::WheelCalibrationLearner calib_{};
   control::SetpointCalculator setpoint_;
   std::unique_ptr<control::Actuator> actuator_;
   std::unique_ptr<control::SectionChangeCompensator> compensator_;

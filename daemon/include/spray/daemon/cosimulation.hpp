@@ -12,6 +12,7 @@
 #include "spray/daemon/loop_runner.hpp"
 #include "spray/sim/scenario_player.hpp"
 #include "spray/sim/sim_world.hpp"
+#include "spray/sim/speed_figures.hpp"
 
 namespace spray::daemon {
 
@@ -37,6 +38,7 @@ class SimCoSimulation final : public CycleHooks {
   void before_cycle(int64_t now_ns, ControlLoop& loop) noexcept override;
   void after_cycle(int64_t now_ns, const ControlLoop& loop) noexcept override;
   sim::SimWorld& world() noexcept { return world_; }
+  const sim::SpeedFigures& speed_figures() const noexcept { return speed_; }
   // Called before every cycle with the simulated time (fault injection in tests).
   void set_script(std::function<void(double, sim::SimWorld&)> script) { script_ = std::move(script); }
 
@@ -45,6 +47,8 @@ class SimCoSimulation final : public CycleHooks {
   sim::SimWorld world_;
   std::optional<ScenarioOperator> operator_;
   std::function<void(double, sim::SimWorld&)> script_;
+  sim::SpeedFigures speed_;
+  double dt_s_;
 };
 
 // A CanBus that plays a candump log in simulated time: frames are delivered once the clock

@@ -25,6 +25,7 @@ struct DaemonOptions {
   std::vector<std::string> sets;
   bool check_config = false;
   std::string telemetry_csv, report, plot, record_can, replay_commands;
+  std::string wheel_calibration_out;  // speed fusion: write the learnt wheel calibration (TOML)
   double status_period_s = -1;
   bool quiet = false;
   bool fault_table = false;

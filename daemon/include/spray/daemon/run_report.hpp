@@ -24,6 +24,11 @@ nlohmann::json latency_json(const LatencyHistogram& h);
 nlohmann::json control_json(const sim::MetricsReport& m);
 nlohmann::json make_run_report(const RunDescription& d, const RunResult& r,
                                const std::optional<sim::MetricsReport>& metrics);
+// Speed fusion: the slip estimate, the learnt wheel calibration and, when simulating, the speed
+// figures (benchmarks.md "Speed figures") from the true ground speed.
+class ControlLoop;
+class SimCoSimulation;
+nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simulation);
 void write_json_file(const std::string& path, const nlohmann::json& j);  // throws on I/O error
 
 }  // namespace spray::daemon

@@ -77,6 +77,16 @@ struct StatusSnapshot {
   uint8_t setpoint_status = 0;
   double hold_speed_min_mps = std::numeric_limits<double>::quiet_NaN();
   double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
+  // Speed fusion: wheel + ground source (control/speed_fusion.hpp). NaN while inactive.
+  bool speed_fusion_active = false;  // a ground-based speed has been seen; the set point uses the fusion
+  double speed_slip = std::numeric_limits<double>::quiet_NaN();        // (1 + slip)·cal / cal − 1
+  double speed_slip_sigma = std::numeric_limits<double>::quiet_NaN();  // 1σ of the wheel factor
+  double speed_fused_mps = std::numeric_limits<double>::quiet_NaN();
+  double speed_fused_sigma_mps = std::numeric_limits<double>::quiet_NaN();
+  uint8_t speed_ground_source = 0;   // control::GroundSpeedSourceKind: 0 none, 1 radar, 2 gnss, 3 machine
+  double speed_ground_age_s = std::numeric_limits<double>::quiet_NaN();
+  bool speed_ground_dropout = false;   // warning: ground source silent beyond speed_fusion.dropout_warn_s
+  bool speed_sources_disagree = false; // warning: wheel and ground beyond the bound (spin, blocked radar)
 };
 
 }  // namespace spray::daemon

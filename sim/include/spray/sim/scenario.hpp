@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "spray/sim/boom.hpp"
+#include "spray/sim/ground_speed_sensor.hpp"
 #include "spray/sim/speed_profile.hpp"
 #include "spray/sim/vehicle.hpp"
 
@@ -42,6 +43,10 @@ struct Scenario {
 
   std::vector<SpeedPoint> speed;  // piecewise linear, see speed_profile.hpp
   VehicleParams vehicle{};        // soil noise and its seed
+  // Ground-based speed sources the simulated tractor sends besides the wheel ([radar], [gnss]);
+  // not enabled (the default): the wheel only, as before.
+  GroundSensorParams radar{};
+  GroundSensorParams gnss{};
 
   std::vector<PressurePoint> pressure_set;  // Pressure source only
   std::vector<RatePoint> target_rate;       // Rate source only

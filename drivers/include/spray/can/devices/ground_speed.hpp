@@ -49,6 +49,9 @@ struct GroundSpeedSample {
   TravelDirection direction = TravelDirection::Unknown;  // Unknown: sender has no direction (counts as forward)
   SpeedSource source = SpeedSource::WheelBased;
   int64_t timestamp_ns = 0;
+  // Machine selected speed only: the tractor's chosen source (ISO 11783-7 PGN 61474 bits 58–60:
+  // 0 wheel, 1 ground, 2 navigation, 3 blended, 4 simulated, 7 n/a); -1 for the other PGNs.
+  int selected_source = -1;
 };
 
 class GroundSpeed {
@@ -62,6 +65,8 @@ class GroundSpeed {
   // nothing: a source that now sends "not available" or an error is not served from its last
   // good value (a frame from another source address does not count either way).
   std::optional<GroundSpeedSample> latest(int64_t now_ns) const noexcept;
+  // The sample of one source if it serves at now_ns (fresh, its last frame valid), as latest().
+  std::optional<GroundSpeedSample> fresh_from(SpeedSource source, int64_t now_ns) const noexcept;
   // The last accepted sample of one source, however old.
   std::optional<GroundSpeedSample> latest_from(SpeedSource source) const noexcept;
   int64_t age_ns(int64_t now_ns) const noexcept;  // of the selected source; kNeverNs if none fresh
@@ -77,6 +82,7 @@ class GroundSpeed {
     uint8_t dlc = 8;
     SignalRef speed;
     SignalRef direction;  // invalid if none
+    SignalRef selected;   // machine selected speed source, invalid if the DBC has none
     std::optional<GroundSpeedSample> latest;
     Freshness fresh;
     bool rejected = false;  // its last frame (from its own address) was not a valid speed

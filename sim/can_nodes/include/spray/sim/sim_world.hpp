@@ -15,6 +15,7 @@
 #include "spray/sim/rig_b_params.hpp"
 #include "spray/sim/scenario.hpp"
 #include "spray/sim/simulated_rig_nodes.hpp"
+#include "spray/sim/ground_speed_sensor.hpp"
 #include "spray/sim/vehicle.hpp"
 
 namespace spray::can {
@@ -59,6 +60,9 @@ class SimWorld {
   SimulatedRigNodes& nodes() noexcept { return *nodes_; }
   const MetricsRecorder& metrics() const noexcept { return metrics_; }
   const Vehicle& vehicle() const noexcept { return *vehicle_; }
+  // The scenario's radar and GNSS ([radar], [gnss]); disabled when it has none.
+  const GroundSpeedSensor& radar() const noexcept { return radar_; }
+  const GroundSpeedSensor& gnss() const noexcept { return gnss_; }
   // The in-process hub the rig is on, when there is one (fault scripts: bus-off, link down).
   can::VirtualCanBus* hub() noexcept { return hub_; }
   void set_hub(can::VirtualCanBus* hub) noexcept { hub_ = hub; }
@@ -67,6 +71,7 @@ class SimWorld {
   std::unique_ptr<Plant> plant_;
   std::unique_ptr<SimulatedRigNodes> nodes_;
   std::unique_ptr<Vehicle> vehicle_;
+  GroundSpeedSensor radar_, gnss_;
   MetricsRecorder metrics_;
   double dt_s_;
   int64_t t0_ns_ = 0;

@@ -60,6 +60,12 @@ class SimulatedRigNodes {
   // ECU measures (with soil noise), forward unless `reverse`.
   void step(int64_t now_ns, double dt_s, double wheel_speed_mps, bool reverse = false) noexcept;
 
+  // A ground-based speed frame (radar, GNSS) now, besides the tractor's wheel speed: the speed
+  // magnitude, or "not available" (0xFFFF). A machine selected speed frame (PGN 61474) says
+  // which source the tractor chose: selected_source (2 = navigation-based).
+  void send_ground_speed(can::SpeedSource source, bool available, double speed_mps, bool reverse,
+                         int selected_source = 2) noexcept;
+
   SimulatedRigFaults& faults() noexcept { return faults_; }
   double motor_voltage_v() const noexcept { return motor_v_; }
   bool motor_enabled() const noexcept { return motor_enabled_; }
@@ -81,6 +87,7 @@ class SimulatedRigNodes {
   can::MessageRef section_cmd_msg_, section_fb_msg_;
   can::SignalRef section_cmd_sig_, section_fb_sig_;
   can::HeartbeatEmitter section_heartbeat_;
+  can::SignalRef selected_source_sig_;  // PGN 61474 source field, if the DBC has it
   SimulatedRigFaults faults_{};
   SimulatedRigNodeStats stats_{};
   double motor_v_ = 0.0;

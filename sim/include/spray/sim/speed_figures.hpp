@@ -1,0 +1,61 @@
+#pragma once
+// benchmarks.md "Speed figures", from the true ground speed: the wheel's slip, the error of the
+// speed the set point used (mean and p95 over the spraying distance), and per marked window
+// (a ground-source dropout, a wheel spin) the dose error and the largest speed error there and
+// whether the fusion's warnings showed. record() does not allocate (storage reserved up front).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace spray::sim {
+
+struct SpeedWindow {
+  std::string kind;  // "radar_dropout", "gnss_dropout", "wheel_spin"
+  double t_s = 0.0, duration_s = 0.0;
+};
+
+struct SpeedSample {
+  double t_s = 0.0, dt_s = 0.0;
+  bool spraying = false;
+  double true_mps = 0.0, wheel_mps = 0.0, setpoint_mps = 0.0;
+  double nozzle_flow_lpm = 0.0;  // per nozzle
+  double open_nozzles = 0.0, nozzle_spacing_m = 0.5;
+  double target_rate_lpha = 0.0;
+  bool dropout_warning = false, disagreement = false;
+};
+
+struct SpeedWindowReport {
+  SpeedWindow window;
+  double dose_error_pct = 0.0;        // over the window's sprayed area
+  double max_speed_error_pct = 0.0;   // |set-point speed − true| / true, largest in the window
+  double mean_speed_error_pct = 0.0;
+  bool dropout_warning = false, disagreement = false;  // seen within the window (or 1 s after)
+};
+
+struct SpeedFiguresReport {
+  double slip_mean_pct = 0.0, slip_min_pct = 0.0, slip_max_pct = 0.0;  // wheel vs true, distance-weighted
+  double speed_error_mean_pct = 0.0, speed_error_p95_pct = 0.0;       // signed mean, p95 of |e|
+  double spraying_distance_m = 0.0;
+  std::vector<SpeedWindowReport> windows;
+};
+
+class SpeedFigures {
+ public:
+  SpeedFigures(std::vector<SpeedWindow> windows, std::size_t expected_samples);
+  void record(const SpeedSample& s) noexcept;
+  SpeedFiguresReport report() const;
+
+ private:
+  struct Acc {
+    double volume_l = 0.0, area_m2 = 0.0, target_l = 0.0;
+    double err_sum = 0.0, dist = 0.0, err_max = 0.0;
+    bool dropout = false, disagree = false;
+  };
+  std::vector<SpeedWindow> windows_;
+  std::vector<Acc> acc_;
+  std::vector<float> err_pct_, ds_m_;  // per spraying sample (reserved)
+  double slip_sum_ = 0.0, moving_m_ = 0.0, slip_min_ = 0.0, slip_max_ = 0.0, dist_ = 0.0, err_sum_ = 0.0;
+  bool any_ = false;
+};
+
+}  // namespace spray::sim

@@ -1,0 +1,137 @@
+// The field pass with 6 % wheel slip (σ 3 %, a 12 % wet patch) and a 1.5 % calibration error,
+// on its shipped seed (2024; the held-out seeds are in tools/reports/speed_sources.py): the wheel
+// alone over-doses by about the slip; fused with a radar or a GNSS speed the dose is within
+// ±1 %. A radar dropout and a wheel spin raise their warnings. ctest -R SpeedFusionClosedLoop -V
+// prints the figures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "closed_loop_run.hpp"
+
+namespace {
+
+using spray::test::run_closed_loop;
+
+const nlohmann::json& run(const std::string& scenario) {
+  static std::map<std::string, nlohmann::json> cache;
+  auto it = cache.find(scenario);
+  if (it == cache.end()) {
+    const auto r = run_closed_loop("config/rig-a.toml", "config/scenarios/" + scenario + ".toml", "");
+    it = cache.emplace(scenario, r.report).first;
+    const auto& c = r.report.at("control");
+    const auto& s = r.report.at("speed");
+    std::printf("  %s: dose %+.2f %%, on-rate %.1f %%, slip %.1f %% (estimate %.1f %%), "
+                "set-point speed error mean %+.2f %% p95 %.2f %%\n",
+                scenario.c_str(), c.at("dose_error_pct").get<double>(),
+                c.at("on_rate_distance_pct").get<double>(), s.at("slip_pct").at("mean").get<double>(),
+                s.at("slip_estimate_pct").get<double>(),
+                s.at("setpoint_speed_error_pct").at("mean").get<double>(),
+                s.at("setpoint_speed_error_pct").at("p95").get<double>());
+  }
+  return it->second;
+}
+
+double dose(const nlohmann::json& r) { return r.at("control").at("dose_error_pct").get<double>(); }
+
+TEST(SpeedFusionClosedLoop, TheShippedFieldPassKeepsTheWheel) {
+  const auto& r = run("field-pass");
+  EXPECT_FALSE(r.at("speed").at("fusion_active").get<bool>());
+  EXPECT_EQ(r.at("speed").at("ground_updates").get<int>(), 0);
+}
+
+TEST(SpeedFusionClosedLoop, WheelOnlyOverDosesByAboutTheSlip) {
+  const auto& r = run("field-pass-slip-wheel");
+  EXPECT_FALSE(r.at("speed").at("fusion_active").get<bool>());
+  const double slip = r.at("speed").at("slip_pct").at("mean").get<double>();
+  EXPECT_GT(slip, 5.0);
+  // rate ∝ 1 / speed: the dose is high by slip / (1 + slip), within a per cent
+  EXPECT_NEAR(dose(r), 100.0 * slip / (100.0 + slip), 1.5);
+}
+
+TEST(SpeedFusionClosedLoop, WheelPlusRadarDosesWithinOnePercent) {
+  const auto& r = run("field-pass-slip-radar");
+  EXPECT_TRUE(r.at("speed").at("fusion_active").get<bool>());
+  EXPECT_EQ(r.at("speed").at("ground_source").get<std::string>(), "radar");
+  EXPECT_LE(std::fabs(dose(r)), 1.0);
+  EXPECT_GE(r.at("control").at("on_rate_distance_pct").get<double>(), 93.0);
+}
+
+TEST(SpeedFusionClosedLoop, WheelPlusGnssDosesWithinOnePercent) {
+  const auto& r = run("field-pass-slip-gnss");
+  EXPECT_EQ(r.at("speed").at("ground_source").get<std::string>(), "gnss");
+  EXPECT_LE(std::fabs(dose(r)), 1.0);
+  EXPECT_GE(r.at("control").at("on_rate_distance_pct").get<double>(), 93.0);
+}
+
+TEST(SpeedFusionClosedLoop, RadarDropoutWarnsAndTheDoseHoldsWithinTwoPercent) {
+  const auto& r = run("field-pass-radar-dropout");
+  const auto& w = r.at("speed").at("windows");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].at("kind").get<std::string>(), "radar_dropout");
+  std::printf("  radar dropout 8-13 s: dose %+.2f %%, largest speed error %.2f %%\n",
+              w[0].at("dose_error_pct").get<double>(), w[0].at("max_speed_error_pct").get<double>());
+  EXPECT_LE(std::fabs(w[0].at("dose_error_pct").get<double>()), 2.0);
+  EXPECT_TRUE(w[0].at("dropout_warning").get<bool>());
+  EXPECT_FALSE(w[0].at("disagreement").get<bool>());
+}
+
+TEST(SpeedFusionClosedLoop, WheelSpinIsRaisedAndTheRateFollowsTheGround) {
+  const auto& r = run("field-pass-wheel-spin");
+  const auto& w = r.at("speed").at("windows");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].at("kind").get<std::string>(), "wheel_spin");
+  std::printf("  wheel spin 12-14 s: dose %+.2f %%, largest speed error %.2f %%\n",
+              w[0].at("dose_error_pct").get<double>(), w[0].at("max_speed_error_pct").get<double>());
+  EXPECT_TRUE(w[0].at("disagreement").get<bool>());
+  // The set point's speed stays on the radar, not 30 % above it.
+  EXPECT_LT(w[0].at("max_speed_error_pct").get<double>(), 5.0);
+  EXPECT_LE(std::fabs(w[0].at("dose_error_pct").get<double>()), 2.0);
+}
+
+TEST(SpeedFusionClosedLoop, LearnsTheWheelCalibrationWithinPointThreePercent) {
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("spray-wheel-cal-" + std::to_string(getpid()) + ".toml");
+  std::atomic<bool> stop{false};
+  spray::daemon::DaemonOptions o;
+  o.config = spray::test::source_path("config/rig-a.toml");
+  o.scenario = spray::test::source_path("config/scenarios/wheel-calibration.toml");
+  o.sim = true;
+  o.stop = &stop;
+  o.quiet = true;
+  o.print_summary = false;
+  o.wheel_calibration_out = out.string();
+  const auto res = spray::daemon::run_daemon(o);
+  ASSERT_EQ(res.exit_code, 0);
+  const auto& c = res.report.at("speed").at("wheel_calibration_learnt");
+  std::printf("  wheel calibration: learnt %.5f over %.1f m (simulated 1.015)\n",
+              c.at("factor").get<double>(), c.at("ground_distance_m").get<double>());
+  EXPECT_TRUE(c.at("done").get<bool>());
+  EXPECT_NEAR(c.at("factor").get<double>(), 1.015, 0.003 * 1.015);
+  std::ifstream in(out);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("[speed_fusion]\nwheel_calibration = 1.01"), std::string::npos) << text.str();
+  std::filesystem::remove(out);
+}
+
+TEST(SpeedFusionClosedLoop, CalibrationOutRefusesAShortRun) {
+  std::atomic<bool> stop{false};
+  spray::daemon::DaemonOptions o;
+  o.config = spray::test::source_path("config/rig-a.toml");
+  o.scenario = spray::test::source_path("config/scenarios/field-pass.toml");  // no ground source
+  o.sim = true;
+  o.stop = &stop;
+  o.quiet = true;
+  o.print_summary = false;
+  o.wheel_calibration_out = (std::filesystem::temp_directory_path() / "spray-never-written.toml").string();
+  EXPECT_EQ(spray::daemon::run_daemon(o).exit_code, 1);
+  EXPECT_FALSE(std::filesystem::exists(o.wheel_calibration_out));
+}
+
+}  // namespace
