@@ -93,6 +93,11 @@ void SpeedFusion::correct(double y, double h1, double r) noexcept {
   p11_ -= k1 * ph1;
 }
 
+double SpeedFusion::ground_sigma(const GroundSpeedMeasurement& g) const noexcept {
+  if (g.sigma_mps > 0.0 && std::isfinite(g.sigma_mps)) return g.sigma_mps;
+  return std::max(p_.ground_sigma_frac * std::fabs(g.speed_mps), p_.ground_sigma_floor_mps);
+}
+
 void SpeedFusion::learn_ratio(const GroundSpeedMeasurement& g) noexcept {
   if (g.speed_mps < p_.min_speed_mps) return;
   double w = 0.0;
@@ -106,7 +111,7 @@ void SpeedFusion::learn_ratio(const GroundSpeedMeasurement& g) noexcept {
     return;
   }
   last_ratio_out_ = false;
-  const double sg = std::max(p_.ground_sigma_frac * g.speed_mps, p_.ground_sigma_floor_mps);
+  const double sg = ground_sigma(g);
   const double r = (p_.wheel_sigma_mps * p_.wheel_sigma_mps + f_ * f_ * sg * sg) /
                    (g.speed_mps * g.speed_mps);
   const double k = pf_ / (pf_ + r);
@@ -166,8 +171,7 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   }
 
   if (g_ok) {
-    const double sg = std::max(p_.ground_sigma_frac * std::fabs(ground->speed_mps),
-                               p_.ground_sigma_floor_mps);
+    const double sg = ground_sigma(*ground);
     correct(std::fabs(ground->speed_mps), -ground->latency_s, sg * sg);
   }
   // The wheel is left out while it disagrees with a live ground source (the rate follows the

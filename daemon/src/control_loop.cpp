@@ -179,7 +179,10 @@ void ControlLoop::fuse_speed(int64_t now) noexcept {
   const bool g_new = ground && ground->timestamp_ns != ground_stamp_ns_;
   if (g_new) {
     ground_stamp_ns_ = ground->timestamp_ns;
-    g = {std::fabs(ground->speed_mps), ground->timestamp_ns, latency, kind, true};
+    const double sigma = ground->source == can::SpeedSource::MachineSelected
+                             ? cfg_.machine_selected_sigma_mps
+                             : 0.0;  // radar: speed_fusion.ground_sigma_pct of the speed
+    g = {std::fabs(ground->speed_mps), ground->timestamp_ns, latency, sigma, kind, true};
   }
   fusion_frame_ = w_new || g_new;
   fusion_.update(dt_s_, w_new ? &w : nullptr, g_new ? &g : nullptr);

@@ -727,6 +727,8 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   l.ground_based_latency_s = v.get_or<double>("ground_based_latency_s", l.ground_based_latency_s, {0, 2});
   l.machine_selected_latency_s =
       v.get_or<double>("machine_selected_latency_s", l.machine_selected_latency_s, {0, 2});
+  l.machine_selected_sigma_mps =
+      v.get_or<double>("machine_selected_sigma_mps", l.machine_selected_sigma_mps, {0, 5});
   ff.play_mps = v.get_or<double>("setpoint_play_mps", ff.play_mps, {0, 1});
   ff.steady_q = v.get_or<double>("setpoint_steady_q", ff.steady_q, {0, 100});
   ff.measurement_noise_mps =

@@ -30,6 +30,7 @@ struct GroundSpeedMeasurement {
   double speed_mps = 0.0;   // magnitude
   int64_t timestamp_ns = 0; // receive time on the caller's clock
   double latency_s = 0.0;   // the speed refers to timestamp − latency
+  double sigma_mps = 0.0;   // 1σ of this measurement (gpsd's eps, a source's spec); 0: the params'
   GroundSpeedSourceKind source = GroundSpeedSourceKind::None;
   bool valid = false;       // ISO 11783-7 NA/error, stale or from a wrong address: false
 };
@@ -45,7 +46,7 @@ struct SpeedFusionParams {
   double wheel_sigma_mps = 0.06;    // σ of a wheel frame (soil noise ±0.1 m/s uniform ≈ 0.058)
   double ground_sigma_frac = 0.003; // σ of a ground frame, fraction of the speed (radar ≈ 0.2–0.5 %)
   double ground_sigma_floor_mps = 0.01;
-  double jerk_psd = 0.1;            // (v, a) filter: white-jerk density, m²/s⁵
+  double jerk_psd = 0.03;           // (v, a) filter: white-jerk density, m²/s⁵
   double slip_q_per_m = 2e-5;       // variance added to f per metre travelled (slip wanders)
   double initial_slip_sigma = 0.05; // σ of f before the first ground measurement
   double min_speed_mps = 0.5;       // below this f is not learnt (the ratio is all noise)
@@ -92,6 +93,7 @@ class SpeedFusion {
   void predict(double dt_s) noexcept;
   void correct(double y, double h1, double r) noexcept;
   void learn_ratio(const GroundSpeedMeasurement& g) noexcept;
+  double ground_sigma(const GroundSpeedMeasurement& g) const noexcept;
 
   SpeedFusionParams p_;
   SpeedFusionState st_{};
