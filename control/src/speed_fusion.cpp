@@ -196,8 +196,12 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   return st_;
 }
 
-WheelCalibrationLearner::WheelCalibrationLearner(double min_speed_mps, double min_distance_m)
-    : min_speed_mps_(min_speed_mps), min_distance_m_(min_distance_m) {
+WheelCalibrationLearner::WheelCalibrationLearner(double min_speed_mps, double min_distance_m,
+                                                 double max_accel_mps2)
+    : min_speed_mps_(min_speed_mps), min_distance_m_(min_distance_m), max_accel_mps2_(max_accel_mps2) {
+  if (!std::isfinite(max_accel_mps2) || !(max_accel_mps2 > 0.0)) {
+    throw std::invalid_argument("WheelCalibrationLearner: max_accel_mps2 must be > 0");
+  }
   if (!std::isfinite(min_speed_mps) || min_speed_mps < 0.0) {
     throw std::invalid_argument("WheelCalibrationLearner: min_speed_mps must be finite and >= 0");
   }
@@ -207,10 +211,11 @@ WheelCalibrationLearner::WheelCalibrationLearner(double min_speed_mps, double mi
 }
 
 void WheelCalibrationLearner::add(double dt_s, double wheel_mps, bool wheel_valid,
-                                  double ground_mps, bool ground_valid) noexcept {
+                                  double ground_mps, bool ground_valid, double accel_mps2) noexcept {
   if (!wheel_valid || !ground_valid || !(dt_s > 0.0) || !std::isfinite(dt_s) ||
       !std::isfinite(wheel_mps) || !std::isfinite(ground_mps))
     return;
+  if (!(std::fabs(accel_mps2) <= max_accel_mps2_)) return;  // NaN too
   if (std::fabs(ground_mps) < min_speed_mps_) return;
   wheel_m_ += std::fabs(wheel_mps) * dt_s;
   ground_m_ += std::fabs(ground_mps) * dt_s;

@@ -197,6 +197,8 @@ TEST(WheelCalibrationLearner, CountsOnlyWhileBothAreValidAndMoving) {
   l.add(1.0, 2.0, true, 2.0, false);
   l.add(1.0, 0.2, true, 0.2, true);  // too slow
   EXPECT_EQ(l.ground_distance_m(), 0.0);
+  l.add(1.0, 2.5, true, 2.0, true, 0.5);  // speeding up: a late ground speed would bias it
+  EXPECT_EQ(l.ground_distance_m(), 0.0);
   l.add(1.0, 2.1, true, 2.0, true);
   EXPECT_DOUBLE_EQ(l.factor(), 1.05);
   EXPECT_FALSE(l.done());

@@ -188,7 +188,7 @@ void ControlLoop::fuse_speed(int64_t now) noexcept {
   fusion_.update(dt_s_, w_new ? &w : nullptr, g_new ? &g : nullptr);
   // Raw wheel distance against ground distance (the calibration factor, no slip assumed).
   calib_.add(dt_s_, wheel ? wheel->speed_mps : 0.0, wheel.has_value(),
-             ground ? ground->speed_mps : 0.0, ground.has_value());
+             ground ? ground->speed_mps : 0.0, ground.has_value(), fusion_.state().accel_mps2);
 }
 
 void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept {

@@ -166,7 +166,8 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
                    {"max_speed_error_pct", x.max_speed_error_pct},
                    {"mean_speed_error_pct", x.mean_speed_error_pct},
                    {"dropout_warning", x.dropout_warning},
-                   {"disagreement", x.disagreement}});
+                   {"disagreement", x.disagreement},
+                   {"slip_drift_pct", x.slip_drift_pct}});
     j["windows"] = w;
   }
   return j;

@@ -42,7 +42,12 @@ void SpeedFigures::record(const SpeedSample& s) noexcept {
       a.dropout = a.dropout || s.dropout_warning;
       a.disagree = a.disagree || s.disagreement;
     }
+    if (s.t_s >= w.t_s - 1.0 && s.t_s < w.t_s) {
+      a.pre_ratio += s.wheel_mps / s.true_mps * ds;
+      a.pre_dist += ds;
+    }
     if (s.t_s < w.t_s || s.t_s >= w.t_s + w.duration_s) continue;
+    a.in_ratio += s.wheel_mps / s.true_mps * ds;
     a.dist += ds;
     a.err_sum += e * ds;
     a.err_max = std::max(a.err_max, std::fabs(e));
@@ -83,6 +88,8 @@ SpeedFiguresReport SpeedFigures::report() const {
     w.mean_speed_error_pct = a.dist > 0.0 ? a.err_sum / a.dist : 0.0;
     w.dropout_warning = a.dropout;
     w.disagreement = a.disagree;
+    if (a.pre_dist > 0.0 && a.dist > 0.0)
+      w.slip_drift_pct = 100.0 * ((a.in_ratio / a.dist) / (a.pre_ratio / a.pre_dist) - 1.0);
     r.windows.push_back(w);
   }
   return r;

@@ -108,14 +108,17 @@ class SpeedFusion {
 
 // Learns the wheel's calibration factor (wheel distance per true metre) from a run with a ground
 // source: the ratio of the distances both measured over the same stretch, counted only while
-// both are fresh and the vehicle moves faster than min_speed_mps. On hard ground (no slip) this
-// is the "drive 100 m" calibration without the measured 100 m.
+// both are fresh, the vehicle moves faster than min_speed_mps and holds its speed (|a| at most
+// max_accel_mps2: a late GNSS speed is short of the wheel's by a·latency while speeding up, which
+// on a 3 s start to 2 m/s is +0.2 % of 100 m). On hard ground (no slip) this is the "drive 100 m"
+// calibration without the measured 100 m.
 class WheelCalibrationLearner {
  public:
-  explicit WheelCalibrationLearner(double min_speed_mps = 0.5, double min_distance_m = 100.0);
-  // Both speeds over dt_s; either invalid: nothing counts.
-  void add(double dt_s, double wheel_mps, bool wheel_valid, double ground_mps,
-           bool ground_valid) noexcept;
+  explicit WheelCalibrationLearner(double min_speed_mps = 0.5, double min_distance_m = 100.0,
+                                   double max_accel_mps2 = 0.1);
+  // Both speeds over dt_s, and the acceleration; either speed invalid: nothing counts.
+  void add(double dt_s, double wheel_mps, bool wheel_valid, double ground_mps, bool ground_valid,
+           double accel_mps2 = 0.0) noexcept;
   double wheel_distance_m() const noexcept { return wheel_m_; }
   double ground_distance_m() const noexcept { return ground_m_; }
   bool done() const noexcept { return ground_m_ >= min_distance_m_; }
@@ -123,7 +126,7 @@ class WheelCalibrationLearner {
   double factor() const noexcept;
 
  private:
-  double min_speed_mps_, min_distance_m_;
+  double min_speed_mps_, min_distance_m_, max_accel_mps2_;
   double wheel_m_ = 0.0, ground_m_ = 0.0;
 };
 

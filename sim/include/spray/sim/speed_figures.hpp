@@ -30,6 +30,11 @@ struct SpeedWindowReport {
   double max_speed_error_pct = 0.0;   // |set-point speed − true| / true, largest in the window
   double mean_speed_error_pct = 0.0;
   bool dropout_warning = false, disagreement = false;  // seen within the window (or 1 s after)
+  // The floor of "carry on from the last slip": how far the wheel's true factor (wheel / true)
+  // moved from its mean over the second before the window to its mean within it, %. No estimator
+  // without a ground source can know that drift; the speed (and the dose, with the sign turned)
+  // is off by about it.
+  double slip_drift_pct = 0.0;
 };
 
 struct SpeedFiguresReport {
@@ -50,6 +55,7 @@ class SpeedFigures {
     double volume_l = 0.0, area_m2 = 0.0, target_l = 0.0;
     double err_sum = 0.0, dist = 0.0, err_max = 0.0;
     bool dropout = false, disagree = false;
+    double pre_ratio = 0.0, pre_dist = 0.0, in_ratio = 0.0;
   };
   std::vector<SpeedWindow> windows_;
   std::vector<Acc> acc_;

@@ -1,0 +1,188 @@
+#!/usr/bin/python3
+"""Speed sources: the field pass with wheel slip, wheel only / + radar / + GNSS, fused by spray-rigd.
+
+The wheel reads true x (1 + slip) x calibration + soil noise: slip mean 6 %, sigma 3 % over 15 m,
+12 % on a wet patch (45-60 m), a 1.5 % calibration error (config/scenarios/field-pass-slip-*.toml).
+Figures come from the report, from the true ground speed (benchmarks.md "Speed figures").
+
+Seeds: every scenario seed (soil noise, slip, radar, GNSS) is replaced by one number.
+  - tuning seeds 2024 (the shipped one) and 1001-1004: [speed_fusion] jerk_psd and the set-point
+    filter on the fused speed were chosen on these;
+  - held-out seeds 6-17 (the field-pass report's held-out soil seeds): never used to choose anything.
+Printed beside the figures, on the same passes:
+  - the ceiling without any speed error: the wheel and the radar both exact (no soil noise, no
+    slip, no calibration error, a noise-free radar), through the same fusion and pressure loop;
+  - the ideal-pressure ceiling of field_pass_limits.py (only the 1 bar floor's slow metres off).
+
+  /usr/bin/python3 tools/reports/speed_sources.py [--rigd BUILD/daemon/spray-rigd] [--json out.json] [--tuning]
+"""
+import argparse
+import json
+import os
+import re
+import tempfile
+import tomllib
+
+from spray_reports import ROOT, add_rigd_argument, check_rigd, run_rigd
+from field_pass_limits import ceiling_pct
+
+CONFIG = "config/rig-a.toml"
+SC = "config/scenarios/"
+TUNING_SEEDS = (2024, 1001, 1002, 1003, 1004)
+HELD_OUT_SEEDS = tuple(range(6, 18))
+DOSE_MAX, ON_MIN, ON_MEAN_MIN = 1.0, 93.0, 94.0
+
+
+def read(name):
+    with open(os.path.join(ROOT, SC + name + ".toml")) as f:
+        return f.read()
+
+
+def exact(text):
+    """The same pass with no speed error: no soil noise, slip or calibration error; exact radar."""
+    t = text.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0")
+    t = re.sub(r"slip_mean = [0-9.]+", "slip_mean = 0.0", t)
+    t = re.sub(r"slip_spread = [0-9.]+", "slip_spread = 0.0", t)
+    t = re.sub(r"wheel_calibration = [0-9.]+", "wheel_calibration = 1.0", t)
+    t = re.sub(r"wet_patch = .*\n", "", t)
+    return re.sub(r"noise_frac = [0-9.]+", "noise_frac = 0.0", t)
+
+
+class Runner:
+    def __init__(self, rigd, d):
+        self.rigd, self.d, self.n = rigd, d, 0
+
+    def run(self, text, seed, sets=()):
+        self.n += 1
+        path = os.path.join(self.d, f"s{self.n}.toml")
+        with open(path, "w") as f:
+            f.write(text.replace("seed = 2024", f"seed = {seed}"))
+        return run_rigd(self.rigd, CONFIG, path, None, sets)
+
+
+def row(rep):
+    c, s = rep["control"], rep["speed"]
+    return {"dose_error_pct": c["dose_error_pct"], "on_rate_pct": c["on_rate_distance_pct"],
+            "slip_pct": s["slip_pct"]["mean"], "slip_estimate_pct": s["slip_estimate_pct"],
+            "speed_error_mean_pct": s["setpoint_speed_error_pct"]["mean"],
+            "speed_error_p95_pct": s["setpoint_speed_error_pct"]["p95"],
+            "ground_source": s["ground_source"], "windows": s.get("windows", [])}
+
+
+def summary(rows):
+    on = [r["on_rate_pct"] for r in rows]
+    dose = [r["dose_error_pct"] for r in rows]
+    return {"dose_min": min(dose), "dose_max": max(dose), "dose_worst_abs": max(abs(x) for x in dose),
+            "on_min": min(on), "on_mean": sum(on) / len(on),
+            "speed_error_mean": sum(r["speed_error_mean_pct"] for r in rows) / len(rows),
+            "speed_error_p95_mean": sum(r["speed_error_p95_pct"] for r in rows) / len(rows)}
+
+
+def passes(rows, dose_max=DOSE_MAX, on_min=ON_MIN, on_mean=ON_MEAN_MIN):
+    s = summary(rows)
+    ok = s["dose_worst_abs"] <= dose_max and s["on_min"] >= on_min and s["on_mean"] >= on_mean
+    return "meets" if ok else "does NOT meet"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    add_rigd_argument(ap)
+    ap.add_argument("--json", help="also write the figures here")
+    ap.add_argument("--tuning", action="store_true", help="also print the tuning seeds' rows")
+    a = ap.parse_args()
+    check_rigd(a.rigd)
+    with open(os.path.join(ROOT, CONFIG), "rb") as f:
+        cfg = tomllib.load(f)
+    ideal, _, v_min = ceiling_pct("config/scenarios/field-pass.toml", cfg["nozzles"]["p_min_bar"])
+    texts = {k: read(f"field-pass-slip-{k}") for k in ("wheel", "radar", "gnss")}
+    variants = [("wheel only", texts["wheel"], []), ("wheel + radar", texts["radar"], []),
+                ("wheel + GNSS", texts["gnss"], []),
+                ("ceiling: no speed error", exact(texts["radar"]), [])]
+    out = {"config": CONFIG, "tuning_seeds": list(TUNING_SEEDS), "held_out_seeds": list(HELD_OUT_SEEDS),
+           "ideal_pressure_ceiling_on_rate_pct": ideal, "variants": {}}
+    print(f"Field pass with wheel slip, {CONFIG} (simulated time; figures from the true ground speed)")
+    print(f"Ideal-pressure ceiling: {ideal:.1f} % on-rate (below {v_min:.2f} m/s the 1 bar floor over-doses)\n")
+    with tempfile.TemporaryDirectory() as d:
+        r = Runner(a.rigd, d)
+        seed_sets = [("held-out", HELD_OUT_SEEDS)] + ([("tuning", TUNING_SEEDS)] if a.tuning else [])
+        for label, seeds in seed_sets:
+            print(f"{label} seeds {seeds[0]}-{seeds[-1]}: dose % / on-rate % per seed "
+                  f"(targets: dose within +/-{DOSE_MAX:g} %, on-rate >= {ON_MIN:g} % every seed, "
+                  f">= {ON_MEAN_MIN:g} % mean)\n")
+            print("| speed | " + " | ".join(f"{s}" for s in seeds) +
+                  " | worst dose | min / mean on-rate | set-point speed error mean / p95 |")
+            print("|---|" + "---|" * (len(seeds) + 3))
+            block = {}
+            for name, text, sets in variants:
+                rows = [{"seed": s, **row(r.run(text, s, sets))} for s in seeds]
+                block[name] = {"rows": rows, "summary": summary(rows)}
+                sm = block[name]["summary"]
+                cells = [f"{x['dose_error_pct']:+.2f} / {x['on_rate_pct']:.1f}" for x in rows]
+                print(f"| {name} | " + " | ".join(cells) +
+                      f" | {sm['dose_worst_abs']:.2f} | {sm['on_min']:.1f} / {sm['on_mean']:.1f} | "
+                      f"{sm['speed_error_mean']:+.2f} / {sm['speed_error_p95_mean']:.2f} |")
+            out["variants"][label] = block
+            slip = [x["slip_pct"] for x in block["wheel only"]["rows"]]
+            print(f"\n  wheel slip (wheel vs true, incl. calibration): {min(slip):.1f}-{max(slip):.1f} %, "
+                  f"mean {sum(slip) / len(slip):.1f} %")
+            for name in ("wheel + radar", "wheel + GNSS"):
+                print(f"  {name}: {passes(block[name]['rows'])} the targets")
+            print()
+        # What limits the GNSS: its latency and its noise, each removed in turn (held-out seeds).
+        g = texts["gnss"]
+        floors = {
+            "GNSS without latency": (g.replace("latency_s = 0.15", "latency_s = 0.0"),
+                                     ["speed_fusion.machine_selected_latency_s=0"]),
+            "GNSS without noise": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), []),
+        }
+        print("What the GNSS speed costs (held-out seeds): on-rate min / mean, worst dose")
+        out["gnss_floor"] = {}
+        for name, (text, sets) in floors.items():
+            rows = [row(r.run(text, s, sets)) for s in HELD_OUT_SEEDS]
+            sm = out["gnss_floor"][name] = summary(rows)
+            print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %")
+        # Events: radar dropout 5 s, wheel spin 30 % for 2 s (held-out seeds).
+        print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the wheel factor's own "
+              "drift over it (the dose follows it, same sign), which no estimator sees without a ground source], dropout warning on Status")
+        drop = [row(r.run(read("field-pass-radar-dropout"), s)) for s in HELD_OUT_SEEDS]
+        ws = [x["windows"][0] for x in drop]
+        out["radar_dropout"] = ws
+        print("  " + ", ".join(f"{w['dose_error_pct']:+.2f} [{w['slip_drift_pct']:+.2f}]"
+                               f"{'' if w['dropout_warning'] else ' (no warning)'}" for w in ws))
+        beyond = [w for w in ws if abs(w["dose_error_pct"]) > 2.0]
+        print(f"  worst {max(abs(w['dose_error_pct']) for w in ws):.2f} % (target +/-2 %), {len(beyond)} of "
+              f"{len(ws)} beyond; there the slip drifted by "
+              + (", ".join(f"{w['slip_drift_pct']:+.2f}" for w in beyond) or "-") +
+              f" %; warning on {sum(w['dropout_warning'] for w in ws)} of {len(ws)}")
+        print("\nWheel spin, 30 % for 2 s at 12 s (held-out seeds): disagreement raised, largest "
+              "set-point speed error % in the spin")
+        spin = [row(r.run(read("field-pass-wheel-spin"), s)) for s in HELD_OUT_SEEDS]
+        ws = [x["windows"][0] for x in spin]
+        out["wheel_spin"] = ws
+        print("  " + ", ".join(f"{'raised' if w['disagreement'] else 'NOT raised'} {w['max_speed_error_pct']:.2f}"
+                               for w in ws))
+        print("\nWheel calibration learnt on a 115 m straight run at 2 m/s with GNSS (simulated 1.015):")
+        cal, dist = [], []
+        for s in HELD_OUT_SEEDS:
+            c = r.run(read("wheel-calibration"), s)["speed"]["wheel_calibration_learnt"]
+            cal.append(100.0 * (c["factor"] / 1.015 - 1.0))
+            dist.append(c["ground_distance_m"])
+        # Floor: the soil noise (+/-0.1 m/s uniform, linear between draws 0.2 s apart) integrates
+        # into the wheel distance: sigma = A * T * sqrt(K / 3) over K = (d / v) / T segments.
+        d_m = sum(dist) / len(dist)
+        sigma_pct = 100.0 * 0.1 * 0.2 * ((d_m / 2.0) / 0.2 / 3.0) ** 0.5 / d_m
+        out["calibration_error_pct"] = cal
+        out["calibration_floor_sigma_pct"] = sigma_pct
+        print("  error % " + ", ".join(f"{x:+.3f}" for x in cal) +
+              f"; worst {max(abs(x) for x in cal):.3f} % (target 0.3 %), "
+              f"{sum(abs(x) > 0.3 for x in cal)} of {len(cal)} beyond")
+        print(f"  floor: the soil noise over the {d_m:.0f} m counted (at constant speed) is 1 sigma = "
+              f"{sigma_pct:.2f} % of the distance; it falls as 1/sqrt(distance): 300 m, "
+              f"{sigma_pct * (d_m / 300.0) ** 0.5:.2f} %")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(out, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
