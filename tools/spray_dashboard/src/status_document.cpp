@@ -16,6 +16,26 @@ void add_setpoint(nlohmann::ordered_json& j, const S& s) {
   if (!sp.empty()) j["setpoint"] = std::move(sp);
 }
 
+// Speed fusion (wheel + ground source): the slip estimate and the sources' states, when the IDL
+// has them.
+template <typename S>
+void add_speed_fusion(nlohmann::ordered_json& j, const S& s) {
+  if constexpr (requires { s.speed_fusion_active; }) {
+    static constexpr const char* kSources[] = {"none", "radar", "gnss", "machine-selected"};
+    nlohmann::ordered_json f;
+    f["active"] = s.speed_fusion_active;
+    f["slip"] = s.speed_slip;
+    f["slip_sigma"] = s.speed_slip_sigma;
+    f["fused_mps"] = s.speed_fused_mps;
+    f["fused_sigma_mps"] = s.speed_fused_sigma_mps;
+    f["ground_source"] = s.speed_ground_source < 4 ? kSources[s.speed_ground_source] : "?";
+    f["ground_age_s"] = s.speed_ground_age_s;
+    f["ground_dropout"] = s.speed_ground_dropout;
+    f["sources_disagree"] = s.speed_sources_disagree;
+    j["speed_fusion"] = std::move(f);
+  }
+}
+
 }  // namespace
 
 nlohmann::ordered_json dashboard_part(const FaultHistory& history, const DashboardInfo& info) {
@@ -39,6 +59,7 @@ nlohmann::ordered_json status_document(const spray_rig_Status& s, const FaultHis
                                        const DashboardInfo& info) {
   nlohmann::ordered_json j = daemon::status_to_json(s);
   add_setpoint(j, s);
+  add_speed_fusion(j, s);
   j["dashboard"] = dashboard_part(history, info);
   return j;
 }

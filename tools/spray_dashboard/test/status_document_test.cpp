@@ -43,3 +43,31 @@ TEST(StatusDocument, IsStaleWithoutTelemetryOrWhenItIsOld) {
 
 }  // namespace
 }  // namespace spray::dashboard
+
+namespace spray::dashboard {
+namespace {
+
+// Speed fusion: the panel's fields.
+TEST(StatusDocument, CarriesTheSpeedFusionState) {
+  spray_rig_Status s{};
+  s.speed_fusion_active = true;
+  s.speed_slip = 0.061;
+  s.speed_slip_sigma = 0.008;
+  s.speed_fused_mps = 2.01;
+  s.speed_ground_source = 1;
+  s.speed_ground_age_s = 3.5;
+  s.speed_ground_dropout = true;
+  FaultHistory h;
+  const auto j = status_document(s, h, DashboardInfo{});
+  const auto& f = j["speed_fusion"];
+  EXPECT_EQ(f["active"], true);
+  EXPECT_DOUBLE_EQ(f["slip"].get<double>(), 0.061);
+  EXPECT_EQ(f["ground_source"], "radar");
+  EXPECT_EQ(f["ground_dropout"], true);
+  EXPECT_EQ(f["sources_disagree"], false);
+  s.speed_ground_source = 9;  // out of range: not a crash
+  EXPECT_EQ(status_document(s, h, DashboardInfo{})["speed_fusion"]["ground_source"], "?");
+}
+
+}  // namespace
+}  // namespace spray::dashboard

@@ -143,8 +143,33 @@
     });
   }
 
+  // Speed fusion: which sources feed the speed, the slip estimate, and the two warnings.
+  function renderSpeedFusion(f) {
+    const box = $('speed-sources');
+    if (!f) return;
+    box.textContent = '';
+    const chip = (text, bad) => {
+      const c = document.createElement('span');
+      c.className = 'chip' + (bad ? ' bad' : ' ok');
+      c.textContent = text;
+      box.appendChild(c);
+    };
+    if (!f.active) {
+      chip('wheel only', false);
+      $('speed-slip').textContent = '–';
+      $('speed-fused').textContent = '–';
+      return;
+    }
+    chip('wheel + ' + f.ground_source, false);
+    if (f.ground_dropout) chip(f.ground_source + ' lost ' + fmt(f.ground_age_s, 0) + ' s', true);
+    if (f.sources_disagree) chip('wheel and ' + f.ground_source + ' disagree', true);
+    $('speed-slip').textContent = fmt(100 * f.slip, 1) + ' ± ' + fmt(100 * f.slip_sigma, 1) + ' %';
+    $('speed-fused').textContent = fmt(f.fused_mps, 2) + ' ± ' + fmt(f.fused_sigma_mps, 2) + ' m/s';
+  }
+
   function renderStatus(s) {
     lastStatus = s;
+    renderSpeedFusion(s.speed_fusion);
     $('rig-id').textContent = s.rig_id;
     renderState(s.state);
     const op = s.operating_point;
