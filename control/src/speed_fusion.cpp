@@ -105,15 +105,18 @@ void SpeedFusion::learn_ratio(const GroundSpeedMeasurement& g) noexcept {
   if (!wheel_at(at, w) || w < 0.5 * p_.min_speed_mps) return;
   const double z = w / g.speed_mps;
   const double nu = z - f_;
-  if (std::fabs(nu) > p_.disagreement_bound) {
+  const double sg = ground_sigma(g);
+  const double r = (p_.wheel_sigma_mps * p_.wheel_sigma_mps + f_ * f_ * sg * sg) /
+                   (g.speed_mps * g.speed_mps);
+  // The bound, or 4σ of the ratio where that is wider (slow: the wheel's ±0.1 m/s is ±20 % at
+  // 0.5 m/s and is not a disagreement).
+  const double gate = std::max(p_.disagreement_bound, kGateSigmas * std::sqrt(r + pf_));
+  if (std::fabs(nu) > gate) {
     ++st_.ratio_rejected;
     last_ratio_out_ = true;
     return;
   }
   last_ratio_out_ = false;
-  const double sg = ground_sigma(g);
-  const double r = (p_.wheel_sigma_mps * p_.wheel_sigma_mps + f_ * f_ * sg * sg) /
-                   (g.speed_mps * g.speed_mps);
   const double k = pf_ / (pf_ + r);
   f_ += k * nu;
   pf_ *= 1.0 - k;

@@ -377,7 +377,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   }
   const bool changed = d.active_faults != last_status_faults_ ||
                        d.state != last_status_state_ || command_changed_ ||
-                       sp.status != last_status_setpoint_;
+                       sp.status != last_status_setpoint_ || speed_warnings() != last_status_speed_;
   if (now >= next_status_ns_ || changed) publish_status(now);
 }
 
@@ -525,6 +525,11 @@ void ControlLoop::publish_status(int64_t now_ns) noexcept {
   last_status_state_ = static_cast<SupervisorState>(s.state);
   last_status_setpoint_ = last_.setpoint_status;
   command_changed_ = false;
+  // speed fusion: its warnings go out at once, and are counted for the report
+  last_status_speed_ = speed_warnings();
+  if (s.speed_ground_dropout) ++speed_status_.dropout;
+  if (s.speed_sources_disagree) ++speed_status_.disagreement;
+  ++speed_status_.published;
 }
 
 void ControlLoop::command_safe_stop(int64_t now_ns) noexcept {

@@ -150,7 +150,10 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
        {{"factor", c.ground_distance_m() > 0.0 ? nlohmann::json(c.factor()) : nlohmann::json()},
         {"ground_distance_m", c.ground_distance_m()},
         {"wheel_distance_m", c.wheel_distance_m()},
-        {"done", c.done()}}}};
+        {"done", c.done()}}},
+      {"status", {{"published", loop.speed_status_trace().published},
+                  {"with_dropout_warning", loop.speed_status_trace().dropout},
+                  {"with_disagreement", loop.speed_status_trace().disagreement}}}};
   if (simulation != nullptr) {
     const sim::SpeedFiguresReport r = simulation->speed_figures().report();
     j["slip_pct"] = {{"mean", r.slip_mean_pct}, {"min", r.slip_min_pct}, {"max", r.slip_max_pct}};

@@ -58,6 +58,8 @@ TEST(SpeedFusionClosedLoop, WheelPlusRadarDosesWithinOnePercent) {
   const auto& r = run("field-pass-slip-radar");
   EXPECT_TRUE(r.at("speed").at("fusion_active").get<bool>());
   EXPECT_EQ(r.at("speed").at("ground_source").get<std::string>(), "radar");
+  EXPECT_EQ(r.at("speed").at("status").at("with_dropout_warning").get<int>(), 0);
+  EXPECT_EQ(r.at("speed").at("status").at("with_disagreement").get<int>(), 0);
   EXPECT_LE(std::fabs(dose(r)), 1.0);
   EXPECT_GE(r.at("control").at("on_rate_distance_pct").get<double>(), 93.0);
 }
@@ -81,6 +83,11 @@ TEST(SpeedFusionClosedLoop, RadarDropoutWarnsAndTheDoseHoldsWithinTwoPercent) {
   EXPECT_LE(std::fabs(w[0].at("dose_error_pct").get<double>()), 2.0);
   EXPECT_TRUE(w[0].at("dropout_warning").get<bool>());
   EXPECT_FALSE(w[0].at("disagreement").get<bool>());
+  // On Status: 3 s of warning at 2 Hz, and the edges at once
+  const auto& st = r.at("speed").at("status");
+  EXPECT_GE(st.at("with_dropout_warning").get<int>(), 6);
+  EXPECT_LE(st.at("with_dropout_warning").get<int>(), 10);
+  EXPECT_EQ(st.at("with_disagreement").get<int>(), 0);
 }
 
 TEST(SpeedFusionClosedLoop, WheelSpinIsRaisedAndTheRateFollowsTheGround) {
@@ -91,6 +98,8 @@ TEST(SpeedFusionClosedLoop, WheelSpinIsRaisedAndTheRateFollowsTheGround) {
   std::printf("  wheel spin 12-14 s: dose %+.2f %%, largest speed error %.2f %%\n",
               w[0].at("dose_error_pct").get<double>(), w[0].at("max_speed_error_pct").get<double>());
   EXPECT_TRUE(w[0].at("disagreement").get<bool>());
+  EXPECT_GE(r.at("speed").at("status").at("with_disagreement").get<int>(), 1);  // on Status
+  EXPECT_EQ(r.at("speed").at("status").at("with_dropout_warning").get<int>(), 0);
   // The set point's speed stays on the radar, not 30 % above it.
   EXPECT_LT(w[0].at("max_speed_error_pct").get<double>(), 5.0);
   EXPECT_LE(std::fabs(w[0].at("dose_error_pct").get<double>()), 2.0);

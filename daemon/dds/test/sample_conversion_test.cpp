@@ -103,6 +103,35 @@ TEST(SampleConversion, StatusCarriesSetpointWindowAndHoldSpeedRange) {
   EXPECT_EQ(d.hold_speed_max_mps, 3.5);
 }
 
+// Speed fusion fields.
+TEST(SampleConversion, StatusCarriesTheSpeedFusionState) {
+  StatusSnapshot unknown;  // no ground source seen: NaN, inactive
+  spray_rig_Status d{};
+  to_dds(unknown, {"rig-a", "", ""}, d);
+  EXPECT_FALSE(d.speed_fusion_active);
+  EXPECT_TRUE(std::isnan(d.speed_slip));
+  EXPECT_TRUE(std::isnan(d.speed_ground_age_s));
+  StatusSnapshot s;
+  s.speed_fusion_active = true;
+  s.speed_slip = 0.06;
+  s.speed_slip_sigma = 0.01;
+  s.speed_fused_mps = 2.0;
+  s.speed_fused_sigma_mps = 0.01;
+  s.speed_ground_source = 2;
+  s.speed_ground_age_s = 0.1;
+  s.speed_sources_disagree = true;
+  to_dds(s, {"rig-a", "", ""}, d);
+  EXPECT_TRUE(d.speed_fusion_active);
+  EXPECT_EQ(d.speed_slip, 0.06);
+  EXPECT_EQ(d.speed_slip_sigma, 0.01);
+  EXPECT_EQ(d.speed_fused_mps, 2.0);
+  EXPECT_EQ(d.speed_fused_sigma_mps, 0.01);
+  EXPECT_EQ(d.speed_ground_source, 2);
+  EXPECT_EQ(d.speed_ground_age_s, 0.1);
+  EXPECT_FALSE(d.speed_ground_dropout);
+  EXPECT_TRUE(d.speed_sources_disagree);
+}
+
 TEST(SampleConversion, CommandRoundTripsAndKeepsUnknownKindNumber) {
   OperatorCommand c;
   c.kind = OperatorCommand::Kind::SelectController;

@@ -51,7 +51,7 @@ struct SpeedFusionParams {
   double initial_slip_sigma = 0.05; // σ of f before the first ground measurement
   double min_speed_mps = 0.5;       // below this f is not learnt (the ratio is all noise)
   double dropout_warn_s = 2.0;      // ground silent this long (after it was seen): warning
-  double disagreement_bound = 0.12; // |z − f̂| beyond this is a disagreement, not slip
+  double disagreement_bound = 0.12; // |z − f̂| beyond this (or 4σ of z, if wider) is a disagreement
   double disagreement_confirm_s = 0.3;
   double disagreement_clear_s = 1.0;
 };
@@ -88,7 +88,8 @@ class SpeedFusion {
     double v = 0.0;
   };
   static constexpr std::size_t kHistory = 32;  // ≥ 3 s of 100 ms wheel frames
-  static constexpr double kGroundLiveS = 0.35;  // ground older than this no longer vetoes the wheel
+  static constexpr double kGroundLiveS = 0.35;
+  static constexpr double kGateSigmas = 4.0;  // ground older than this no longer vetoes the wheel
   bool wheel_at(int64_t t_ns, double& v) const noexcept;
   void predict(double dt_s) noexcept;
   void correct(double y, double h1, double r) noexcept;

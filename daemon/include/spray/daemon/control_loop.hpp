@@ -156,6 +156,10 @@ class ControlLoop {
   // Speed fusion: its state, and the wheel calibration learnt from the ground source so far.
   const control::SpeedFusion& speed_fusion() const noexcept { return fusion_; }
   const control::WheelCalibrationLearner& wheel_calibration() const noexcept { return calib_; }
+  struct SpeedStatusTrace {
+    uint64_t published = 0, dropout = 0, disagreement = 0;  // Status snapshots, with each warning
+  };
+  const SpeedStatusTrace& speed_status_trace() const noexcept { return speed_status_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
@@ -183,6 +187,14 @@ class ControlLoop {
   int64_t wheel_stamp_ns_ = -1, ground_stamp_ns_ = -1;
   bool fusion_frame_ = false;  // a wheel or ground frame was new this cycle
   control::WheelCalibrationLearner calib_{};
+  // bit 0 dropout, bit 1 disagreement, as the Status shows them
+  uint32_t speed_warnings() const noexcept {
+    const control::SpeedFusionState& f = fusion_.state();
+    const bool on = cfg_.speed_fusion_enabled && f.ground_seen;
+    return (on && f.dropout_warning ? 1u : 0u) | (on && f.disagreement ? 2u : 0u);
+  }
+  uint32_t last_status_speed_ = 0;
+  SpeedStatusTrace speed_status_{};
   control::SetpointCalculator setpoint_;
   std::unique_ptr<control::Actuator> actuator_;
   std::unique_ptr<control::SectionChangeCompensator> compensator_;
