@@ -162,7 +162,7 @@ void load_ground_sensor(const Reader& r, const toml::table& root, const std::str
   if (node == nullptr) return;
   const toml::table& t = r.table(*node, name);
   r.reject_unknown(t, name, {"enabled", "pgn", "noise_frac", "noise_mps", "bias_frac", "latency_s",
-                             "period_ms", "dropout", "dropouts", "seed"});
+                             "period_ms", "dropout", "dropouts", "seed", "selected_source"});
   g.enabled = true;
   if (const auto* n = t.get("enabled")) g.enabled = r.boolean(*n, name + ".enabled");
   if (const auto* n = t.get("pgn")) {
@@ -194,6 +194,8 @@ void load_ground_sensor(const Reader& r, const toml::table& root, const std::str
     }
   }
   if (const auto* n = t.get("seed")) g.seed = seed_of(r, *n, name + ".seed");
+  if (const auto* n = t.get("selected_source"))
+    g.selected_source = static_cast<int>(r.ranged(*n, name + ".selected_source", 0.0, 7.0));
 }
 
 }  // namespace

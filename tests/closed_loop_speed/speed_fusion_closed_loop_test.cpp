@@ -73,6 +73,25 @@ TEST(SpeedFusionClosedLoop, WheelPlusGnssDosesWithinOnePercent) {
   EXPECT_GE(r.at("control").at("on_rate_distance_pct").get<double>(), 90.0);
 }
 
+// ISO 11783-7: a machine selected speed whose source is the wheel (0) is no ground reference.
+TEST(SpeedFusionClosedLoop, AMachineSelectedWheelSpeedIsNotAGroundSource) {
+  std::ifstream in(spray::test::source_path("config/scenarios/field-pass-slip-gnss.toml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("spray-selected-wheel-" + std::to_string(getpid()) + ".toml");
+  {
+    std::ofstream out(path);
+    std::string t = text.str();
+    t.replace(t.find("[gnss]"), 6, "[gnss]\nselected_source = 0");
+    out << t;
+  }
+  const auto r = run_closed_loop("config/rig-a.toml", path.string(), "");
+  std::filesystem::remove(path);
+  EXPECT_FALSE(r.report.at("speed").at("fusion_active").get<bool>());
+  EXPECT_EQ(r.report.at("speed").at("ground_updates").get<int>(), 0);
+}
+
 TEST(SpeedFusionClosedLoop, RadarDropoutWarnsAndTheDoseHoldsWithinTwoPercent) {
   const auto& r = run("field-pass-radar-dropout");
   const auto& w = r.at("speed").at("windows");

@@ -66,7 +66,7 @@ void SimWorld::step(int64_t now_ns) noexcept {
       nodes_->send_ground_speed(s->params().bus == GroundSensorBus::GroundBased
                                     ? can::SpeedSource::GroundBased
                                     : can::SpeedSource::MachineSelected,
-                                f.available, f.speed_mps, reverse);
+                                f.available, f.speed_mps, reverse, s->params().selected_source);
   }
 }
 

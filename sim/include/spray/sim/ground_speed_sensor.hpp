@@ -29,6 +29,9 @@ struct GroundSensorParams {
   std::vector<DropoutWindow> dropouts;
   DropoutKind dropout = DropoutKind::NotAvailable;
   std::uint64_t seed = 1;
+  // PGN 61474 only: the source field it sends (ISO 11783-7: 0 wheel, 1 ground, 2 navigation,
+  // 3 blended, 7 n/a); the daemon takes 1–3 as a ground source.
+  int selected_source = 2;
 };
 
 struct GroundSensorFrame {
