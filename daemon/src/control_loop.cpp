@@ -507,7 +507,8 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   const control::SpeedFusionState& f = fusion_.state();
   s.speed_fusion_active = cfg_.speed_fusion_enabled && f.ground_seen;
   s.speed_slip = s.speed_fusion_active ? f.slip : control::kNaN;
-  s.speed_slip_sigma = s.speed_fusion_active ? f.wheel_factor_sigma : control::kNaN;
+  s.speed_slip_sigma =
+      s.speed_fusion_active ? f.wheel_factor_sigma / cfg_.speed_fusion.wheel_calibration : control::kNaN;
   s.speed_fused_mps = s.speed_fusion_active ? f.speed_mps : control::kNaN;
   s.speed_fused_sigma_mps = s.speed_fusion_active ? f.speed_sigma_mps : control::kNaN;
   s.speed_ground_source = static_cast<uint8_t>(f.ground_source);

@@ -79,8 +79,8 @@ struct StatusSnapshot {
   double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
   // Speed fusion: wheel + ground source (control/speed_fusion.hpp). NaN while inactive.
   bool speed_fusion_active = false;  // a ground-based speed has been seen; the set point uses the fusion
-  double speed_slip = std::numeric_limits<double>::quiet_NaN();        // (1 + slip)·cal / cal − 1
-  double speed_slip_sigma = std::numeric_limits<double>::quiet_NaN();  // 1σ of the wheel factor
+  double speed_slip = std::numeric_limits<double>::quiet_NaN();        // estimated slip, fraction (f̂ / calibration − 1)
+  double speed_slip_sigma = std::numeric_limits<double>::quiet_NaN();  // its 1σ
   double speed_fused_mps = std::numeric_limits<double>::quiet_NaN();
   double speed_fused_sigma_mps = std::numeric_limits<double>::quiet_NaN();
   uint8_t speed_ground_source = 0;   // control::GroundSpeedSourceKind: 0 none, 1 radar, 2 gnss, 3 machine
