@@ -123,6 +123,12 @@ DynamicType_ptr make_status_type(bool keyed) {
     s.add(m, f64_sections());
   s.add("section_slowed_mask", u64()).add("section_deadline_short_mask", u64());
   s.add("section_lead_open_s", f64()).add("section_lead_close_s", f64());
+  // Speed fusion
+  s.add("speed_fusion_active", boolean());
+  for (const char* m : {"speed_slip", "speed_slip_sigma", "speed_fused_mps", "speed_fused_sigma_mps"})
+    s.add(m, f64());
+  s.add("speed_ground_source", octet()).add("speed_ground_age_s", f64());
+  s.add("speed_ground_dropout", boolean()).add("speed_sources_disagree", boolean());
   return s.build();
 }
 

@@ -128,6 +128,16 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.section_deadline_short_mask = in.section_deadline_short_mask;
   out.section_lead_open_s = in.section_lead_open_s;
   out.section_lead_close_s = in.section_lead_close_s;
+  // speed fusion
+  out.speed_fusion_active = in.speed_fusion_active;
+  out.speed_slip = in.speed_slip;
+  out.speed_slip_sigma = in.speed_slip_sigma;
+  out.speed_fused_mps = in.speed_fused_mps;
+  out.speed_fused_sigma_mps = in.speed_fused_sigma_mps;
+  out.speed_ground_source = in.speed_ground_source;
+  out.speed_ground_age_s = in.speed_ground_age_s;
+  out.speed_ground_dropout = in.speed_ground_dropout;
+  out.speed_sources_disagree = in.speed_sources_disagree;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {

@@ -16,6 +16,7 @@
 #include "spray/control/section_timing_estimator.hpp"
 #include "spray/control/setpoint.hpp"
 #include "spray/control/speed_filter.hpp"
+#include "spray/control/speed_fusion.hpp"
 #include "spray/control/valve_response_monitor.hpp"
 #include "spray/daemon/controller_bank.hpp"
 #include "spray/daemon/cycle_scheduler.hpp"
@@ -69,6 +70,15 @@ struct ControlLoopConfig {
   bool section_timing_enabled = false;
   control::SectionTimingParams section_timing{};
   double section_instant_below_s = 0.03;  // a planned switch shorter than this is instant
+  // Speed fusion ([speed_fusion]): once a ground-based speed (PGN 65097, or 61474 when the
+  // tractor says it chose a ground or navigation source) has been seen, the set point uses the
+  // fused speed through fused_speed_filter; before that, the wheel through speed_filter as ever.
+  bool speed_fusion_enabled = true;
+  control::SpeedFusionParams speed_fusion{};
+  control::SpeedFilterParams fused_speed_filter{};
+  double ground_based_latency_s = 0.0;     // PGN 65097 (a radar: none to speak of)
+  double machine_selected_latency_s = 0.15;  // PGN 61474 (GNSS: 0.1–0.2 s)
+  double machine_selected_sigma_mps = 0.02;  // its 1σ (GNSS Doppler speed); 0: speed_fusion's
 };
 
 // The operator's (or task controller's) intent, as the loop holds it.
@@ -85,6 +95,7 @@ struct CycleResult {
   int64_t t_ns = 0;
   double p_raw_bar = 0, p_filt_bar = 0, p_set_bar = 0;
   double speed_mps = 0, speed_for_setpoint_mps = 0;
+  control::SpeedFusionState speed_fusion{};  // speed fusion: this cycle's state
   double applied_rate_lpha = 0;
   double valve_cmd_v = 0;
   bool valve_enabled = false;
@@ -155,6 +166,13 @@ class ControlLoop {
   const control::SectionTimingEstimator* section_timing() const noexcept { return timing_.get(); }
   double section_lead_s(int section, bool opening) const noexcept;
   double section_lead_max_s(bool opening) const noexcept;
+  // Speed fusion: its state, and the wheel calibration learnt from the ground source so far.
+  const control::SpeedFusion& speed_fusion() const noexcept { return fusion_; }
+  const control::WheelCalibrationLearner& wheel_calibration() const noexcept { return calib_; }
+  struct SpeedStatusTrace {
+    uint64_t published = 0, dropout = 0, disagreement = 0;  // Status snapshots, with each warning
+  };
+  const SpeedStatusTrace& speed_status_trace() const noexcept { return speed_status_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
 
@@ -175,6 +193,21 @@ class ControlLoop {
   LoopChannels& ch_;
   control::PressureFilterChain filter_;
   control::SpeedFilter speed_filter_;
+  // speed fusion
+  void fuse_speed(int64_t now) noexcept;
+  control::SpeedFusion fusion_;
+  control::SpeedFilter fused_filter_;
+  int64_t wheel_stamp_ns_ = -1, ground_stamp_ns_ = -1;
+  bool fusion_frame_ = false;  // a wheel or ground frame was new this cycle
+  control::WheelCalibrationLearner calib_{};
+  // bit 0 dropout, bit 1 disagreement, as the Status shows them
+  uint32_t speed_warnings() const noexcept {
+    const control::SpeedFusionState& f = fusion_.state();
+    const bool on = cfg_.speed_fusion_enabled && f.ground_seen;
+    return (on && f.dropout_warning ? 1u : 0u) | (on && f.disagreement ? 2u : 0u);
+  }
+  uint32_t last_status_speed_ = 0;
+  SpeedStatusTrace speed_status_{};
   control::SetpointCalculator setpoint_;
   std::unique_ptr<control::Actuator> actuator_;
   std::unique_ptr<control::SectionChangeCompensator> compensator_;

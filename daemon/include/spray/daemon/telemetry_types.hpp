@@ -92,6 +92,16 @@ struct StatusSnapshot {
   std::array<double, kMaxSections> section_open_first_s{}, section_close_first_s{};  // job's first
   SectionMask section_slowed_mask = 0, section_deadline_short_mask = 0;
   double section_lead_open_s = 0, section_lead_close_s = 0;
+  // Speed fusion: wheel + ground source (control/speed_fusion.hpp). NaN while inactive.
+  bool speed_fusion_active = false;  // a ground-based speed has been seen; the set point uses the fusion
+  double speed_slip = std::numeric_limits<double>::quiet_NaN();        // estimated slip, fraction (f̂ / calibration − 1)
+  double speed_slip_sigma = std::numeric_limits<double>::quiet_NaN();  // its 1σ
+  double speed_fused_mps = std::numeric_limits<double>::quiet_NaN();
+  double speed_fused_sigma_mps = std::numeric_limits<double>::quiet_NaN();
+  uint8_t speed_ground_source = 0;   // control::GroundSpeedSourceKind: 0 none, 1 radar, 2 gnss, 3 machine
+  double speed_ground_age_s = std::numeric_limits<double>::quiet_NaN();
+  bool speed_ground_dropout = false;   // warning: ground source silent beyond speed_fusion.dropout_warn_s
+  bool speed_sources_disagree = false; // warning: wheel and ground beyond the bound (spin, blocked radar)
 };
 
 }  // namespace spray::daemon
