@@ -58,8 +58,11 @@ endfunction()
 
 # The allocation counter is a leaf every component's tests may use (daemon/alloc/CMakeLists.txt).
 add_subdirectory(daemon/alloc)
-foreach(component control sim drivers daemon tools tests)
-  if(component IN_LIST SPRAY_COMPONENTS AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
+# field/ (the field job's library) is built with the daemon, which uses it, even where an
+# existing cache's SPRAY_COMPONENTS predates it.
+foreach(component control sim field drivers daemon tools tests)
+  if((component IN_LIST SPRAY_COMPONENTS OR (component STREQUAL "field" AND "daemon" IN_LIST SPRAY_COMPONENTS))
+     AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
 endforeach()

@@ -1,0 +1,145 @@
+#include "spray/field/section_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+using namespace spray::field;
+
+namespace {
+Polygon rect(double x0, double y0, double x1, double y1) { return {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}}; }
+
+struct Drive {
+  std::vector<TimedSections> sections;
+  std::vector<TimedRate> rates;
+};
+// Drive north along x = x0 from y = y0 at v, fixes every 0.1 s, painting the planned mask as
+// the actual state (ideal valves) at each fix.
+Drive drive(SectionPlanner& planner, const BoomFootprint& boom, CoverageMap& cov, double x0, double y0,
+            double v, double duration, const Leads& leads, OperatorInput op = {}) {
+  Drive d;
+  Vec2 prev{x0, y0};
+  SectionMask actual = 0;
+  std::size_t applied = 0;
+  for (int k = 0; k * 0.1 <= duration; ++k) {
+    const double t = k * 0.1;
+    const Vec2 pos{x0, y0 + v * t};
+    // Apply commands whose time has come (actual state).
+    while (applied < d.sections.size() && d.sections[applied].t_s <= t) actual = d.sections[applied++].mask;
+    paint_coverage(cov, boom, prev, 0.0, pos, 0.0, actual);
+    prev = pos;
+    PlanOutput o = planner.plan({t, pos, 0.0, v}, cov, leads, op);
+    d.sections.insert(d.sections.end(), o.sections.begin(), o.sections.end());
+    d.rates.insert(d.rates.end(), o.rates.begin(), o.rates.end());
+  }
+  return d;
+}
+}  // namespace
+
+TEST(SectionPlanner, SwitchesOnAndOffAtTheBoundaryAtTheLeadIndependentTime) {
+  FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 2.0, 0.0});
+  for (double lead : {0.2, 0.7}) {
+    SectionPlanner planner(map, boom, {});
+    CoverageMap cov;
+    Leads leads;
+    leads.section_open_s = lead;
+    leads.section_close_s = lead;
+    const Drive d = drive(planner, boom, cov, 50, -10, 2.5, 50, leads);
+    ASSERT_EQ(d.sections.size(), 2u) << lead;
+    // The boom is 2 m behind the antenna: it reaches y = 0 when the antenna is at y = 2, at t = 4.8 s.
+    EXPECT_NEAR(d.sections[0].t_s, 12.0 / 2.5, 0.01 / 2.5) << lead;
+    EXPECT_EQ(d.sections[0].mask, 0xFu);
+    EXPECT_NEAR(d.sections[1].t_s, 112.0 / 2.5, 0.01 / 2.5) << lead;
+    EXPECT_EQ(d.sections[1].mask, 0u);
+    // The time of each command is at least the lead after the fix that planned it.
+  }
+}
+
+TEST(SectionPlanner, CoveredGroundTurnsSectionsOffAndBackOn) {
+  FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});  // edges at x = 44, 47, 50, 53, 56
+  SectionPlanner planner(map, boom, {});
+  CoverageMap cov;
+  cov.paint_quad({40, 40}, {50, 40}, {40, 60}, {50, 60});  // covers sections 1 and 2
+  Leads leads;
+  leads.section_open_s = leads.section_close_s = 0.3;
+  const Drive d = drive(planner, boom, cov, 50, -5, 2.0, 60, leads);
+  ASSERT_EQ(d.sections.size(), 4u);
+  EXPECT_NEAR(d.sections[1].t_s, 45.0 / 2.0, 0.01);
+  EXPECT_EQ(d.sections[1].mask, 0xCu);
+  EXPECT_NEAR(d.sections[2].t_s, 65.0 / 2.0, 0.06);  // back on once the covered fraction < 0.5
+  EXPECT_EQ(d.sections[2].mask, 0xFu);
+}
+
+TEST(SectionPlanner, PartlyOutRuleEitherOrBoth) {
+  // The field's north edge is oblique: y = 100 + 0.5·(x − 50). A 3 m section at x 47..50 leaves
+  // at y = 98.5 (left end) or y = 100 (right end).
+  FieldMap map({Polygon{{{0, 0}, {100, 0}, {100, 125}, {0, 75}}, {}}}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3}, 0.0, -1.5});
+  Leads leads;
+  for (auto rule : {PartlyOutRule::EitherEdgeOut, PartlyOutRule::BothEdgesOut}) {
+    SectionControlParams p;
+    p.partly_out = rule;
+    SectionPlanner planner(map, boom, p);
+    CoverageMap cov;
+    const Drive d = drive(planner, boom, cov, 50, 90, 2.0, 10, leads);
+    ASSERT_GE(d.sections.size(), 2u);
+    const double y_off = 90 + 2.0 * d.sections[1].t_s;
+    EXPECT_NEAR(y_off, rule == PartlyOutRule::EitherEdgeOut ? 98.5 : 100.0, 0.02);
+  }
+}
+
+TEST(SectionPlanner, OperatorAlwaysWins) {
+  FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});
+  SectionPlanner planner(map, boom, {});
+  CoverageMap cov;
+  Leads leads;
+  OperatorInput op;
+  op.enabled = 0xB;  // section 3 switched off by hand
+  Drive d = drive(planner, boom, cov, 50, 10, 2.0, 2, leads, op);
+  ASSERT_EQ(d.sections.size(), 1u);
+  EXPECT_EQ(d.sections[0].mask, 0xBu);
+  op.master_on = false;
+  PlanOutput o = planner.plan({3.0, {50, 16}, 0.0, 2.0}, cov, leads, op);
+  ASSERT_EQ(o.sections.size(), 1u);
+  EXPECT_EQ(o.sections[0].mask, 0u);
+  EXPECT_NEAR(o.sections[0].t_s, 3.0, 1e-9);  // at once
+  op.mode = SectionMode::Manual;
+  o = planner.plan({3.1, {50, 16.2}, 0.0, 2.0}, cov, leads, op);
+  EXPECT_TRUE(o.sections.empty());  // manual: the operator's own commands drive the boom
+}
+
+TEST(SectionPlanner, RateChangesAtTheZoneBoundaryAheadByTheRateLead) {
+  FieldMap map({rect(0, 0, 100, 100)}, {{rect(0, 50, 100, 100), 150.0, "north"}}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 1.0, 0.0});
+  SectionPlanner planner(map, boom, {});
+  CoverageMap cov;
+  Leads leads;
+  leads.rate_s = 1.5;
+  const Drive d = drive(planner, boom, cov, 50, 10, 2.0, 25, leads);
+  ASSERT_EQ(d.rates.size(), 2u);
+  EXPECT_DOUBLE_EQ(d.rates[0].rate_lpha, 200.0);
+  EXPECT_DOUBLE_EQ(d.rates[1].rate_lpha, 150.0);
+  EXPECT_NEAR(d.rates[1].t_s, (51.0 - 10.0) / 2.0, 0.01);  // the boom reaches y = 50
+}
+
+TEST(SectionPlanner, ZeroRateZoneIsExcluded) {
+  FieldMap map({rect(0, 0, 100, 100)}, {{rect(0, 30, 100, 40), 0.0, "buffer"}}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3}, 0.0, 0.0});
+  SectionPlanner planner(map, boom, {});
+  CoverageMap cov;
+  const Drive d = drive(planner, boom, cov, 50, 10, 2.0, 20, {});
+  ASSERT_EQ(d.sections.size(), 3u);
+  EXPECT_NEAR(10 + 2.0 * d.sections[1].t_s, 30.0, 0.02);
+  EXPECT_NEAR(10 + 2.0 * d.sections[2].t_s, 40.0, 0.02);
+}
+
+TEST(SectionControlParams, Validation) {
+  SectionControlParams p;
+  p.coverage_threshold = 0.0;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+}
