@@ -223,6 +223,12 @@ void FrameTransform::to_wgs84(Vec2 p, double& lon_deg, double& lat_deg) const {
   lat_deg = y;
 }
 
+double FrameTransform::convergence_rad(double lon_deg, double lat_deg) const {
+  // Direction of a small step due north, in grid coordinates.
+  const Vec2 a = to_local(lon_deg, lat_deg), b = to_local(lon_deg, lat_deg + 1e-4);
+  return -std::atan2(b.x - a.x, b.y - a.y);
+}
+
 std::vector<Polygon> load_boundary(const std::string& path, LocalFrame& frame_out) {
   DatasetPtr ds;
   OGRLayer* layer = nullptr;

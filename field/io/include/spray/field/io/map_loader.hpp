@@ -26,6 +26,9 @@ class FrameTransform {
   FrameTransform& operator=(const FrameTransform&) = delete;
   Vec2 to_local(double lon_deg, double lat_deg) const;
   void to_wgs84(Vec2 p, double& lon_deg, double& lat_deg) const;
+  // Meridian convergence at (lon, lat): the angle from true north to grid north, radians
+  // clockwise. A GNSS track (true north) becomes a local-frame heading as track − convergence.
+  double convergence_rad(double lon_deg, double lat_deg) const;
   const LocalFrame& frame() const noexcept { return frame_; }
 
  private:
