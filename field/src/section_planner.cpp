@@ -75,9 +75,9 @@ PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, con
   if (!(fix.speed_mps >= params_.min_speed_mps) || !std::isfinite(fix.speed_mps)) return out;
   const Vec2 dir = heading_vector(fix.heading_rad);
   auto pose = [&](double tau) { return fix.antenna + (fix.speed_mps * (tau - fix.t_s)) * dir; };
-  // Coverage is judged a tenth of a cell ahead of the nozzle line: the ground it is about to
-  // spray, not the edge of what it has just painted (which rounding can put on either side).
-  const Vec2 ahead = (0.1 * coverage.cell_m()) * dir;
+  // The nozzle line is judged no nearer than 0.75 cell ahead of where the boom is now: closer,
+  // the cell under it may be one the boom has just painted (cells are painted by their centres).
+  const double t_clear = fix.t_s + 0.75 * coverage.cell_m() / fix.speed_mps;
 
   struct Event {
     double t;
@@ -92,13 +92,13 @@ PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, con
     const bool allowed = op.master_on && (op.enabled & bit) != 0;
     const double lead = now_on ? leads.close(i) + params_.lookahead_off_margin_s
                                : leads.open(i) + params_.lookahead_on_margin_s;
-    const double t0 = std::max(fix.t_s + lead, last_switch_t_[static_cast<std::size_t>(i)] + 1e-6);
+    const double t0 = std::max({fix.t_s + lead, t_clear, last_switch_t_[static_cast<std::size_t>(i)] + 1e-6});
     const double t1 = fix.t_s + lead + params_.horizon_s;
     if (t0 > t1) continue;
     auto desired = [&](double tau) {
       if (!allowed) return false;
       const SectionEdges e = boom_.section(i, pose(tau), fix.heading_rad);
-      return wants_on(i, e.left, e.right, coverage, ahead);
+      return wants_on(i, e.left, e.right, coverage);
     };
     const double t = first_change(desired, now_on, t0, t1, fix.speed_mps);
     if (std::isfinite(t)) events[static_cast<std::size_t>(ne++)] = {t, i, !now_on};

@@ -88,7 +88,7 @@ class SectionPlanner {
   double planned_rate_lpha() const noexcept { return rate_; }
 
   // Would section i spray, its nozzle line at (left, right)? The rule above, operator aside;
-  // coverage is read along the line moved by `ahead` (the planner uses a tenth of a cell forward).
+  // coverage is read along the line moved by `ahead` (field_truth reads it a cell ahead).
   bool wants_on(int i, Vec2 left, Vec2 right, const CoverageMap& coverage, Vec2 ahead = {}) const noexcept;
   // The boom's rate at a position: the width-weighted mean of the section centres' rates (> 0).
   double rate_for(Vec2 antenna, double heading_rad) const noexcept;

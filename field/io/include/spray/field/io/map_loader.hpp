@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spray/field/field_map.hpp"
+#include "spray/field/route.hpp"
 
 namespace spray::field::io {
 
@@ -53,10 +54,6 @@ std::vector<Polygon> load_boundary(const std::string& path, LocalFrame& frame_ou
 std::vector<Zone> load_prescription(const std::string& path, const std::string& rate_attribute,
                                     const LocalFrame& frame);
 // A route: LineStrings with `speed_mps`, in `frame`.
-struct RouteLeg {
-  std::vector<Vec2> points;
-  double speed_mps = 0.0;
-};
 std::vector<RouteLeg> load_route(const std::string& path, const LocalFrame& frame);
 
 }  // namespace spray::field::io

@@ -1,0 +1,108 @@
+#pragma once
+// The field-job figures (benchmarks.md "Field-job figures") from the simulator's TRUE vehicle
+// pose and TRUE section-valve open fractions, never from the task's own coverage map: switch
+// position error, overlap / skip / outside, the geometric floor (the same route with ideal
+// switching: instant valves, exact position, the same rule), rate per zone with its transitions,
+// volume against prescription. Pure: fed one sample per step by the simulation.
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "spray/field/boom_footprint.hpp"
+#include "spray/field/coverage_map.hpp"
+#include "spray/field/field_map.hpp"
+#include "spray/field/section_planner.hpp"
+
+namespace spray::field {
+
+struct TruthSample {
+  double t_s = 0.0;
+  Vec2 antenna{};
+  double heading_rad = 0.0;
+  double speed_mps = 0.0;
+  double leg_speed_mps = 0.0;            // the route leg's speed: the label of switch errors
+  std::span<const double> open_fraction; // per section, 0..1
+  double nozzle_flow_lpm = 0.0;          // one fully open nozzle at the true pressure
+};
+
+struct Percentiles {
+  double p50 = 0, p95 = 0, max = 0;
+  int n = 0;
+};
+struct SwitchErrorAtSpeed {
+  double speed_mps = 0;
+  Percentiles abs_m;        // |error|
+  double mean_signed_m = 0; // + late
+  int unmatched = 0;        // ideal switches with no valve crossing within 2 s
+};
+struct ZoneFigures {
+  std::string name;
+  double rate_lpha = 0;
+  double rate_error_pct = 0;      // area-weighted, outside transitions and overlaps
+  double area_m2 = 0;             // sprayed once, fully open, outside transitions
+  double transition_m = 0;        // mean over crossings into this zone
+  double transition_floor_m = 0;  // mean hydraulic floor of those crossings
+  double worst_ratio = 0;         // max transition / floor
+  int transitions = 0;
+};
+struct FieldFigures {
+  double field_area_m2 = 0;
+  std::vector<SwitchErrorAtSpeed> switch_error;
+  double overlap_pct = 0, skip_pct = 0, outside_pct = 0;
+  double floor_overlap_pct = 0, floor_skip_pct = 0, floor_outside_pct = 0;
+  std::vector<ZoneFigures> zones;
+  double volume_l = 0, prescribed_volume_l = 0;
+};
+
+// Seconds the valve needs between the pressures of two rates at a speed (full drive, dead time
+// and dead zone, on the model): the hydraulic floor of a transition, × speed in metres.
+using HydraulicFloor = std::function<double(double rate_from, double rate_to, double speed_mps)>;
+
+class FieldTruth {
+ public:
+  FieldTruth(const FieldMap& map, const BoomFootprint& boom, std::vector<int> nozzles_per_section,
+             const SectionControlParams& rule, double cell_m = 0.1);
+  void step(const TruthSample& s);
+  FieldFigures figures(const HydraulicFloor& floor) const;
+
+  const CoverageMap& coverage() const noexcept { return actual_; }
+  const CoverageMap& floor_coverage() const noexcept { return floor_; }
+  // As-applied samples (for maps): section centre, applied rate L/ha, fully open.
+  struct RateSample {
+    Vec2 p;
+    float rate_lpha;
+    float fraction;
+    int zone;        // FieldMap::zone_at of the centre (-1 none)
+    double s_m;      // distance travelled by the section centre
+    bool sprayable;
+    float speed_mps;
+  };
+  const std::vector<std::vector<RateSample>>& rate_samples() const noexcept { return samples_; }
+
+ private:
+  struct Event {
+    double t;
+    bool on;
+    double speed;
+  };
+  const FieldMap& map_;
+  const BoomFootprint& boom_;
+  std::vector<int> nozzles_;
+  SectionPlanner rule_;  // its wants_on() is the coverage rule
+  CoverageMap actual_, floor_;
+  bool first_ = true;
+  TruthSample prev_{};
+  std::vector<double> prev_fraction_;
+  std::vector<bool> ideal_prev_, floor_state_;
+  std::vector<Vec2> prev_edges_;
+  std::vector<std::vector<Event>> ideal_events_, valve_events_, floor_pending_;
+  std::vector<std::vector<RateSample>> samples_;
+  std::vector<double> s_centre_;
+  std::vector<Vec2> prev_centre_;
+  double volume_l_ = 0.0;
+};
+
+Percentiles percentiles(std::vector<double> v);
+
+}  // namespace spray::field

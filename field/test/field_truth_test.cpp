@@ -1,0 +1,47 @@
+#include "spray/field/field_truth.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+using namespace spray::field;
+
+namespace {
+Polygon rect(double x0, double y0, double x1, double y1) { return {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}}; }
+}  // namespace
+
+TEST(FieldTruth, LateValvesGiveSwitchErrorOutsideAndSkip) {
+  FieldMap map({rect(0, 0, 100, 100)}, {{rect(0, 0, 100, 50), 150.0, "south"}, {rect(0, 50, 100, 100), 250.0, "north"}}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});
+  FieldTruth truth(map, boom, {6, 6, 6, 6}, {});
+  const double v = 2.0, delay = 0.1;  // valves 0.1 s late: 0.2 m
+  std::vector<double> f(4, 0.0);
+  for (int k = 0; k * 0.005 <= 65.0; ++k) {
+    const double t = k * 0.005;
+    const double y = -10 + v * t;
+    const double y_late = y - v * delay;
+    const bool on = y_late >= 0 && y_late <= 100;
+    for (auto& x : f) x = on ? 1.0 : 0.0;
+    // 150 L/ha needs 0.9 L/min a nozzle at 2 m/s on 0.5 m; 250 L/ha 1.5. The change lands 1 m late.
+    const double q = (y < 51 ? 150.0 : 250.0) * v * 0.5 * 60 / 1e4;
+    truth.step({t, {50, y}, 0.0, v, v, f, q});
+  }
+  const FieldFigures r = truth.figures([](double, double, double) { return 0.25; });
+  ASSERT_EQ(r.switch_error.size(), 1u);
+  EXPECT_EQ(r.switch_error[0].abs_m.n, 8);  // 4 sections on, 4 off
+  EXPECT_NEAR(r.switch_error[0].abs_m.p50, 0.2, 0.02);
+  EXPECT_NEAR(r.switch_error[0].mean_signed_m, 0.2, 0.02);
+  // Outside: 12 m × 0.2 m past the north edge; inside, 0.2 m not sprayed at the south edge, and
+  // the 88 m either side of the boom's strip.
+  EXPECT_NEAR(r.outside_pct, 100.0 * 12 * 0.2 / 1e4, 0.005);
+  EXPECT_NEAR(r.skip_pct, 100.0 * (1e4 - 12 * 99.8) / 1e4, 0.02);
+  EXPECT_NEAR(r.floor_skip_pct, 100.0 * (1e4 - 12 * 100) / 1e4, 0.02);
+  EXPECT_DOUBLE_EQ(r.overlap_pct, 0.0);
+  ASSERT_EQ(r.zones.size(), 2u);
+  EXPECT_EQ(r.zones[1].transitions, 4);
+  EXPECT_NEAR(r.zones[1].transition_m, 1.0, 0.1);  // applied rate off band from y = 50 to 51
+  EXPECT_NEAR(r.zones[1].transition_floor_m, 0.5, 1e-9);
+  EXPECT_NEAR(r.zones[0].rate_error_pct, 0.0, 0.5);
+  // Volume: Σ flow over the time the valves are open ≈ prescribed.
+  EXPECT_NEAR(r.volume_l, r.prescribed_volume_l, 0.02 * r.prescribed_volume_l);
+}
