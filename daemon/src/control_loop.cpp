@@ -80,6 +80,20 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
   op_.sections_mask = all_sections(config.nozzles_per_section);
   last_command_ = result(0, true, "no command yet");
   valve_trace_.enabled = valve_monitor_ != nullptr;
+  // field job: until the loop itself reports its lead, estimate it from the configuration.
+  ConfigLeadParams lp;
+  lp.compensation = compensator_ != nullptr;
+  lp.max_lead_s = config.compensation.max_lead_s;
+  lp.section_switch_s = config.compensation.section_switch_s;
+  lp.delay_raise_s = config.compensation.delay_raise_s;
+  lp.delay_lower_s = config.compensation.delay_lower_s;
+  lp.has_angle_map = config.actuator == ActuatorKind::MotorVoltage && !config.compensation_uses_aperture_map;
+  lp.map = config.compensation_angle_map;
+  lp.balance = config.compensation_balance;
+  lp.full_drive_deg_per_s = config.motion.k_m_deg_per_vs *
+                            std::max(0.0, config.motion.feedforward_voltage_v - config.motion.c0_v);
+  config_leads_ = std::make_unique<ConfigLeadProvider>(lp, setpoint_);
+  lead_provider_ = config_leads_.get();
 }
 
 SectionMask ControlLoop::valid_sections_mask() const noexcept {
@@ -121,6 +135,41 @@ CommandResult ControlLoop::apply(const OperatorCommand& cmd) noexcept {
       }
       op_.sections_mask = cmd.sections_mask;
       break;
+    case K::SectionsAt:  // field job: queued, applied as Sections at T − lead
+    case K::TargetRateAt: {
+      const bool sections = cmd.kind == K::SectionsAt;
+      if (sections && (cmd.sections_mask & ~valid_sections_mask()) != 0u) {
+        r = result(cmd.sequence, false, "sections mask names sections this boom does not have");
+        break;
+      }
+      if (!sections && (!std::isfinite(cmd.value) || cmd.value < cfg_.limits.min_rate_lpha ||
+                        cmd.value > cfg_.limits.max_rate_lpha)) {
+        r = result(cmd.sequence, false, "target rate outside the configured limits");
+        break;
+      }
+      TimedCommand t{};
+      t.kind = sections ? TimedCommand::Kind::Sections : TimedCommand::Kind::TargetRate;
+      t.at_ns = cmd.at_ns;
+      t.mask = cmd.sections_mask;
+      t.rate_lpha = cmd.value;
+      t.sequence = cmd.sequence;
+      double lead_s = 0.0;
+      if (sections) {
+        lead_s = lead_provider_->section_lead_s(op_.sections_mask, cmd.sections_mask);
+      } else {
+        const double from = timed_rate_last_ > 0.0 ? timed_rate_last_ : op_.target_rate_lpha;
+        lead_s = lead_provider_->rate_lead_s(from, cmd.value, last_.speed_for_setpoint_mps,
+                                             open_nozzles(sections_cmd_, cfg_.nozzles_per_section));
+      }
+      const auto lead_ns = static_cast<int64_t>(lead_s * 1e9);
+      if (!timed_.push(t, lead_ns)) {
+        r = result(cmd.sequence, false, "time-tagged command queue full");
+        break;
+      }
+      if (!sections) timed_rate_last_ = cmd.value;
+      if (cmd.at_ns - lead_ns < last_.t_ns) ++timed_late_;  // applied at once, late for its T
+      break;
+    }
     case K::SelectController: {
       const std::size_t len = ::strnlen(cmd.controller.data(), cmd.controller.size());
       const std::string_view name(cmd.controller.data(), len);
@@ -161,6 +210,16 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   while (ch_.commands.try_dequeue(cmd)) {
     const CommandResult r = apply(cmd);
     ch_.results.try_enqueue(r);
+  }
+  // field job: time-tagged commands whose T − lead has come.
+  for (TimedCommand t{}; timed_.pop_due(now, t);) {
+    OperatorCommand c{};
+    c.kind = t.kind == TimedCommand::Kind::Sections ? OperatorCommand::Kind::Sections
+                                                    : OperatorCommand::Kind::TargetRate;
+    c.sections_mask = t.mask;
+    c.value = t.rate_lpha;
+    c.sequence = t.sequence;
+    apply(c);
   }
   CommandResult refused{};
   while (ch_.rejected.try_dequeue(refused)) {
@@ -449,6 +508,15 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   s.manual_pressure = op_.manual;
   copy_name(s.controller, laws_.active().name());
   s.last_command = last_command_;
+  // field job: the lead a task controller must send ahead by (+ a DDS latency budget).
+  s.timed_section_lead_s = lead_provider_->section_lead_s(op_.sections_mask, op_.sections_mask) +
+                           config_leads_->params().dds_latency_s;
+  s.timed_rate_lead_s = lead_provider_->rate_lead_s(op_.target_rate_lpha, op_.target_rate_lpha * 1.25,
+                                                    last_.speed_for_setpoint_mps,
+                                                    open_nozzles(sections_cmd_, cfg_.nozzles_per_section)) +
+                        config_leads_->params().dds_latency_s;
+  s.timed_pending = static_cast<uint32_t>(timed_.size());
+  s.timed_late = timed_late_;
   s.setpoint_status = static_cast<uint8_t>(last_.setpoint_status);
   const auto window = setpoint_.speed_window_mps(op_.target_rate_lpha);
   s.hold_speed_min_mps = window.min_mps;

@@ -23,6 +23,7 @@
 #include "spray/daemon/process_stats.hpp"
 #include "spray/daemon/rig_config.hpp"
 #include "spray/daemon/rig_io.hpp"
+#include "spray/daemon/field_cosimulation.hpp"
 #include "spray/daemon/run_report.hpp"
 #include "spray/daemon/systemd_notifier.hpp"
 #include "spray/sim/scenario_toml.hpp"
@@ -89,6 +90,21 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   const can::DbcDatabase db = can::load_dbc_file(cfg.dbc_path);
   std::optional<sim::Scenario> scenario;
   if (!o.scenario.empty()) scenario = sim::load_scenario_file(o.scenario);
+  // field job: the whole job is loaded (maps projected, checked) before anything starts.
+  std::optional<field::io::Job> job;
+  if (!o.job.empty()) {
+    if (!o.sim) throw std::invalid_argument("--job runs in the simulator: add --sim (on the vehicle spray-task reads the job)");
+    if (scenario) throw std::invalid_argument("--job and --scenario: the job's route is the scenario");
+    job = field::io::load_job(o.job, cfg.loop.setpoint);
+    for (const auto& w : job->warnings) spdlog::warn("{}", w.message);
+    if (!job->nozzles_per_section.empty() && job->nozzles_per_section != cfg.loop.nozzles_per_section)
+      throw std::invalid_argument(o.job + ": [boom] nozzles_per_section (" + std::to_string(job->nozzles_per_section.size()) +
+                                  " sections) differs from the rig config's nozzles.per_section (" +
+                                  std::to_string(cfg.loop.nozzles_per_section.size()) + " sections)");
+    if (job->boom.section_widths_m.size() != cfg.loop.nozzles_per_section.size())
+      throw std::invalid_argument(o.job + ": [boom] has " + std::to_string(job->boom.section_widths_m.size()) +
+                                  " sections, the rig config " + std::to_string(cfg.loop.nozzles_per_section.size()));
+  }
 
   const bool replay = !o.replay.empty();
   const bool simulated_world = o.sim || replay;
@@ -99,6 +115,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     throw std::invalid_argument("--time simulated needs --sim or --replay (a real bus runs in real time)");
   double duration = o.duration_s;
   if (duration < 0) duration = scenario ? scenario->duration_s : 0.0;
+  if (job && o.duration_s < 0) duration = field_scenario(*job).duration_s;
 
   ControllerBank bank(cfg.controllers,
                       cfg.loop.actuator == ActuatorKind::TimeProportioning
@@ -127,10 +144,17 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   can::CanBus* bus = nullptr;
   std::unique_ptr<CycleHooks> hooks;
   SimCoSimulation* simulation = nullptr;
+  FieldCoSimulation* field_sim = nullptr;  // field job
   ReplayBus* replay_bus = nullptr;
   std::unique_ptr<can::LogRecorder> recorder;
   int64_t t_start_ns = 0;
-  if (o.sim) {
+  if (o.sim && job) {
+    hub = std::make_unique<can::VirtualCanBus>(4096);
+    bus = &hub->endpoint("spray-rigd");
+    auto s = std::make_unique<FieldCoSimulation>(cfg.sim, db, *hub, *job, dt_s);
+    field_sim = s.get();
+    hooks = std::move(s);
+  } else if (o.sim) {
     hub = std::make_unique<can::VirtualCanBus>(4096);
     bus = &hub->endpoint("spray-rigd");
     auto s = std::make_unique<SimCoSimulation>(cfg.sim, db, *hub, scenario ? &*scenario : nullptr,
@@ -289,7 +313,16 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     // speed continuously and every wiggle would count as a "step".
     if (!scenario || scenario->set_point != sim::SetPointSource::Pressure) metrics->steps.clear();
   }
+  if (field_sim != nullptr) {
+    metrics = field_sim->world().metrics().report();
+    metrics->steps.clear();
+    d.scenario = "field-job " + job->id;
+  }
   nlohmann::json report = make_run_report(d, result, metrics);
+  if (field_sim != nullptr) {  // field job
+    report["field"] = field_sim->report(loop);
+    if (!o.field_map.empty()) field_sim->write_map_json(o.field_map);
+  }
   if (const GainTrace& g = loop.gain_trace(); g.samples > 0)
     report["controller_gains"] = {{"samples", g.samples}, {"changes", g.changes},
                                   {"kp_min", g.kp_min}, {"kp_max", g.kp_max},

@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
             break;
           case Kind::AutoRate: status.manual_pressure = c.value == 0; break;
           case Kind::Sections: break;
+          case Kind::SectionsAt: case Kind::TargetRateAt: break;  // field job
         }
       }
       if (changed || Clock::now() >= next_status) {

@@ -107,6 +107,18 @@ CommandResult CommandValidator::validate(const OperatorCommand& c) const noexcep
                       c.sections_mask, l.section_count);
       break;
     }
+    case Kind::SectionsAt: {  // field job: as Sections, at a time
+      const SectionMask allowed = all_sections_mask(static_cast<int>(l.section_count));
+      if (c.sections_mask & ~allowed)
+        return result(c, false, "sections mask 0x{:x} has bits beyond {} sections",
+                      c.sections_mask, l.section_count);
+      break;
+    }
+    case Kind::TargetRateAt:
+      if (!std::isfinite(c.value) || c.value < l.target_rate_min_lpha || c.value > l.target_rate_max_lpha)
+        return result(c, false, "target_rate_at {:g} L/ha outside [{:g}, {:g}]", c.value,
+                      l.target_rate_min_lpha, l.target_rate_max_lpha);
+      break;
     default:
       return result(c, false, "command kind {} unknown", static_cast<unsigned>(c.kind));
   }

@@ -109,6 +109,10 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.setpoint_status = in.setpoint_status;
   out.hold_speed_min_mps = in.hold_speed_min_mps;
   out.hold_speed_max_mps = in.hold_speed_max_mps;
+  out.timed_section_lead_s = in.timed_section_lead_s;  // field job
+  out.timed_rate_lead_s = in.timed_rate_lead_s;
+  out.timed_pending = in.timed_pending;
+  out.timed_late = in.timed_late;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {
@@ -118,6 +122,7 @@ void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Comman
   out.value = in.value;
   out.sections_mask = in.sections_mask;
   copy_bounded(out.controller, view(in.controller));
+  out.at_ns = in.at_ns;  // field job
 }
 
 void from_dds(const spray_rig_Command& in, OperatorCommand& out) noexcept {
@@ -130,6 +135,7 @@ void from_dds(const spray_rig_Command& in, OperatorCommand& out) noexcept {
   out.sequence = in.sequence_no;
   out.value = in.value;
   out.sections_mask = in.sections_mask;
+  out.at_ns = in.at_ns;  // field job: CLOCK_REALTIME here; the io thread converts it
   const std::string_view c = bounded_view(in.controller, sizeof in.controller);
   out.controller = {};
   std::copy_n(c.data(), std::min(c.size(), out.controller.size() - 1), out.controller.data());

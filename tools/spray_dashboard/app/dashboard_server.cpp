@@ -29,6 +29,8 @@ const char* kind_name(daemon::OperatorCommand::Kind k) {
     case K::ManualPressure: return "manual_pressure";
     case K::AutoRate: return "auto_rate";
     case K::Sections: return "sections";
+    case K::SectionsAt: return "sections_at";      // field job
+    case K::TargetRateAt: return "target_rate_at";
   }
   return "?";
 }

@@ -20,6 +20,7 @@
 #include "spray/daemon/loop_channels.hpp"
 #include "spray/daemon/rig_io.hpp"
 #include "spray/daemon/supervisor.hpp"
+#include "spray/daemon/timed_commands.hpp"
 
 namespace spray::daemon {
 
@@ -144,6 +145,12 @@ class ControlLoop {
   const ValveMonitorTrace& valve_monitor_trace() const noexcept { return valve_trace_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
+  // field job: what time-tagged commands are released ahead by (null: the config's estimate).
+  void set_lead_provider(const LeadProvider* p) noexcept { lead_provider_ = p ? p : config_leads_.get(); }
+  const LeadProvider& leads() const noexcept { return *lead_provider_; }
+  const ConfigLeadProvider& config_leads() const noexcept { return *config_leads_; }
+  std::size_t timed_pending() const noexcept { return timed_.size(); }
+  uint32_t timed_late() const noexcept { return timed_late_; }
 
  private:
   void push_telemetry() noexcept;
@@ -197,6 +204,12 @@ class ControlLoop {
   uint64_t cycles_ = 0, overruns_ = 0, skipped_ = 0, heap_allocations_ = 0;
   double lat_p50_us_ = 0, lat_p99_us_ = 0, lat_max_us_ = 0;
   std::array<SupervisorEvent, Supervisor::kEventCapacity> events_{};
+  // field job: time-tagged commands wait here until T − lead.
+  std::unique_ptr<ConfigLeadProvider> config_leads_;
+  const LeadProvider* lead_provider_ = nullptr;
+  TimedCommandQueue<64> timed_{};
+  uint32_t timed_late_ = 0;
+  double timed_rate_last_ = -1.0;  // the rate the last queued TargetRateAt moves to
 };
 
 }  // namespace spray::daemon

@@ -37,6 +37,9 @@ struct DaemonOptions {
   // time passes stall_at_s (< 0: never). Exercises the overrun policy and the systemd watchdog.
   double stall_at_s = -1.0, stall_for_s = 0.0;
   bool print_summary = true;
+  // field job: --sim --job FILE drives the simulated rig over the job's field; --field-map
+  // writes the map the plot is drawn from (local frame JSON).
+  std::string job, field_map;
 };
 
 struct DaemonOutcome {

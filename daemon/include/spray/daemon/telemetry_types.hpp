@@ -33,12 +33,14 @@ struct TelemetrySample {
 // Operator / task-controller command into the loop (DDS Command, scenario player).
 struct OperatorCommand {
   enum class Kind : uint8_t { TargetRate, SprayOnOff, SelectController, ManualPressure, AutoRate,
-                              Sections };
+                              Sections,
+                              SectionsAt, TargetRateAt };  // field job: time-tagged (at_ns)
   Kind kind = Kind::TargetRate;
   uint32_t sequence = 0;            // echoed in the status' last_command_*
   double value = 0;                 // L/ha, bar, or 0/1
   SectionMask sections_mask = 0;
   ShortName controller{};
+  int64_t at_ns = 0;                // field job: SectionsAt / TargetRateAt take effect at T (loop time)
 };
 
 struct CommandResult {
@@ -77,6 +79,10 @@ struct StatusSnapshot {
   uint8_t setpoint_status = 0;
   double hold_speed_min_mps = std::numeric_limits<double>::quiet_NaN();
   double hold_speed_max_mps = std::numeric_limits<double>::quiet_NaN();
+  // field job: how far ahead of T a time-tagged command must arrive (compensation + valve
+  // switching + DDS latency), timed commands waiting, and those that came too late for their T.
+  double timed_section_lead_s = 0, timed_rate_lead_s = 0;
+  uint32_t timed_pending = 0, timed_late = 0;
 };
 
 }  // namespace spray::daemon

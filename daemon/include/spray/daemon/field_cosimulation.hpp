@@ -1,0 +1,72 @@
+#pragma once
+// spray-rigd --sim --job FILE: the simulated rig drives a field. The vehicle follows the job's
+// route (true pose from its true travelled distance); a simulated GNSS receiver (noise and fix
+// rate from the job's [gnss]) feeds the field planner, which stands in for spray-task: it paints
+// its coverage from the sections' end-position feedback and sends time-tagged commands
+// (SectionsAt / TargetRateAt) through ControlLoop::apply, the path DDS commands take. The
+// figures come from the simulator's true pose and true valve fractions (field/field_truth.hpp).
+// Runs in simulated time in the loop thread; the planner's and the recorder's allocations are
+// theirs, not the loop's (the counter is paused around them: on the vehicle they are another
+// process).
+#include <cstdint>
+#include <memory>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "spray/can/virtual_can_bus.hpp"
+#include "spray/daemon/loop_runner.hpp"
+#include "spray/field/field_truth.hpp"
+#include "spray/field/io/job_file.hpp"
+#include "spray/field/route.hpp"
+#include "spray/field/section_planner.hpp"
+#include "spray/sim/sim_world.hpp"
+
+namespace spray::daemon {
+
+// The route's speed profile as a scenario for the simulated vehicle (rate control, no operator).
+sim::Scenario field_scenario(const field::io::Job& job, double accel_mps2 = 0.5);
+
+class FieldCoSimulation final : public CycleHooks {
+ public:
+  FieldCoSimulation(const sim::SimConfig& config, const can::DbcDatabase& db,
+                    can::VirtualCanBus& hub, const field::io::Job& job, double dt_s);
+  void before_cycle(int64_t now_ns, ControlLoop& loop) noexcept override;
+  void after_cycle(int64_t now_ns, const ControlLoop& loop) noexcept override;
+  bool finished(int64_t now_ns) const noexcept override;
+
+  sim::SimWorld& world() noexcept { return world_; }
+  double duration_s() const noexcept { return scenario_.duration_s; }
+  // The report's "field" object; `loop` gives the model the hydraulic floor is computed on.
+  nlohmann::json report(const ControlLoop& loop) const;
+  const field::FieldTruth& truth() const noexcept { return *truth_; }
+  // The map for tools/field-job.sh's plot (local frame): boundary, zones, route, as-applied
+  // rate, and overlap / skip / outside points on a 0.5 m grid.
+  void write_map_json(const std::string& path) const;
+
+ private:
+  void fix(double t_s, ControlLoop& loop);
+  const field::io::Job& job_;
+  sim::Scenario scenario_;
+  can::VirtualCanBus& hub_;
+  sim::SimWorld world_;
+  field::Route route_;
+  field::BoomFootprint boom_;
+  field::SectionPlanner planner_;
+  field::CoverageMap coverage_;
+  std::unique_ptr<field::FieldTruth> truth_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  int64_t t0_ns_ = 0;
+  bool started_ = false;
+  double next_fix_s_ = 0.0, next_truth_s_ = 0.0;
+  bool have_fix_ = false;
+  field::Fix last_fix_{};
+  uint32_t seq_ = 0x20000000u;  // numbered apart from DDS and scenario commands
+  field::RoutePose pose_{};
+  std::vector<double> fractions_;
+  uint64_t commands_sent_ = 0, fixes_ = 0;
+  double total_nozzles_ = 0.0;
+};
+
+}  // namespace spray::daemon

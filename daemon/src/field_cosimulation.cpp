@@ -1,0 +1,249 @@
+#include "spray/daemon/field_cosimulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "spray/alloc/heap_allocation_counter.hpp"
+#include "spray/daemon/control_loop.hpp"
+#include "spray/sim/rig_a_plant.hpp"
+#include "spray/sim/rig_b_plant.hpp"
+
+namespace spray::daemon {
+
+namespace {
+// The planner and the recorder allocate; on the vehicle they are spray-task, another process.
+struct NotTheLoop {
+  bool was = alloc::HeapAllocationCounter::this_thread_tracked();
+  NotTheLoop() noexcept {
+    if (was) alloc::HeapAllocationCounter::untrack_this_thread();
+  }
+  ~NotTheLoop() {
+    if (was) alloc::HeapAllocationCounter::track_this_thread();
+  }
+};
+
+double fraction_of(const sim::Plant& p, int i) noexcept {
+  if (const auto* a = dynamic_cast<const sim::RigAPlant*>(&p)) return a->section_valves().open_fraction(i);
+  if (const auto* b = dynamic_cast<const sim::RigBPlant*>(&p)) return b->section_valves().open_fraction(i);
+  return ((p.section_feedback() >> i) & 1u) ? 1.0 : 0.0;
+}
+}  // namespace
+
+sim::Scenario field_scenario(const field::io::Job& job, double accel) {
+  if (job.route.empty()) throw std::invalid_argument(job.path + ": [maps] route: --sim --job needs a route");
+  field::Route route(job.route);
+  double t_end = 0.0;
+  sim::Scenario s;
+  s.name = "field-job " + job.id;
+  s.description = job.field_name;
+  s.set_point = sim::SetPointSource::Rate;
+  for (const auto& b : route.speed_profile(accel, t_end)) s.speed.push_back({b.t_s, b.speed_mps});
+  s.duration_s = t_end + 2.0;
+  s.target_rate.push_back({0.0, job.target_rate_lpha});
+  return s;
+}
+
+FieldCoSimulation::FieldCoSimulation(const sim::SimConfig& config, const can::DbcDatabase& db,
+                                     can::VirtualCanBus& hub, const field::io::Job& job, double dt_s)
+    : job_(job),
+      scenario_(field_scenario(job)),
+      hub_(hub),
+      world_(config, db, hub.endpoint("rig-sim"), &scenario_, scenario_.duration_s, dt_s),
+      route_(job.route),
+      boom_(job.boom),
+      planner_(job.map, boom_, job.section_control),
+      coverage_(0.1),
+      rng_(config.seed * 7919u + 17u) {
+  std::vector<int> nozzles = job.nozzles_per_section;
+  if (nozzles.empty()) nozzles.assign(job.boom.section_widths_m.size(), 1);
+  truth_ = std::make_unique<field::FieldTruth>(job.map, boom_, nozzles, job.section_control);
+  for (int n : nozzles) total_nozzles_ += n;
+  fractions_.assign(job.boom.section_widths_m.size(), 0.0);
+  world_.set_hub(&hub);
+}
+
+void FieldCoSimulation::fix(double t, ControlLoop& loop) {
+  NotTheLoop guard;
+  const double sigma = job_.gnss.sim_noise_m;
+  field::Fix f;
+  f.t_s = t;
+  f.antenna = pose_.position + field::Vec2{sigma * normal_(rng_), sigma * normal_(rng_)};
+  // Receiver heading (Doppler): 0.2° RTK-class, 0.5° for a DGPS-class receiver (assumption).
+  const double heading_sigma = (sigma <= 0.05 ? 0.2 : 0.5) * M_PI / 180.0;
+  f.heading_rad = pose_.heading_rad + heading_sigma * normal_(rng_);
+  f.speed_mps = world_.vehicle().true_speed_mps() + 0.02 * normal_(rng_);
+  // Coverage from what the sections really did: their end-position feedback, between fixes.
+  if (have_fix_)
+    field::paint_coverage(coverage_, boom_, last_fix_.antenna, last_fix_.heading_rad, f.antenna,
+                          f.heading_rad, world_.plant().section_feedback());
+  last_fix_ = f;
+  have_fix_ = true;
+  ++fixes_;
+  // What the daemon's Status says it needs ahead of T (spray-task asks that far ahead).
+  const LeadProvider& lp = loop.leads();
+  const auto all = all_sections_mask(boom_.sections());
+  field::Leads leads;
+  leads.section_open_s = leads.section_close_s = lp.section_lead_s(all, all) + loop.config_leads().params().dds_latency_s;
+  double rate_lead = 0.0;
+  for (const auto& za : job_.map.zones())
+    for (const auto& zb : job_.map.zones())
+      if (za.rate_lpha > 0 && zb.rate_lpha > 0)
+        rate_lead = std::max(rate_lead, lp.rate_lead_s(za.rate_lpha, zb.rate_lpha, f.speed_mps, total_nozzles_));
+  leads.rate_s = rate_lead;
+  const field::PlanOutput out = planner_.plan(f, coverage_, leads, {});
+  const int64_t base = t0_ns_;
+  for (const auto& s : out.sections) {
+    OperatorCommand c{};
+    c.kind = OperatorCommand::Kind::SectionsAt;
+    c.sections_mask = s.mask;
+    c.at_ns = base + static_cast<int64_t>(std::llround(s.t_s * 1e9));
+    c.sequence = ++seq_;
+    loop.apply(c);
+    ++commands_sent_;
+  }
+  for (const auto& r : out.rates) {
+    OperatorCommand c{};
+    c.kind = OperatorCommand::Kind::TargetRateAt;
+    c.value = r.rate_lpha;
+    c.at_ns = base + static_cast<int64_t>(std::llround(r.t_s * 1e9));
+    c.sequence = ++seq_;
+    loop.apply(c);
+    ++commands_sent_;
+  }
+}
+
+void FieldCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept {
+  hub_.set_time_ns(now_ns);
+  world_.step(now_ns);
+  if (!started_) {
+    started_ = true;
+    t0_ns_ = now_ns;
+    // The planner starts with every section closed; so does the boom.
+    OperatorCommand c{};
+    c.kind = OperatorCommand::Kind::Sections;
+    c.sections_mask = 0;
+    c.sequence = ++seq_;
+    loop.apply(c);
+  }
+  const double t = world_.time_s(now_ns);
+  pose_ = route_.at(world_.vehicle().distance_m());
+  try {
+    if (t + 1e-9 >= next_fix_s_) {
+      fix(t, loop);
+      next_fix_s_ += 1.0 / job_.gnss.sim_rate_hz;
+    }
+    if (t + 1e-9 >= next_truth_s_) {
+      NotTheLoop guard;
+      const sim::Plant& p = world_.plant();
+      for (std::size_t i = 0; i < fractions_.size(); ++i) fractions_[i] = fraction_of(p, static_cast<int>(i));
+      field::TruthSample s;
+      s.t_s = t;
+      s.antenna = pose_.position;
+      s.heading_rad = pose_.heading_rad;
+      s.speed_mps = world_.vehicle().true_speed_mps();
+      s.leg_speed_mps = pose_.leg_speed_mps;
+      s.open_fraction = fractions_;
+      s.nozzle_flow_lpm = p.nozzle_flow_lpm();
+      truth_->step(s);
+      next_truth_s_ += 0.005;
+    }
+  } catch (...) {
+    // Allocation failure in the planner or the recorder: the run goes on, the figures are short.
+  }
+  loop.set_truth(world_.plant().true_pressure_bar());
+}
+
+void FieldCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexcept {
+  const OperatorState& op = loop.operator_state();
+  world_.record(now_ns, loop.last().p_set_bar, op.spray_on, op.manual ? std::nan("") : op.target_rate_lpha);
+}
+
+bool FieldCoSimulation::finished(int64_t) const noexcept {
+  return started_ && pose_.finished && world_.vehicle().true_speed_mps() <= 0.0;
+}
+
+nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
+  const ConfigLeadProvider& model = loop.config_leads();
+  const double n = total_nozzles_;
+  const field::FieldFigures f = truth_->figures(
+      [&](double ra, double rb, double v) { return model.hydraulic_floor_s(ra, rb, v, n); });
+  nlohmann::json j;
+  j["job"] = job_.id;
+  j["field_area_ha"] = f.field_area_m2 / 1e4;
+  j["gnss"] = {{"noise_m", job_.gnss.sim_noise_m}, {"rate_hz", job_.gnss.sim_rate_hz}};
+  for (const auto& s : f.switch_error) {
+    char key[16];
+    std::snprintf(key, sizeof key, "%.1f", s.speed_mps);
+    j["switch_error_m"][key] = {{"p50", s.abs_m.p50}, {"p95", s.abs_m.p95}, {"max", s.abs_m.max},
+                                {"n", s.abs_m.n}, {"mean_signed", s.mean_signed_m},
+                                {"unmatched", s.unmatched}};
+  }
+  j["overlap_pct"] = f.overlap_pct;
+  j["skip_pct"] = f.skip_pct;
+  j["outside_pct"] = f.outside_pct;
+  j["floor"] = {{"overlap_pct", f.floor_overlap_pct}, {"skip_pct", f.floor_skip_pct},
+                {"outside_pct", f.floor_outside_pct}};
+  j["zones"] = nlohmann::json::array();
+  for (const auto& z : f.zones)
+    j["zones"].push_back({{"name", z.name}, {"rate_lpha", z.rate_lpha}, {"rate_error_pct", z.rate_error_pct},
+                          {"area_m2", z.area_m2}, {"transition_m", z.transition_m},
+                          {"transition_floor_m", z.transition_floor_m}, {"worst_ratio", z.worst_ratio},
+                          {"transitions", z.transitions}});
+  j["volume_l"] = f.volume_l;
+  j["prescribed_volume_l"] = f.prescribed_volume_l;
+  const auto all = all_sections_mask(boom_.sections());
+  j["leads"] = {{"section_s", loop.leads().section_lead_s(all, all)},
+                {"lead_source", "config estimate: compensation max_lead_s + section_switch_s/2"}};
+  j["commands"] = commands_sent_;
+  j["fixes"] = fixes_;
+  j["timed_late"] = loop.timed_late();
+  return j;
+}
+
+void FieldCoSimulation::write_map_json(const std::string& path) const {
+  nlohmann::json j;
+  auto ring = [](const field::Ring& r) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& p : r) a.push_back({p.x, p.y});
+    return a;
+  };
+  for (const auto& p : job_.map.boundary()) {
+    j["boundary"].push_back(ring(p.outer));
+    for (const auto& h : p.holes) j["holes"].push_back(ring(h));
+  }
+  for (const auto& z : job_.map.zones()) j["zones"].push_back({{"name", z.name}, {"rate_lpha", z.rate_lpha}, {"ring", ring(z.shape.outer)}});
+  // As-applied rate under each section, every 0.5 m.
+  nlohmann::json s = nlohmann::json::array();
+  for (const auto& log : truth_->rate_samples()) {
+    double last = -1e9;
+    for (const auto& r : log) {
+      if (r.s_m - last < 0.5 || r.fraction < 0.05f) continue;
+      last = r.s_m;
+      s.push_back({std::round(r.p.x * 100) / 100, std::round(r.p.y * 100) / 100, std::round(r.rate_lpha * 10) / 10});
+    }
+  }
+  j["applied"] = s;
+  // Overlap, skip and outside on a 0.5 m grid (sampled from the true coverage at 10 cm).
+  nlohmann::json over = nlohmann::json::array(), skip = nlohmann::json::array(), out = nlohmann::json::array();
+  const field::Box b = job_.map.box();
+  const auto& cov = truth_->coverage();
+  for (double y = b.min_y - 20; y < b.max_y + 20; y += 0.5)
+    for (double x = b.min_x - 20; x < b.max_x + 20; x += 0.5) {
+      const field::Vec2 p{x, y};
+      const int c = cov.count_at(p);
+      const bool ok = job_.map.sprayable(p);
+      if (ok && c >= 2) over.push_back({x, y});
+      else if (ok && c == 0) skip.push_back({x, y});
+      else if (!ok && c > 0) out.push_back({x, y});
+    }
+  j["overlap"] = over;
+  j["skip"] = skip;
+  j["outside"] = out;
+  j["route"] = nlohmann::json::array();
+  for (const auto& leg : job_.route) j["route"].push_back(ring(leg.points));
+  std::ofstream(path) << j.dump();
+}
+
+}  // namespace spray::daemon

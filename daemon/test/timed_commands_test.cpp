@@ -1,0 +1,45 @@
+#include "spray/daemon/timed_commands.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace spray::daemon;
+
+TEST(TimedCommandQueue, ReleasesEachAtTMinusLeadInOrder) {
+  TimedCommandQueue<4> q;
+  TimedCommand a{TimedCommand::Kind::Sections, 1'000'000'000, 0, 0x3, 0, 1};
+  TimedCommand b{TimedCommand::Kind::TargetRate, 900'000'000, 0, 0, 180.0, 2};
+  ASSERT_TRUE(q.push(a, 300'000'000));  // release at 0.7 s
+  ASSERT_TRUE(q.push(b, 100'000'000));  // release at 0.8 s
+  TimedCommand out{};
+  EXPECT_FALSE(q.pop_due(699'999'999, out));
+  ASSERT_TRUE(q.pop_due(700'000'000, out));
+  EXPECT_EQ(out.sequence, 1u);
+  EXPECT_FALSE(q.pop_due(799'999'999, out));
+  ASSERT_TRUE(q.pop_due(800'000'000, out));
+  EXPECT_EQ(out.sequence, 2u);
+  EXPECT_EQ(q.size(), 0u);
+}
+
+TEST(TimedCommandQueue, FullQueueRefuses) {
+  TimedCommandQueue<2> q;
+  EXPECT_TRUE(q.push({}, 0));
+  EXPECT_TRUE(q.push({}, 0));
+  EXPECT_FALSE(q.push({}, 0));
+}
+
+TEST(ConfigLeadProvider, SectionLeadAndRateLeadOnTheModel) {
+  spray::control::SetpointCalculator sp({});
+  ConfigLeadParams p;
+  p.max_lead_s = 0.6;
+  p.section_switch_s = 0.4;
+  p.has_angle_map = true;
+  ConfigLeadProvider leads(p, sp);
+  EXPECT_DOUBLE_EQ(leads.section_lead_s(0xF, 0x7), 0.6 + 0.2);
+  p.compensation = false;
+  EXPECT_DOUBLE_EQ(ConfigLeadProvider(p, sp).section_lead_s(0xF, 0x7), 0.2);
+  // Raising: the fast direction's dead time + half the travel; more rate, more travel.
+  const double up_small = leads.rate_lead_s(150, 160, 2.0, 12), up_big = leads.rate_lead_s(150, 250, 2.0, 12);
+  EXPECT_GT(up_small, 0.1);
+  EXPECT_GT(up_big, up_small);
+  EXPECT_GT(leads.rate_lead_s(250, 150, 2.0, 12), 0.2);  // lowering: 0.2 s dead time
+}
