@@ -211,8 +211,21 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     const CommandResult r = apply(cmd);
     ch_.results.try_enqueue(r);
   }
-  // field job: time-tagged commands whose T − lead has come.
+  // field job: time-tagged commands whose T − lead has come. A section change is released at the
+  // config's longest lead, then held until T − (the hold-back the compensation would plan now +
+  // half the valves' travel), so the valves pass half travel at T.
   for (TimedCommand t{}; timed_.pop_due(now, t);) {
+    if (t.kind == TimedCommand::Kind::Sections && !t.timed) {
+      const int64_t lead_ns = static_cast<int64_t>(
+          (probe_section_lead_s(t.mask) + 0.5 * cfg_.compensation.section_switch_s) * 1e9);
+      // Never before a section command due earlier (each carries the whole boom's mask).
+      const int64_t release = std::max(t.at_ns - lead_ns, timed_.latest_release_before(t.kind, t.at_ns));
+      if (release > now + static_cast<int64_t>(dt_s_ * 0.5e9)) {
+        t.timed = true;
+        timed_.push(t, t.at_ns - release);  // there is room: it was just taken out
+        continue;
+      }
+    }
     OperatorCommand c{};
     c.kind = t.kind == TimedCommand::Kind::Sections ? OperatorCommand::Kind::Sections
                                                     : OperatorCommand::Kind::TargetRate;
@@ -388,6 +401,22 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
                        d.state != last_status_state_ || command_changed_ ||
                        sp.status != last_status_setpoint_;
   if (now >= next_status_ns_ || changed) publish_status(now);
+}
+
+double ControlLoop::probe_section_lead_s(SectionMask to) noexcept {
+  // The plan schedule_sections() would make for this change now; only while no move is under
+  // way (a probe would disturb it): then the longest hold-back.
+  if (!compensator_) return 0.0;
+  if (compensating()) return cfg_.compensation.max_lead_s;
+  const SectionMask from = sections_cmd_;
+  if (from == 0u || to == 0u || to == from) return 0.0;
+  const bool planned = compensator_->begin(
+      static_cast<double>(last_.t_ns) * 1e-9, open_nozzles(from, cfg_.nozzles_per_section),
+      open_nozzles(to, cfg_.nozzles_per_section), last_.p_set_bar, actuator_->position_estimate(),
+      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage());
+  const double lead = planned ? compensator_->plan().lead_s : 0.0;
+  compensator_->cancel();
+  return lead;
 }
 
 void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double p_set,

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Writes the demo field job's maps (config/fields/demo/*.geojson, WGS84) from plane geometry
 in metres: a convex five-sided field with a pond, four rate zones, a 0-rate buffer along the
-west edge, and a route: one headland round 12 m in (half the 24 m boom), then parallel passes
+west edge, and a route: one headland round 12.1 m in (half the 24 m boom + 10 cm), then parallel passes
 east-west, alternately at 2.0 and 2.8 m/s, with semicircle turns in the headland at 2.0 m/s.
 The local plane is UTM 31N (EPSG:32631) around 5.00 E 52.00 N; ogr2ogr reprojects to WGS84.
 Rerun: /usr/bin/python3 tools/fields/make_demo_field.py"""
@@ -121,7 +121,9 @@ zones = [
 write("prescription.geojson", zones)
 
 # Route. Lead-in from 20 m south of the headland round's start.
-head = fillet(inset(FIELD, BOOM / 2), 8.0)
+# 12.1 m in: the boom's outer end 10 cm inside the boundary, clear of RTK noise (a boom end on
+# the line would flicker its section with the "either" rule).
+head = fillet(inset(FIELD, BOOM / 2 + 0.1), 8.0)
 start = min(range(len(head)), key=lambda i: math.hypot(head[i][0] - 30, head[i][1] - 12))
 head = head[start:] + head[:start + 1]
 lead_in = [(head[0][0], head[0][1] - 25), head[0]]

@@ -160,6 +160,8 @@ class ControlLoop {
   // section-change move holds it back. Starts or re-plans the compensation on a new request.
   void schedule_sections(SectionMask wanted, bool law_may_run, double p_set, int64_t now) noexcept;
   bool clamp_rest(const control::SetpointResult& sp, double p_set, double p_filt) noexcept;
+  // field job: the hold-back the compensation would plan for a change to `to` now, s.
+  double probe_section_lead_s(SectionMask to) noexcept;
   bool compensating() const noexcept { return compensator_ && compensator_->active(); }
 
   ControlLoopConfig cfg_;

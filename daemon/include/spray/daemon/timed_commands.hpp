@@ -91,6 +91,7 @@ struct TimedCommand {
   SectionMask mask = 0;
   double rate_lpha = 0.0;
   uint32_t sequence = 0;
+  bool timed = false;      // the loop has set its exact release (ControlLoop's probe)
 };
 
 template <std::size_t N = 64>
@@ -116,6 +117,14 @@ class TimedCommandQueue {
     std::copy(q_.begin() + 1, q_.begin() + static_cast<std::ptrdiff_t>(n_), q_.begin());
     --n_;
     return true;
+  }
+  // Latest release among queued commands of `kind` due before at_ns (INT64_MIN: none): a full
+  // section mask must not overtake an earlier one.
+  int64_t latest_release_before(TimedCommand::Kind kind, int64_t at_ns) const noexcept {
+    int64_t r = INT64_MIN;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (q_[i].kind == kind && q_[i].at_ns < at_ns) r = std::max(r, q_[i].release_ns);
+    return r;
   }
   std::size_t size() const noexcept { return n_; }
   void clear() noexcept { n_ = 0; }
