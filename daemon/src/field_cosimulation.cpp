@@ -180,6 +180,10 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
                                 {"n", s.abs_m.n}, {"mean_signed", s.mean_signed_m},
                                 {"unmatched", s.unmatched}};
   }
+  j["worst_switches"] = nlohmann::json::array();
+  for (const auto& w : f.worst)
+    j["worst_switches"].push_back({{"section", w.section + 1}, {"on", w.on}, {"t_s", w.t_s}, {"speed_mps", w.speed_mps},
+                                   {"error_m", w.error_m}, {"x", w.where.x}, {"y", w.where.y}});
   j["overlap_pct"] = f.overlap_pct;
   j["skip_pct"] = f.skip_pct;
   j["outside_pct"] = f.outside_pct;

@@ -67,7 +67,7 @@ void FieldTruth::step(const TruthSample& s) {
     // Where the rule says this section should switch, on the ground really sprayed so far.
     const bool ideal = rule_.wants_on(i, e[k] + ahead, e[k + 1] + ahead, actual_);
     if (!first_ && ideal != ideal_prev_[k])
-      ideal_events_[k].push_back({prev_.t_s + 0.5 * dt + t_ahead, ideal, s.leg_speed_mps});
+      ideal_events_[k].push_back({prev_.t_s + 0.5 * dt + t_ahead, ideal, s.leg_speed_mps, 0.5 * (e[k] + e[k + 1])});
     ideal_prev_[k] = ideal;
     // The floor: instant valves at the exact position, on their own coverage.
     const bool fl = rule_.wants_on(i, e[k] + ahead, e[k + 1] + ahead, floor_);
@@ -121,10 +121,14 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
         continue;
       }
       const double err = (best->t - ie.t) * ie.speed;
+      out.worst.push_back({static_cast<int>(k), ie.on, ie.t, ie.speed, err, ie.where});
       abs_by_speed[key].push_back(std::abs(err));
       signed_by_speed[key].push_back(err);
     }
   }
+  std::sort(out.worst.begin(), out.worst.end(),
+            [](const SwitchEvent& a, const SwitchEvent& b) { return std::abs(a.error_m) > std::abs(b.error_m); });
+  if (out.worst.size() > 400) out.worst.resize(400);
   for (auto& [key, v] : abs_by_speed) {
     SwitchErrorAtSpeed s;
     s.speed_mps = key / 10.0;

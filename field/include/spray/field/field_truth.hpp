@@ -46,7 +46,14 @@ struct ZoneFigures {
   double worst_ratio = 0;         // max transition / floor
   int transitions = 0;
 };
+struct SwitchEvent {  // one ideal switch and the valve's crossing matched to it
+  int section = 0;
+  bool on = false;
+  double t_s = 0, speed_mps = 0, error_m = 0;  // error NaN: no crossing within 2 s
+  Vec2 where{};
+};
 struct FieldFigures {
+  std::vector<SwitchEvent> worst;  // the largest |error| (diagnosis)
   double field_area_m2 = 0;
   std::vector<SwitchErrorAtSpeed> switch_error;
   double overlap_pct = 0, skip_pct = 0, outside_pct = 0;
@@ -85,6 +92,7 @@ class FieldTruth {
     double t;
     bool on;
     double speed;
+    Vec2 where{};
   };
   const FieldMap& map_;
   const BoomFootprint& boom_;
