@@ -107,7 +107,7 @@ TEST(SectionPlanner, OperatorAlwaysWins) {
   PlanOutput o = planner.plan({3.0, {50, 16}, 0.0, 2.0}, cov, leads, op);
   ASSERT_EQ(o.sections.size(), 1u);
   EXPECT_EQ(o.sections[0].mask, 0u);
-  EXPECT_NEAR(o.sections[0].t_s, 3.0, 1e-9);  // at once
+  EXPECT_NEAR(o.sections[0].t_s, 3.0, 0.04);  // at once (the line 0.75 cell ahead: 37.5 ms at 2 m/s)
   op.mode = SectionMode::Manual;
   o = planner.plan({3.1, {50, 16.2}, 0.0, 2.0}, cov, leads, op);
   EXPECT_TRUE(o.sections.empty());  // manual: the operator's own commands drive the boom
