@@ -74,10 +74,32 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
   const double heading_sigma = (sigma <= 0.05 ? 0.2 : 0.5) * M_PI / 180.0;
   f.heading_rad = pose_.heading_rad + heading_sigma * normal_(rng_);
   f.speed_mps = world_.vehicle().true_speed_mps() + 0.02 * normal_(rng_);
-  // Coverage from what the sections really did: their end-position feedback, between fixes.
-  if (have_fix_)
-    field::paint_coverage(coverage_, boom_, last_fix_.antenna, last_fix_.heading_rad, f.antenna,
-                          f.heading_rad, world_.plant().section_feedback());
+  // Coverage from what the sections really did: their end-position feedback as it came (every
+  // 20 ms, the SectionFeedback period), at the boom pose interpolated between the two fixes.
+  // Painting a whole fix interval with the feedback at its end would move every covered edge by
+  // up to a fix step (0.28 m at 2.8 m/s).
+  if (have_fix_) {
+    feedback_.push_back({t, world_.plant().section_feedback()});
+    const double span = t - last_fix_.t_s;
+    auto at = [&](double tau) {
+      const double a = span > 0 ? std::clamp((tau - last_fix_.t_s) / span, 0.0, 1.0) : 1.0;
+      return last_fix_.antenna + a * (f.antenna - last_fix_.antenna);
+    };
+    auto heading = [&](double tau) {
+      const double a = span > 0 ? std::clamp((tau - last_fix_.t_s) / span, 0.0, 1.0) : 1.0;
+      return last_fix_.heading_rad + a * std::remainder(f.heading_rad - last_fix_.heading_rad, 2.0 * M_PI);
+    };
+    double t_from = last_fix_.t_s;
+    field::SectionMask mask = feedback_mask_at_last_fix_;
+    for (const auto& [t_fb, m] : feedback_) {
+      if (t_fb > t_from)
+        field::paint_coverage(coverage_, boom_, at(t_from), heading(t_from), at(t_fb), heading(t_fb), mask);
+      t_from = std::max(t_from, t_fb);
+      mask = m;
+    }
+    feedback_mask_at_last_fix_ = world_.plant().section_feedback();
+  }
+  feedback_.clear();
   last_fix_ = f;
   have_fix_ = true;
   ++fixes_;
@@ -130,6 +152,11 @@ void FieldCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept
   const double t = world_.time_s(now_ns);
   pose_ = route_.at(world_.vehicle().distance_m());
   try {
+    if (have_fix_ && t + 1e-9 >= next_feedback_s_) {
+      NotTheLoop guard;
+      feedback_.push_back({t, world_.plant().section_feedback()});
+      next_feedback_s_ = t + 0.02;
+    }
     if (t + 1e-9 >= next_fix_s_) {
       fix(t, loop);
       next_fix_s_ += 1.0 / job_.gnss.sim_rate_hz;

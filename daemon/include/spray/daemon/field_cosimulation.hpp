@@ -67,6 +67,10 @@ class FieldCoSimulation final : public CycleHooks {
   std::vector<double> fractions_;
   uint64_t commands_sent_ = 0, fixes_ = 0;
   double total_nozzles_ = 0.0;
+  // SectionFeedback as it came since the last fix (t, mask), for painting between fixes.
+  std::vector<std::pair<double, field::SectionMask>> feedback_;
+  field::SectionMask feedback_mask_at_last_fix_ = 0;
+  double next_feedback_s_ = 0.0;
 };
 
 }  // namespace spray::daemon

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The field job in simulated time: spray-rigd --sim --job config/fields/demo/job.toml on Rig A
+# grown to the demo boom (24 m, 8 sections of 6 ISO 04 nozzles; pump 40 L/min per 12 nozzles and
+# n0 = the nozzles, as tools/bench/scaling.sh grows it). Writes out/field-job.json (the report, its
+# "field" object) and out/field-job.png (the map), and prints the figures beside their floors.
+# Extra arguments go to spray-rigd (e.g. --set sim.seed=2). docs/field-job.md explains the figures.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${BUILD_DIR:-build}
+JOB=${JOB:-config/fields/demo/job.toml}
+cmake --build "$BUILD" -j2 --target spray-rigd >/dev/null
+mkdir -p out
+nozzles=$(/usr/bin/python3 -c "import tomllib,sys; j=tomllib.load(open(sys.argv[1],'rb')); print(j['boom']['nozzles_per_section'])" "$JOB")
+n=$(/usr/bin/python3 -c "import sys,json; print(sum(json.loads(sys.argv[1])))" "$nozzles")
+flow=$(/usr/bin/python3 -c "print(40.0 * $n / 12)")
+sets=(--set "nozzles.per_section=$nozzles" --set 'nozzles.iso_size="04"'
+      --set "sim.rig_a.pump_flow_lpm=$flow" --set "sim.rig_a.nominal_nozzles=$n"
+      --set "controller.smc2.pump_flow_lpm=$flow" --set "controller.smc2.nominal_nozzles=$n"
+      --set "controller.smc1.pump_flow_lpm=$flow" --set "controller.smc1.nominal_nozzles=$n")
+"$BUILD/daemon/spray-rigd" --config config/rig-a.toml --sim --job "$JOB" "${sets[@]}" -q \
+  --report out/field-job.json --field-map out/field-job-map.json "$@"
+/usr/bin/python3 tools/fields/plot_field_job.py out/field-job-map.json out/field-job.json out/field-job.png
+/usr/bin/python3 - <<'PY'
+import json
+r = json.load(open("out/field-job.json"))["field"]
+f = r["floor"]
+print(f"\nfield job {r['job']} ({r['field_area_ha']:.2f} ha), figures from the simulator's true pose and valve states")
+print("| figure | value | floor / target |\n|---|---|---|")
+for v, s in sorted(r["switch_error_m"].items()):
+    print(f"| switch error at {v} m/s p50 / p95 / max | {s['p50']:.2f} / {s['p95']:.2f} / {s['max']:.2f} m "
+          f"(n {s['n']}, mean {s['mean_signed']:+.2f} m, unmatched {s['unmatched']}) | target p95 ≤ 0.25, max ≤ 0.5 m at 2.8 |")
+print(f"| overlap | {r['overlap_pct']:.2f} % | floor {f['overlap_pct']:.2f} % (target ≤ floor + 0.3) |")
+print(f"| skip | {r['skip_pct']:.2f} % | floor {f['skip_pct']:.2f} % (target ≤ floor + 0.3) |")
+print(f"| outside | {r['outside_pct']:.3f} % | floor {f['outside_pct']:.3f} % (target ≤ 0.05) |")
+for z in r["zones"]:
+    print(f"| zone {z['name']} {z['rate_lpha']:.0f} L/ha: rate error, transition | {z['rate_error_pct']:+.2f} %, "
+          f"{z['transition_m']:.2f} m ({z['transitions']} crossings) | hydraulic floor {z['transition_floor_m']:.2f} m "
+          f"(target ≤ 1.3 × floor) |")
+print(f"| volume | {r['volume_l']:.1f} L | prescribed {r['prescribed_volume_l']:.1f} L |")
+PY
+echo "field job: report out/field-job.json, map out/field-job.png"
