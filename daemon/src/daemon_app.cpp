@@ -228,6 +228,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   iw.console_period_s = o.quiet ? 0.0 : (o.status_period_s >= 0 ? o.status_period_s : 1.0);
   if (time_mode == "real" && cfg.rt.enabled) iw.fifo_priority = cfg.io_fifo_priority;
   iw.stack_bytes = cfg.rt.thread_stack_bytes;
+  iw.timed_commands_from_realtime = time_mode == "real";  // field job
   IoWorker worker(channels, iw, dds.get(), validator ? &*validator : nullptr, &notifier);
   worker.start();
 

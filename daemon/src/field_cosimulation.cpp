@@ -61,6 +61,7 @@ FieldCoSimulation::FieldCoSimulation(const sim::SimConfig& config, const can::Db
   truth_ = std::make_unique<field::FieldTruth>(job.map, boom_, nozzles, job.section_control);
   for (int n : nozzles) total_nozzles_ += n;
   fractions_.assign(job.boom.section_widths_m.size(), 0.0);
+  coverage_.reserve_for_area(job.map.area_m2());
   world_.set_hub(&hub);
 }
 

@@ -7,6 +7,7 @@
 #include <sched.h>
 
 #include <cerrno>
+#include <ctime>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -140,8 +141,16 @@ bool IoWorker::drain_once() {
   if (dds_ != nullptr) {
     commands_in_.clear();
     dds_->take_commands(commands_in_);
-    for (const OperatorCommand& c : commands_in_) {
+    for (OperatorCommand& c : commands_in_) {
       any = true;
+      if (cfg_.timed_commands_from_realtime &&
+          (c.kind == OperatorCommand::Kind::SectionsAt || c.kind == OperatorCommand::Kind::TargetRateAt)) {
+        timespec rt{}, mono{};
+        clock_gettime(CLOCK_REALTIME, &rt);
+        clock_gettime(CLOCK_MONOTONIC, &mono);
+        const auto ns = [](const timespec& ts) { return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec; };
+        c.at_ns += ns(mono) - ns(rt);  // field job: the sender's T on the loop's clock
+      }
       const CommandResult v = validator_ != nullptr ? validator_->validate(c) : CommandResult{};
       if (validator_ != nullptr && !v.accepted) {
         spdlog::warn("command {} rejected: {}", c.sequence, v.reason.data());

@@ -45,6 +45,7 @@ void run(double ha) {
   SectionControlParams params;
   SectionPlanner planner(map, boom, params);
   CoverageMap cov(0.1);
+  cov.reserve_for_area(map.area_m2());
   Leads leads;
   leads.section_open_s = leads.section_close_s = 0.5;
   leads.rate_s = 0.8;

@@ -105,6 +105,12 @@ void check(const CommandValidator& v, const OperatorCommand& c) {
       if (!known || c.controller.back() != '\0') bad("an unknown controller");
       break;
     }
+    case Kind::TargetRateAt:  // field job: as TargetRate, at a time
+      if (!(c.value >= l.target_rate_min_lpha && c.value <= l.target_rate_max_lpha)) bad("a timed target rate outside the limits");
+      break;
+    case Kind::SectionsAt:
+      if (l.section_count < 32 && (c.sections_mask >> l.section_count) != 0) bad("a timed sections mask beyond the sections");
+      break;
     default:
       bad("an unknown command kind");
   }

@@ -28,6 +28,9 @@ struct IoWorkerConfig {
   int fifo_priority = 0;
   // Whole stack (locked by mlockall): spdlog/fmt formatting and Cyclone's write path run here.
   std::size_t stack_bytes = 256 * 1024;
+  // field job: SectionsAt / TargetRateAt from DDS carry CLOCK_REALTIME ns; convert them to the
+  // loop's CLOCK_MONOTONIC on receipt (real time only: a simulated loop has no such relation).
+  bool timed_commands_from_realtime = false;
 };
 
 class IoWorker {

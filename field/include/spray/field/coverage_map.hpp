@@ -28,6 +28,11 @@ class CoverageMap {
   // sampled every cell. 0 for a zero-length segment over uncovered ground.
   double covered_fraction(Vec2 a, Vec2 b) const noexcept;
 
+  // Size the tile index for a field of this area up front (no rehash mid-job).
+  void reserve_for_area(double area_m2) {
+    const double tile_m2 = (kTileCells * cell_m_) * (kTileCells * cell_m_);
+    tiles_.reserve(static_cast<std::size_t>(area_m2 / tile_m2 * 1.2) + 16);
+  }
   double cell_m() const noexcept { return cell_m_; }
   std::size_t tiles() const noexcept { return tiles_.size(); }
   std::size_t memory_bytes() const noexcept;
