@@ -58,10 +58,12 @@ endfunction()
 
 # The allocation counter is a leaf every component's tests may use (daemon/alloc/CMakeLists.txt).
 add_subdirectory(daemon/alloc)
-# record/ (the as-applied record) is built with the tools, which use it, even where an existing
-# cache's SPRAY_COMPONENTS predates it.
-foreach(component control sim drivers daemon record tools tests)
-  if((component IN_LIST SPRAY_COMPONENTS OR (component STREQUAL "record" AND "tools" IN_LIST SPRAY_COMPONENTS))
+# field/ (the field job's library) and record/ (the as-applied record) are built with the daemon and
+# the tools, which use them, even where an existing cache's SPRAY_COMPONENTS predates them.
+foreach(component control sim field drivers daemon record tools tests)
+  if((component IN_LIST SPRAY_COMPONENTS
+      OR (component STREQUAL "field" AND "daemon" IN_LIST SPRAY_COMPONENTS)
+      OR (component STREQUAL "record" AND "tools" IN_LIST SPRAY_COMPONENTS))
      AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -92,6 +92,20 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
   op_.sections_mask = all_sections(config.nozzles_per_section);
   last_command_ = result(0, true, "no command yet");
   valve_trace_.enabled = valve_monitor_ != nullptr;
+  // field job: until the loop itself reports its lead, estimate it from the configuration.
+  ConfigLeadParams lp;
+  lp.compensation = compensator_ != nullptr;
+  lp.max_lead_s = config.compensation.max_lead_s;
+  lp.section_switch_s = config.compensation.section_switch_s;
+  lp.delay_raise_s = config.compensation.delay_raise_s;
+  lp.delay_lower_s = config.compensation.delay_lower_s;
+  lp.has_angle_map = config.actuator == ActuatorKind::MotorVoltage && !config.compensation_uses_aperture_map;
+  lp.map = config.compensation_angle_map;
+  lp.balance = config.compensation_balance;
+  lp.full_drive_deg_per_s = config.motion.k_m_deg_per_vs *
+                            std::max(0.0, config.motion.feedforward_voltage_v - config.motion.c0_v);
+  config_leads_ = std::make_unique<ConfigLeadProvider>(lp, setpoint_);
+  lead_provider_ = config_leads_.get();
   if (config.section_timing_enabled)
     timing_ = std::make_unique<control::SectionTimingEstimator>(
         config.section_timing, static_cast<int>(std::min<std::size_t>(config.nozzles_per_section.size(),
@@ -151,6 +165,41 @@ CommandResult ControlLoop::apply(const OperatorCommand& cmd) noexcept {
       }
       op_.sections_mask = cmd.sections_mask;
       break;
+    case K::SectionsAt:  // field job: queued, applied as Sections at T − lead
+    case K::TargetRateAt: {
+      const bool sections = cmd.kind == K::SectionsAt;
+      if (sections && (cmd.sections_mask & ~valid_sections_mask()) != 0u) {
+        r = result(cmd.sequence, false, "sections mask names sections this boom does not have");
+        break;
+      }
+      if (!sections && (!std::isfinite(cmd.value) || cmd.value < cfg_.limits.min_rate_lpha ||
+                        cmd.value > cfg_.limits.max_rate_lpha)) {
+        r = result(cmd.sequence, false, "target rate outside the configured limits");
+        break;
+      }
+      TimedCommand t{};
+      t.kind = sections ? TimedCommand::Kind::Sections : TimedCommand::Kind::TargetRate;
+      t.at_ns = cmd.at_ns;
+      t.mask = cmd.sections_mask;
+      t.rate_lpha = cmd.value;
+      t.sequence = cmd.sequence;
+      double lead_s = 0.0;
+      if (sections) {
+        lead_s = lead_provider_->section_lead_s(op_.sections_mask, cmd.sections_mask);
+      } else {
+        const double from = timed_rate_last_ > 0.0 ? timed_rate_last_ : op_.target_rate_lpha;
+        lead_s = lead_provider_->rate_lead_s(from, cmd.value, last_.speed_for_setpoint_mps,
+                                             open_nozzles(sections_cmd_, cfg_.nozzles_per_section));
+      }
+      const auto lead_ns = static_cast<int64_t>(lead_s * 1e9);
+      if (!timed_.push(t, lead_ns)) {
+        r = result(cmd.sequence, false, "time-tagged command queue full");
+        break;
+      }
+      if (!sections) timed_rate_last_ = cmd.value;
+      if (cmd.at_ns - lead_ns < last_.t_ns) ++timed_late_;  // applied at once, late for its T
+      break;
+    }
     case K::SelectController: {
       const std::size_t len = ::strnlen(cmd.controller.data(), cmd.controller.size());
       const std::string_view name(cmd.controller.data(), len);
@@ -228,6 +277,29 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   while (ch_.commands.try_dequeue(cmd)) {
     const CommandResult r = apply(cmd);
     ch_.results.try_enqueue(r);
+  }
+  // field job: time-tagged commands whose T − lead has come. A section change is released at the
+  // config's longest lead, then held until T − (the hold-back the compensation would plan now +
+  // half the valves' travel), so the valves pass half travel at T.
+  for (TimedCommand t{}; timed_.pop_due(now, t);) {
+    if (t.kind == TimedCommand::Kind::Sections && !t.timed) {
+      const int64_t lead_ns = static_cast<int64_t>(
+          (probe_section_lead_s(t.mask) + half_travel_s(sections_cmd_, t.mask)) * 1e9);
+      // Never before a section command due earlier (each carries the whole boom's mask).
+      const int64_t release = std::max(t.at_ns - lead_ns, timed_.latest_release_before(t.kind, t.at_ns));
+      if (release > now + static_cast<int64_t>(dt_s_ * 0.5e9)) {
+        t.timed = true;
+        timed_.push(t, t.at_ns - release);  // there is room: it was just taken out
+        continue;
+      }
+    }
+    OperatorCommand c{};
+    c.kind = t.kind == TimedCommand::Kind::Sections ? OperatorCommand::Kind::Sections
+                                                    : OperatorCommand::Kind::TargetRate;
+    c.sections_mask = t.mask;
+    c.value = t.rate_lpha;
+    c.sequence = t.sequence;
+    apply(c);
   }
   CommandResult refused{};
   while (ch_.rejected.try_dequeue(refused)) {
@@ -432,6 +504,33 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   if (now >= next_status_ns_ || changed) publish_status(now);
 }
 
+double ControlLoop::half_travel_s(SectionMask from, SectionMask to) const noexcept {
+  // The valves' own learnt timing where it is learnt (section_timing_estimator.hpp), else the
+  // configured travel (-1 = not told: none assumed).
+  if (!timing_) return 0.5 * std::max(0.0, cfg_.compensation.section_switch_s);
+  double m = 0.0;
+  const SectionMask changed = from ^ to;
+  for (int i = 0; i < timing_->sections(); ++i)
+    if (((changed >> i) & 1U) != 0U) m = std::max(m, timing_->half_travel_s(i, ((to >> i) & 1U) != 0U));
+  return m;
+}
+
+double ControlLoop::probe_section_lead_s(SectionMask to) noexcept {
+  // The plan schedule_sections() would make for this change now; only while no move is under
+  // way (a probe would disturb it): then the longest hold-back.
+  if (!compensator_) return 0.0;
+  if (compensating()) return cfg_.compensation.max_lead_s;
+  const SectionMask from = sections_cmd_;
+  if (from == 0u || to == 0u || to == from) return 0.0;
+  const bool planned = compensator_->begin(
+      static_cast<double>(last_.t_ns) * 1e-9, open_nozzles(from, cfg_.nozzles_per_section),
+      open_nozzles(to, cfg_.nozzles_per_section), last_.p_set_bar, actuator_->position_estimate(),
+      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage());
+  const double lead = planned ? compensator_->plan().lead_s : 0.0;
+  compensator_->cancel();
+  return lead;
+}
+
 void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double p_set,
                                     int64_t now) noexcept {
   // No compensation from or to a closed boom, nor while the law may not run: the supervisor's
@@ -591,6 +690,15 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   s.manual_pressure = op_.manual;
   copy_name(s.controller, laws_.active().name());
   s.last_command = last_command_;
+  // field job: the lead a task controller must send ahead by (+ a DDS latency budget).
+  s.timed_section_lead_s = lead_provider_->section_lead_s(op_.sections_mask, op_.sections_mask) +
+                           config_leads_->params().dds_latency_s;
+  s.timed_rate_lead_s = lead_provider_->rate_lead_s(op_.target_rate_lpha, op_.target_rate_lpha * 1.25,
+                                                    last_.speed_for_setpoint_mps,
+                                                    open_nozzles(sections_cmd_, cfg_.nozzles_per_section)) +
+                        config_leads_->params().dds_latency_s;
+  s.timed_pending = static_cast<uint32_t>(timed_.size());
+  s.timed_late = timed_late_;
   s.setpoint_status = static_cast<uint8_t>(last_.setpoint_status);
   const auto window = setpoint_.speed_window_mps(op_.target_rate_lpha);
   s.hold_speed_min_mps = window.min_mps;

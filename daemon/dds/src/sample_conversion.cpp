@@ -138,6 +138,10 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.speed_ground_age_s = in.speed_ground_age_s;
   out.speed_ground_dropout = in.speed_ground_dropout;
   out.speed_sources_disagree = in.speed_sources_disagree;
+  out.timed_section_lead_s = in.timed_section_lead_s;  // field job
+  out.timed_rate_lead_s = in.timed_rate_lead_s;
+  out.timed_pending = in.timed_pending;
+  out.timed_late = in.timed_late;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {
@@ -147,6 +151,7 @@ void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Comman
   out.value = in.value;
   out.sections_mask = in.sections_mask;
   copy_bounded(out.controller, view(in.controller));
+  out.at_ns = in.at_ns;  // field job
 }
 
 void from_dds(const spray_rig_Command& in, OperatorCommand& out) noexcept {
@@ -159,6 +164,7 @@ void from_dds(const spray_rig_Command& in, OperatorCommand& out) noexcept {
   out.sequence = in.sequence_no;
   out.value = in.value;
   out.sections_mask = in.sections_mask;
+  out.at_ns = in.at_ns;  // field job: CLOCK_REALTIME here; the io thread converts it
   const std::string_view c = bounded_view(in.controller, sizeof in.controller);
   out.controller = {};
   std::copy_n(c.data(), std::min(c.size(), out.controller.size() - 1), out.controller.data());

@@ -23,6 +23,7 @@
 #include "spray/daemon/loop_channels.hpp"
 #include "spray/daemon/rig_io.hpp"
 #include "spray/daemon/supervisor.hpp"
+#include "spray/daemon/timed_commands.hpp"
 
 namespace spray::daemon {
 
@@ -175,6 +176,12 @@ class ControlLoop {
   const SpeedStatusTrace& speed_status_trace() const noexcept { return speed_status_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
+  // field job: what time-tagged commands are released ahead by (null: the config's estimate).
+  void set_lead_provider(const LeadProvider* p) noexcept { lead_provider_ = p ? p : config_leads_.get(); }
+  const LeadProvider& leads() const noexcept { return *lead_provider_; }
+  const ConfigLeadProvider& config_leads() const noexcept { return *config_leads_; }
+  std::size_t timed_pending() const noexcept { return timed_.size(); }
+  uint32_t timed_late() const noexcept { return timed_late_; }
 
  private:
   void push_telemetry() noexcept;
@@ -184,6 +191,10 @@ class ControlLoop {
   // section-change move holds it back. Starts or re-plans the compensation on a new request.
   void schedule_sections(SectionMask wanted, bool law_may_run, double p_set, int64_t now) noexcept;
   bool clamp_rest(const control::SetpointResult& sp, double p_set, double p_filt) noexcept;
+  // field job: the hold-back the compensation would plan for a change to `to` now, s.
+  // From a section command to its valves' half travel, the slowest changing section.
+  double half_travel_s(SectionMask from, SectionMask to) const noexcept;
+  double probe_section_lead_s(SectionMask to) noexcept;
   bool compensating() const noexcept { return compensator_ && compensator_->active(); }
 
   ControlLoopConfig cfg_;
@@ -249,6 +260,12 @@ class ControlLoop {
   std::unique_ptr<control::SectionTimingEstimator> timing_;
   int64_t timing_start_ns_ = -1;
   double hold_back_open_s_ = 0.0, hold_back_close_s_ = 0.0;
+  // field job: time-tagged commands wait here until T − lead.
+  std::unique_ptr<ConfigLeadProvider> config_leads_;
+  const LeadProvider* lead_provider_ = nullptr;
+  TimedCommandQueue<64> timed_{};
+  uint32_t timed_late_ = 0;
+  double timed_rate_last_ = -1.0;  // the rate the last queued TargetRateAt moves to
 };
 
 }  // namespace spray::daemon

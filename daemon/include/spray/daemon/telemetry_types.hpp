@@ -33,12 +33,14 @@ struct TelemetrySample {
 // Operator / task-controller command into the loop (DDS Command, scenario player).
 struct OperatorCommand {
   enum class Kind : uint8_t { TargetRate, SprayOnOff, SelectController, ManualPressure, AutoRate,
-                              Sections };
+                              Sections,
+                              SectionsAt, TargetRateAt };  // field job: time-tagged (at_ns)
   Kind kind = Kind::TargetRate;
   uint32_t sequence = 0;            // echoed in the status' last_command_*
   double value = 0;                 // L/ha, bar, or 0/1
   SectionMask sections_mask = 0;
   ShortName controller{};
+  int64_t at_ns = 0;                // field job: SectionsAt / TargetRateAt take effect at T (loop time)
 };
 
 struct CommandResult {
@@ -102,6 +104,10 @@ struct StatusSnapshot {
   double speed_ground_age_s = std::numeric_limits<double>::quiet_NaN();
   bool speed_ground_dropout = false;   // warning: ground source silent beyond speed_fusion.dropout_warn_s
   bool speed_sources_disagree = false; // warning: wheel and ground beyond the bound (spin, blocked radar)
+  // field job: how far ahead of T a time-tagged command must arrive (compensation + valve
+  // switching + DDS latency), timed commands waiting, and those that came too late for their T.
+  double timed_section_lead_s = 0, timed_rate_lead_s = 0;
+  uint32_t timed_pending = 0, timed_late = 0;
 };
 
 }  // namespace spray::daemon
