@@ -15,3 +15,5 @@ if(TARGET spray_drivers)
     target_link_libraries(spray_drivers PUBLIC Threads::Threads)  # LogRecorder's writer thread
   endif()
 endif()
+# GNSS from gpsd (libgps): its own library so that only its users link libgps.
+add_subdirectory(gnss)

@@ -13,6 +13,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-canmatrix
   qemu-system-x86 busybox-static xz-utils zstd cpio
   libcpp-httplib-dev chromium curl
+  gpsd gpsd-clients libgps-dev
 )
 # spray-dashboard's page (uPlot) and its browser test (playwright-core) come from npm lock files;
 # Debian's npm only where the machine has no Node.js/npm of its own.
