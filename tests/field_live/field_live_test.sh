@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# The field job in real time: spray-rigd --sim --time real drives the job's route speed profile,
+# gpsfake replays into a private gpsd the NMEA that spray-nmea wrote along the same route (with
+# a fix loss and an RTK-float stretch), and spray-task switches the sections over DDS. The checks
+# read spray-task's log (states, commands, the daemon's section feedback with the odometer from
+# the daemon's ground speed): sections switch; the fix loss raises the fault and the valves are
+# shut within the job's hold distance; the float fix warns; the restored fix resumes spraying.
+# Behaviour only: no check on how long anything took.
+#   field_live_test.sh --daemon BIN --task BIN --nmea BIN --config TOML --job TOML [--out DIR]
+set -euo pipefail
+out=""
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --daemon) daemon=$2; shift 2 ;;
+    --task) task=$2; shift 2 ;;
+    --nmea) nmea=$2; shift 2 ;;
+    --config) config=$2; shift 2 ;;
+    --job) job=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    *) echo "unknown argument $1"; exit 2 ;;
+  esac
+done
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -- "-$p" 2>/dev/null || kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  if [[ -n $out ]]; then mkdir -p "$out"; cp "$tmp"/* "$out"/ 2>/dev/null || true; fi
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "--- $f"; tail -20 "$f"; done; exit 1; }
+free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
+PATH=$PATH:/usr/sbin   # gpsfake starts gpsd
+
+# The fix is lost 19 s in (inside the west zone) for 3 s, and is RTK float (15 cm) for 3 s on the
+# way back; the job requires float, holds 2 m.
+"$nmea" --job "$job" --out "$tmp/route.nmea" --scenario "$tmp/route-scenario.toml" --lead-in 5 \
+  --lose 19:3 --degrade 67:3:rtk_float:0.15 >"$tmp/nmea.log" 2>&1 || fail "spray-nmea"
+duration=$(/usr/bin/python3 -c "import tomllib; print(tomllib.load(open('$tmp/route-scenario.toml','rb'))['scenario']['duration_s'])")
+domain=$((230 - $$ % 20))
+gport=$(free_port)
+
+setsid "$task" --job "$job" --gpsd 127.0.0.1:$gport --domain $domain --state-hz 10 \
+  --log "$tmp/task.jsonl" >"$tmp/task.log" 2>&1 &
+pids+=($!)
+# gpsd and the daemon start together: both clocks begin with the route's standing lead-in.
+setsid gpsfake -q -1 -c 0.025 -P $gport "$tmp/route.nmea" >"$tmp/gpsfake.log" 2>&1 &
+pids+=($!)
+"$daemon" --config "$config" --sim --time real --scenario "$tmp/route-scenario.toml" --quiet \
+  --set dds.enabled=true --set dds.commands_enabled=true --set dds.domain=$domain \
+  --report "$tmp/report.json" >"$tmp/daemon.log" 2>&1 || fail "spray-rigd"
+kill -- "-${pids[0]}" 2>/dev/null || true
+sleep 0.5
+echo "ran ${duration} s of the route in real time"
+
+/usr/bin/python3 - "$tmp/task.jsonl" "$job" <<'PY' || fail "field-job behaviour"
+import json, sys, tomllib
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+job = tomllib.load(open(sys.argv[2], "rb"))
+hold = job["gnss"]["hold_distance_m"]
+states = [r for r in rows if r["event"] == "state"]
+fb = [r for r in rows if r["event"] == "feedback"]
+gnss = [r for r in rows if r["event"] == "gnss"]
+cmds = [r for r in rows if r["event"] == "command"]
+problems = []
+def check(ok, what):
+    print(("ok:   " if ok else "FAIL: ") + what)
+    if not ok: problems.append(what)
+
+check(len(states) > 100, f"{len(states)} TaskState samples")
+# Sections switch: the valves' actual state changes at the field edges and the 0-rate buffer.
+opens = sum(1 for a, b in zip(fb, fb[1:]) if b["fb_mask"] & ~a["fb_mask"])
+closes = sum(1 for a, b in zip(fb, fb[1:]) if a["fb_mask"] & ~b["fb_mask"])
+check(opens >= 3 and closes >= 3, f"sections switched: {opens} openings, {closes} closings of the valves")
+check(any(c["kind"] == "rate" and abs(c["rate_lpha"] - 110.0) < 1e-6 for c in cmds), "target rate moved to the east zone's 110 L/ha")
+# The fix loss: the fault rises, the valves are shut within the hold distance.
+loss = next((g for g in gnss if g["gnss"] == "holding" and g["reason"] in ("no_fix", "stale")), None)
+check(loss is not None, "the fix loss raised the GNSS fault (holding)")
+if loss:
+    was_open = [f for f in fb if f["t"] <= loss["t"]]
+    check(bool(was_open) and was_open[-1]["fb_mask"] != 0, "sections were open when the fix was lost")
+    shut = next((f for f in fb if f["t"] > loss["t"] and f["fb_mask"] == 0), None)
+    check(shut is not None, "sections closed after the fix loss")
+    if shut:
+        d = shut["odometer_m"] - loss["odometer_m"]
+        # 0.3 m: the Telemetry decimation (100 Hz) and the fix period's odometer step (10 Hz x 2.8 m/s).
+        check(d <= hold + 0.3, f"valves shut {d:.2f} m after the loss (hold distance {hold} m)")
+    closed = next((g for g in gnss if g["t"] > loss["t"] and g["gnss"] == "closed"), None)
+    check(closed is not None, "the fault went on to 'closed' while the fix stayed lost")
+    fault_states = [s for s in states if s["t"] > loss["t"] and s["gnss"] in ("holding", "closed")]
+    check(bool(fault_states) and fault_states[-1]["faults"] >= 1, "TaskState shows the fault")
+    back = next((g for g in gnss if g["t"] > loss["t"] and g["gnss"] in ("ok", "warning")), None)
+    check(back is not None, "the restored fix ended the fault")
+    if back:
+        resumed = next((f for f in fb if f["t"] > back["t"] and f["fb_mask"] != 0), None)
+        check(resumed is not None, "sections resumed after the restored fix")
+warn = next((g for g in gnss if g["gnss"] == "warning"), None)
+check(warn is not None and warn["reason"] in ("quality_degraded", "eph_high"),
+      f"the RTK float fix warned ({warn['reason'] if warn else 'no warning'})")
+last = states[-1]
+check(last["area_done_ha"] > 0.05, f"area done {last['area_done_ha']:.3f} of {last['area_total_ha']:.3f} ha, {last['volume_l']:.1f} L applied")
+sys.exit(1 if problems else 0)
+PY
+echo "PASS"

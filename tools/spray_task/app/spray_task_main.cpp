@@ -1,0 +1,263 @@
+// spray-task: the field job in real time beside spray-rigd. GNSS from gpsd, Telemetry and
+// Status from the daemon over DDS, the field planner (field/), section and target-rate commands
+// sent the daemon's lead ahead of the moment they must take effect, and its own state on
+// "spray_rig/TaskState" for the dashboard. Normal scheduling; no real-time priority.
+// Exit codes: 0 stopped (signal or --duration), 1 start-up failure (job, DDS), 2 bad command line.
+#include <signal.h>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <CLI/CLI.hpp>
+#pragma GCC diagnostic pop
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "spray/dds/dds_client.hpp"
+#include "spray/field/io/job_file.hpp"
+#include "spray/field/io/map_loader.hpp"
+#include "spray/gnss/gpsd_client.hpp"
+#include "spray/task/task_core.hpp"
+#include "spray/task/task_dds.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+double realtime_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+void copy_name(char* dst, std::size_t n, const std::string& s) {
+  std::memset(dst, 0, n);
+  std::memcpy(dst, s.data(), std::min(s.size(), n - 1));
+}
+
+spray::gnss::FixQuality required_quality(spray::field::io::FixQuality q) {
+  using J = spray::field::io::FixQuality;
+  using G = spray::gnss::FixQuality;
+  switch (q) {
+    case J::Gps: return G::kGps;
+    case J::Dgps: return G::kDgps;
+    case J::RtkFloat: return G::kRtkFloat;
+    case J::RtkFixed: return G::kRtkFixed;
+  }
+  return G::kRtkFixed;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"spray-task: the field job beside spray-rigd (gpsd + DDS; time-tagged section/rate commands)"};
+  std::string job_path, gpsd = "localhost:2947", log_path, rig;
+  uint32_t domain = 0;
+  std::string iface;
+  double lead_open = 0.30, lead_close = 0.30, lead_rate = 0.50, latency = 0.0, state_hz = 5.0, duration = 0.0;
+  spray::gnss::MonitorConfig mc;
+  bool manual = false;
+  app.add_option("--job", job_path, "the job file (TOML)")->required();
+  app.add_option("--gpsd", gpsd, "gpsd HOST:PORT")->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--interface", iface, "network interface for DDS (default: CYCLONEDDS_URI)");
+  app.add_option("--rig", rig, "rig id to command (default: the job's rig_id, else any rig)");
+  app.add_option("--lead-open", lead_open, "s from a section request to the valve half open, until Status gives it")
+      ->check(CLI::Range(0.0, 5.0))->capture_default_str();
+  app.add_option("--lead-close", lead_close, "s from a section request to the valve half closed")
+      ->check(CLI::Range(0.0, 5.0))->capture_default_str();
+  app.add_option("--lead-rate", lead_rate, "s from a target-rate request to the pressure there")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  app.add_option("--gnss-latency", latency, "s from the fix's epoch to its arrival from gpsd")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--fix-timeout", mc.fix_timeout_s, "s without a fix that count as a lost fix")
+      ->check(CLI::Range(0.05, 10.0))->capture_default_str();
+  app.add_option("--warn-eph", mc.warn_eph_m, "m of eph above which a usable fix warns")
+      ->check(CLI::Range(0.001, 100.0))->capture_default_str();
+  app.add_flag("--manual", manual, "start in manual mode: only the operator switches sections");
+  app.add_option("--state-hz", state_hz, "TaskState publication rate")->check(CLI::Range(0.5, 20.0))->capture_default_str();
+  app.add_option("--log", log_path, "append one JSON line per TaskState and per command sent to FILE");
+  app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT/SIGTERM)")
+      ->check(CLI::Range(0.0, 1e6));
+  CLI11_PARSE(app, argc, argv);
+
+  const auto colon = gpsd.rfind(':');
+  if (colon == std::string::npos) {
+    fmt::print(stderr, "spray-task: --gpsd {}: HOST:PORT expected\n", gpsd);
+    return 2;
+  }
+  std::unique_ptr<spray::field::io::Job> job;
+  try {
+    job = std::make_unique<spray::field::io::Job>(spray::field::io::load_job(job_path, spray::control::SetpointParams{}));
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "spray-task: {}\n", e.what());
+    return 1;
+  }
+  for (const auto& w : job->warnings) fmt::print(stderr, "spray-task: warning: {}\n", w.message);
+  if (rig.empty()) rig = job->rig_id;
+  mc.required = required_quality(job->gnss.required);
+  mc.hold_distance_m = job->gnss.hold_distance_m;
+
+  spray::task::TaskConfig tc;
+  tc.gnss = mc;
+  tc.leads.section_open_s = lead_open;
+  tc.leads.section_close_s = lead_close;
+  tc.leads.rate_s = lead_rate;
+  tc.gnss_latency_s = latency;
+  std::unique_ptr<spray::field::BoomFootprint> boom;
+  std::unique_ptr<spray::task::TaskCore> core;
+  std::unique_ptr<spray::field::io::FrameTransform> frame;
+  std::unique_ptr<spray::daemon::DdsClient> client;
+  std::unique_ptr<spray::task::TaskDds> tdds;
+  try {
+    boom = std::make_unique<spray::field::BoomFootprint>(job->boom);
+    core = std::make_unique<spray::task::TaskCore>(job->map, *boom, job->section_control, tc);
+    frame = std::make_unique<spray::field::io::FrameTransform>(job->map.frame());
+    spray::daemon::DdsClient::Options o;
+    o.domain_id = domain;
+    o.network_interface = iface;
+    o.rig_id = rig;
+    o.commands = true;
+    client = std::make_unique<spray::daemon::DdsClient>(o);
+    tdds = std::make_unique<spray::task::TaskDds>(domain, iface);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "spray-task: {}\n", e.what());
+    return 1;
+  }
+  if (manual) core->set_mode(spray::field::SectionMode::Manual);
+  spray::gnss::GpsdClient gps{{gpsd.substr(0, colon), gpsd.substr(colon + 1)}};
+
+  std::ofstream log;
+  if (!log_path.empty()) log.open(log_path, std::ios::app);
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+  fmt::print("spray-task: job {} ({} sections, {:.2f} ha sprayable), gpsd {}, DDS domain {}, rig '{}'\n", job->id,
+             boom->sections(), core->snapshot().area_total_m2 / 1e4, gpsd, domain, rig);
+  std::fflush(stdout);
+
+  const double start = realtime_s();
+  double next_state = start;
+  uint32_t sequence = 0;
+  bool warned_gpsd = false;
+  std::vector<spray_rig_Telemetry> telemetry;
+  uint64_t last_fb = ~uint64_t{0};
+  auto last_gnss = core->snapshot().gnss_state;
+  auto boom_edges = std::vector<spray::field::Vec2>(static_cast<std::size_t>(boom->sections() + 1));
+  while (!g_stop) {
+    const auto fix = gps.poll(std::chrono::milliseconds(20));
+    double now = realtime_s();
+    if (duration > 0 && now - start >= duration) break;
+    if (!gps.connected() && !warned_gpsd) {
+      fmt::print(stderr, "spray-task: {} (retrying)\n", gps.last_error());
+      warned_gpsd = true;
+    } else if (gps.connected()) {
+      warned_gpsd = false;
+    }
+    if (fix) {
+      spray::field::Vec2 pos{};
+      double heading = 0.0;
+      if (fix->has_position()) {
+        pos = frame->to_local(fix->lon_deg, fix->lat_deg);
+        const double track = std::isfinite(fix->track_deg) ? fix->track_deg : core->snapshot().track_deg;
+        heading = track * std::numbers::pi / 180.0 - frame->convergence_rad(fix->lon_deg, fix->lat_deg);
+      }
+      core->on_fix(now, *fix, pos, heading);
+    }
+    client->take_telemetry(telemetry);
+    for (const auto& t : telemetry) {
+      core->on_telemetry(static_cast<double>(t.t_ns) * 1e-9, t.speed_filt_mps, t.sections_fb_mask, t.applied_rate_lpha);
+      if (log.is_open() && t.sections_fb_mask != last_fb)
+        log << fmt::format(R"({{"event":"feedback","t":{:.3f},"fb_mask":{},"odometer_m":{:.3f}}})", realtime_s(),
+                           t.sections_fb_mask, core->snapshot().odometer_m)
+            << '\n';
+      last_fb = t.sections_fb_mask;
+    }
+    if (auto s = client->take_status()) core->on_operator_master(s->spray_on);
+    for (const auto& c : tdds->take_operator_commands("spray-task")) {
+      if (c.kind == spray_rig_SECTIONS) core->on_operator_sections(c.sections_mask);
+      if (c.kind == spray_rig_SPRAY) core->on_operator_master(c.value > 0.5);
+    }
+    now = realtime_s();
+    const auto cmds = core->due(now);
+    if (log.is_open() && core->snapshot().gnss_state != last_gnss)
+      log << fmt::format(R"({{"event":"gnss","t":{:.3f},"gnss":"{}","reason":"{}","odometer_m":{:.3f},"hold_left_m":{:.3f}}})",
+                         now, spray::gnss::gnss_state_name(core->snapshot().gnss_state),
+                         spray::gnss::gnss_reason_name(core->snapshot().gnss_reason), core->snapshot().odometer_m,
+                         core->snapshot().hold_left_m)
+          << '\n';
+    last_gnss = core->snapshot().gnss_state;
+    for (const auto& c : cmds) {
+      spray_rig_Command cmd{};
+      copy_name(cmd.rig_id, sizeof cmd.rig_id, rig);
+      copy_name(cmd.controller, sizeof cmd.controller, "spray-task");
+      cmd.sequence_no = ++sequence;
+      if (c.kind == spray::task::TaskCommand::Kind::Sections) {
+        cmd.kind = spray_rig_SECTIONS;
+        cmd.sections_mask = c.mask;
+      } else {
+        cmd.kind = spray_rig_TARGET_RATE;
+        cmd.value = c.rate_lpha;
+      }
+      client->send_command(cmd);
+      if (log.is_open())
+        log << fmt::format(R"({{"event":"command","t":{:.3f},"kind":"{}","mask":{},"rate_lpha":{:.1f},"at":{:.3f},"late_s":{:.3f},"odometer_m":{:.3f}}})",
+                           now, c.kind == spray::task::TaskCommand::Kind::Sections ? "sections" : "rate", c.mask,
+                           c.rate_lpha, c.at_t_s, now - c.send_t_s, core->snapshot().odometer_m)
+            << '\n';
+    }
+    if (now >= next_state) {
+      next_state = now + 1.0 / state_hz;
+      const auto& s = core->snapshot();
+      spray_rig_TaskState st{};
+      copy_name(st.rig_id, sizeof st.rig_id, rig);
+      st.t_ns = static_cast<int64_t>(now * 1e9);
+      copy_name(st.job_id, sizeof st.job_id, job->id);
+      st.mode = static_cast<uint8_t>(s.mode);
+      st.gnss_state = static_cast<uint8_t>(s.gnss_state);
+      copy_name(st.gnss_reason, sizeof st.gnss_reason, std::string(spray::gnss::gnss_reason_name(s.gnss_reason)));
+      st.fix_quality = static_cast<uint8_t>(s.quality);
+      st.gnss_faults = s.gnss_faults;
+      st.eph_m = s.eph_m;
+      st.hold_left_m = s.hold_left_m;
+      st.lat_deg = s.lat_deg;
+      st.lon_deg = s.lon_deg;
+      st.track_deg = s.track_deg;
+      st.speed_mps = s.speed_mps;
+      st.sections = static_cast<uint8_t>(boom->sections());
+      st.sections_cmd_mask = s.cmd_mask;
+      st.sections_fb_mask = s.fb_mask;
+      if (s.have_position) {
+        boom->edges(s.antenna, s.heading_rad, boom_edges);
+        st.boom_edge_count = static_cast<uint8_t>(boom_edges.size());
+        for (std::size_t k = 0; k < boom_edges.size(); ++k)
+          frame->to_wgs84(boom_edges[k], st.boom_edge_lon[k], st.boom_edge_lat[k]);
+      }
+      st.target_rate_lpha = s.target_rate_lpha;
+      st.area_total_ha = s.area_total_m2 / 1e4;
+      st.area_done_ha = s.area_done_m2 / 1e4;
+      st.volume_l = s.volume_l;
+      st.commands_sent = s.commands_sent;
+      tdds->publish(st);
+      if (log.is_open())
+        log << fmt::format(
+                   R"({{"event":"state","t":{:.3f},"mode":"{}","gnss":"{}","reason":"{}","quality":"{}","faults":{},)"
+                   R"("eph_m":{:.3f},"hold_left_m":{:.3f},"odometer_m":{:.3f},"x":{:.3f},"y":{:.3f},"cmd_mask":{},"fb_mask":{},)"
+                   R"("operator_off":{},"rate_lpha":{:.1f},"area_done_ha":{:.4f},"area_total_ha":{:.4f},"volume_l":{:.3f},"commands":{}}})",
+                   now, s.mode == spray::field::SectionMode::Auto ? "auto" : "manual",
+                   spray::gnss::gnss_state_name(s.gnss_state), spray::gnss::gnss_reason_name(s.gnss_reason),
+                   spray::gnss::fix_quality_name(s.quality), s.gnss_faults, std::isfinite(s.eph_m) ? s.eph_m : -1.0,
+                   s.hold_left_m, s.odometer_m, s.antenna.x, s.antenna.y, s.cmd_mask, s.fb_mask, s.operator_off,
+                   s.target_rate_lpha, st.area_done_ha, st.area_total_ha, s.volume_l, s.commands_sent)
+            << std::endl;
+    }
+  }
+  fmt::print("spray-task: stopped ({} commands sent, {:.3f} ha covered, {:.1f} L)\n", core->snapshot().commands_sent,
+             core->snapshot().area_done_m2 / 1e4, core->snapshot().volume_l);
+  return 0;
+}

@@ -1,0 +1,104 @@
+#pragma once
+// spray-task's logic without DDS, gpsd or clocks: GNSS fixes and the daemon's Telemetry/Status
+// in, section and rate commands (each with the time it must be sent) and the task's state out.
+// The host feeds it host time (CLOCK_REALTIME seconds); the same core runs in tests.
+//
+//  - fixes go through the GNSS monitor (spray/gnss/gnss_monitor.hpp); the planner runs only on
+//    a usable fix; while holding, nothing changes; once closed, every section is commanded off;
+//  - coverage is painted from the sections' ACTUAL state (Telemetry's feedback mask) between
+//    successive usable fixes;
+//  - the planner's time-tagged switches ("mask at T") are released at T − lead, the daemon's
+//    lead from a request to the valves' half travel, so that they land at T;
+//  - the operator always wins: a section or the master turned off by hand stays off.
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spray/field/coverage_map.hpp"
+#include "spray/field/section_planner.hpp"
+#include "spray/gnss/gnss_fix.hpp"
+#include "spray/gnss/gnss_monitor.hpp"
+
+namespace spray::task {
+
+struct TaskConfig {
+  gnss::MonitorConfig gnss;
+  field::Leads leads;               // fallback until the daemon's Status gives one
+  double gnss_latency_s = 0.0;      // fix time = arrival − this
+  double coverage_cell_m = 0.1;
+  double area_every_s = 1.0;        // how often the covered area is recounted
+};
+
+// A command for the daemon: SECTIONS mask or TARGET_RATE, to be sent at send_t_s.
+struct TaskCommand {
+  enum class Kind : uint8_t { Sections, TargetRate } kind = Kind::Sections;
+  double send_t_s = 0.0;
+  double at_t_s = 0.0;      // when it should take effect (T)
+  uint64_t mask = 0;
+  double rate_lpha = 0.0;
+};
+
+struct TaskSnapshot {
+  field::SectionMode mode = field::SectionMode::Auto;
+  gnss::GnssState gnss_state = gnss::GnssState::kClosed;
+  gnss::GnssReason gnss_reason = gnss::GnssReason::kNoFixYet;
+  gnss::FixQuality quality = gnss::FixQuality::kNone;
+  uint32_t gnss_faults = 0;
+  double eph_m = 0.0, hold_left_m = 0.0;
+  double lat_deg = 0.0, lon_deg = 0.0, track_deg = 0.0, speed_mps = 0.0;
+  field::Vec2 antenna{};
+  double heading_rad = 0.0;
+  bool have_position = false;
+  uint64_t cmd_mask = 0, fb_mask = 0, operator_off = 0;
+  bool master_on = true;
+  double target_rate_lpha = 0.0;
+  double area_total_m2 = 0.0, area_done_m2 = 0.0, volume_l = 0.0, odometer_m = 0.0;
+  uint32_t commands_sent = 0;
+};
+
+class TaskCore {
+ public:
+  // map and boom must outlive the core.
+  TaskCore(const field::FieldMap& map, const field::BoomFootprint& boom,
+           const field::SectionControlParams& params, const TaskConfig& config);
+
+  // A fix at host time t_s; pos in the local frame and heading (grid north) already converted.
+  void on_fix(double t_s, const gnss::GnssFix& fix, field::Vec2 pos, double heading_rad);
+  // Daemon Telemetry: ground speed, the valves' actual state and the applied rate.
+  void on_telemetry(double t_s, double speed_mps, uint64_t fb_mask, double applied_rate_lpha);
+  // The daemon's lead (Status); negative values keep the configured ones.
+  void set_leads(double open_s, double close_s, double rate_s);
+  // An operator's command seen on the bus (not our own): sections mask or master switch.
+  void on_operator_sections(uint64_t mask);
+  void on_operator_master(bool on);
+  void set_mode(field::SectionMode mode) { op_.mode = mode; }
+
+  // Advances time: staleness, hold distance; returns the commands due by t_s (oldest first).
+  std::vector<TaskCommand> due(double t_s);
+  const TaskSnapshot& snapshot() const { return snap_; }
+  const field::CoverageMap& coverage() const { return coverage_; }
+
+ private:
+  void enqueue(const field::PlanOutput& plan);
+  void close_all(double t_s);
+  void recount_area();
+  uint64_t all_mask() const;
+
+  const field::FieldMap& map_;
+  const field::BoomFootprint& boom_;
+  field::SectionPlanner planner_;
+  TaskConfig config_;
+  gnss::GnssMonitor monitor_;
+  field::CoverageMap coverage_;
+  field::OperatorInput op_;
+  std::deque<TaskCommand> pending_;
+  TaskSnapshot snap_;
+  std::optional<field::Vec2> last_pos_;
+  double last_heading_ = 0.0;
+  double last_telemetry_t_ = -1.0, last_area_t_ = -1e300;
+  bool closed_sent_ = false;
+};
+
+}  // namespace spray::task
