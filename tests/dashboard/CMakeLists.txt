@@ -31,9 +31,16 @@ set(common --daemon $<TARGET_FILE:spray-rigd> --dashboard $<TARGET_FILE:spray-da
            --config ${PROJECT_SOURCE_DIR}/config/rig-a.toml
            --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/field-pass.toml)
 
+# The field map check needs spray-task, spray-nmea and gpsfake.
+set(field_map)
+find_program(GPSFAKE_FOR_MAP gpsfake)
+if(TARGET spray-task AND TARGET spray-nmea AND GPSFAKE_FOR_MAP)
+  set(field_map --task $<TARGET_FILE:spray-task> --nmea $<TARGET_FILE:spray-nmea>
+                --job ${PROJECT_SOURCE_DIR}/tests/field_live/fixtures/job.toml)
+endif()
 add_test(NAME dashboard.browser
          COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_browser_test.mjs ${common}
-                 --npm-dir ${npm_dir} --out ${CMAKE_CURRENT_BINARY_DIR}/out)
+                 --npm-dir ${npm_dir} --out ${CMAKE_CURRENT_BINARY_DIR}/out ${field_map})
 add_test(NAME dashboard.http
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_http_test.sh ${common})
 # Each picks its own DDS domain and port; the browser is CPU-heavy, so the timing-sensitive

@@ -3,7 +3,8 @@
 // dashboard, opens the page and checks what an operator relies on:
 //   the pressure figure and the charts update; without the token a command is refused and the
 //   page says so; with it, a section toggle and a target-rate change reach the daemon and show in
-//   Status; stopping the daemon shows "stale", restarting it recovers without a reload.
+//   Status; stopping the daemon shows "stale", restarting it recovers without a reload; with
+//   --task/--nmea/--job, the field map follows spray-task (gpsd fed by gpsfake).
 // Saves screenshots in --out. With --doc-screenshot FILE it only waits until the field pass is
 // at --doc-at seconds (default 33, after the headland), saves FILE and exits. --attach URL
 // --hold S only holds a page on a running dashboard for S seconds (tools/bench/dashboard_figures.sh).
@@ -90,7 +91,8 @@ try {
   const port = await freePort();
   if (!args.attach)
     start('dashboard', args.dashboard, ['--listen', `127.0.0.1:${port}`, '--domain', String(domain),
-      '--stream-hz', '50', '--commands-enabled', '--token-file', path.join(tmp, 'token')]);
+      '--stream-hz', '50', '--commands-enabled', '--token-file', path.join(tmp, 'token')]
+      .concat(args.job ? ['--job', args.job] : []));
   const url = args.attach || `http://127.0.0.1:${port}/`;
   await until('the dashboard has the daemon\'s Status', async () => (await fetch(url + 'api/status')).status === 200, 15000);
   const t0 = Date.now();  // about the field pass' t = 0
@@ -221,6 +223,34 @@ try {
   if (!(await page.evaluate(() => window.__loadedOnce === true))) await fail('the page was reloaded');
   await until('new data after the restart', async () => /^\d+\.\d\d$/.test(await page.textContent('#pressure-value')), 5000);
   ok('daemon restarted: live again without a reload');
+
+  // 7. Field job map (with --task/--nmea/--job): spray-task on gpsfake's replay of the job's route
+  // publishes TaskState; the map shows the field, and the vehicle, boom and totals move.
+  if (args.task && args.nmea && args.job) {
+    execFileSync(args.nmea, ['--job', args.job, '--out', path.join(tmp, 'route.nmea'), '--lead-in', '1']);
+    const gport = await freePort();
+    const gpsfake = spawn('gpsfake', ['-q', '-1', '-c', '0.025', '-P', String(gport), path.join(tmp, 'route.nmea')],
+      { stdio: 'ignore', detached: true, env: { ...process.env, PATH: process.env.PATH + ':/usr/sbin' } });
+    const killGpsfake = () => { try { process.kill(-gpsfake.pid, 'SIGKILL'); } catch (e) { /* gone */ } };
+    process.on('exit', killGpsfake);
+    start('task', args.task, ['--job', args.job, '--gpsd', `127.0.0.1:${gport}`, '--domain', String(domain)]);
+    await until('the field panel shown', async () => page.isVisible('#field-panel'), 10000);
+    const view = () => page.evaluate(() => ({ n: window.fieldMapUpdates.task, ...window.fieldMapLast }));
+    const a = await until('a vehicle position on the map', async () => { const v = await view(); return v.n > 0 && v.lat ? v : false; }, 20000);
+    const b = await until('the vehicle moving on the map', async () => {
+      const v = await view();
+      return v.n > a.n + 5 && (v.lat !== a.lat || v.lon !== a.lon) ? v : false;
+    }, 15000);
+    const mode = await page.textContent('#field-mode');
+    if (mode !== 'AUTO') await fail(`mode shown ${mode}`);
+    if (!/^GNSS/.test(await page.textContent('#field-gnss'))) await fail('no GNSS state shown');
+    if (!/^\d+\.\d\d$/.test(await page.textContent('#field-left'))) await fail('no area left shown');
+    if (!(b.zones >= 3 && b.boomSegments === 4)) await fail(`map layers: ${b.zones} zones, ${b.boomSegments} boom segments`);
+    await page.screenshot({ path: path.join(out, 'dashboard-field-map.png') });
+    ok(`field map updates: ${b.n - a.n} TaskState updates, vehicle ${a.lat.toFixed(6)},${a.lon.toFixed(6)} -> ` +
+       `${b.lat.toFixed(6)},${b.lon.toFixed(6)}, ${b.zones} zones, 4 boom sections, mode ${mode}`);
+    killGpsfake();
+  }
 
   if (external.length) await fail(`requests to other hosts: ${external.join(', ')}`);
   if (consoleErrors.length) await fail(`page errors: ${consoleErrors.join('; ')}`);

@@ -15,11 +15,12 @@ find_package(Threads REQUIRED)
 spray_library(spray_dashboard_lib DIR ${CMAKE_CURRENT_SOURCE_DIR}
   PUBLIC_LIBS spray_dds spray_telemetry_tool nlohmann_json::nlohmann_json fmt::fmt)
 
-add_executable(spray-dashboard app/spray_dashboard_main.cpp app/dashboard_server.cpp)
+add_executable(spray-dashboard app/spray_dashboard_main.cpp app/dashboard_server.cpp app/field_document.cpp)
 spray_warnings(spray-dashboard)
 target_include_directories(spray-dashboard PRIVATE app)
 target_link_libraries(spray-dashboard PRIVATE spray_dashboard_lib CLI11::CLI11 PkgConfig::CPP_HTTPLIB
                       Threads::Threads)
+target_link_libraries(spray-dashboard PRIVATE spray_field_io)  # the field map's --job
 # The installed binary serves the installed page; in the build tree it finds web/ beside itself.
 include(GNUInstallDirs)
 set(SPRAY_DASHBOARD_WEB_INSTALL_DIR ${CMAKE_INSTALL_FULL_DATADIR}/spray-rig/dashboard)
@@ -35,13 +36,14 @@ endif()
 set(web_src ${CMAKE_CURRENT_SOURCE_DIR}/web)
 set(web_out ${CMAKE_CURRENT_BINARY_DIR}/web)
 set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
-set(page_files index.html app.js style.css)
+set(page_files index.html app.js style.css field_map.js)
 set(uplot_files uPlot.iife.min.js uPlot.min.css)
+set(leaflet_files leaflet.js leaflet.css)  # the field map (vector layers only, no tiles)
 set(outputs)
 foreach(f ${page_files})
   list(APPEND outputs ${web_out}/${f})
 endforeach()
-foreach(f ${uplot_files})
+foreach(f ${uplot_files} ${leaflet_files})
   list(APPEND outputs ${web_out}/vendor/${f})
 endforeach()
 file(MAKE_DIRECTORY ${npm_dir})
@@ -53,16 +55,20 @@ add_custom_command(
   COMMAND ${NPM} ci --prefer-offline --no-audit --no-fund --ignore-scripts --loglevel=error
   COMMAND ${CMAKE_COMMAND} -E copy ${npm_dir}/node_modules/uplot/dist/uPlot.iife.min.js
           ${npm_dir}/node_modules/uplot/dist/uPlot.min.css ${web_out}/vendor/
+  COMMAND ${CMAKE_COMMAND} -E copy ${npm_dir}/node_modules/leaflet/dist/leaflet.js
+          ${npm_dir}/node_modules/leaflet/dist/leaflet.css ${web_out}/vendor/
   COMMAND ${CMAKE_COMMAND} -E copy ${page_src} ${web_out}/
   WORKING_DIRECTORY ${npm_dir}
   DEPENDS ${web_src}/package.json ${web_src}/package-lock.json ${page_src}
-  COMMENT "spray-dashboard: npm ci (uPlot) and the page into ${web_out}"
+  COMMENT "spray-dashboard: npm ci (uPlot, Leaflet) and the page into ${web_out}"
   VERBATIM)
 add_custom_target(spray_dashboard_web ALL DEPENDS ${outputs})
 add_dependencies(spray-dashboard spray_dashboard_web)
 install(DIRECTORY ${web_out}/ DESTINATION ${SPRAY_DASHBOARD_WEB_INSTALL_DIR})
 install(FILES ${npm_dir}/node_modules/uplot/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR}
         RENAME uPlot.LICENSE OPTIONAL)
+install(FILES ${npm_dir}/node_modules/leaflet/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR}
+        RENAME Leaflet.LICENSE OPTIONAL)
 
 # The unit beside spray-rigd's (cmake/SprayPackaging.cmake's directory).
 if(SPRAY_SYSTEMD_UNIT_DIR)

@@ -11,6 +11,8 @@
 #include "spray/dashboard/command_request.hpp"
 #include "spray/dashboard/telemetry_stream.hpp"
 #include "spray/dds/sample_conversion.hpp"
+#include "spray/dashboard/task_document.hpp"  // field job map
+#include "spray/dashboard/task_state_reader.hpp"
 
 namespace spray::dashboard {
 namespace {
@@ -186,6 +188,20 @@ bool Hub::stopping() const {
   return stop_;
 }
 
+// Field job map.
+void Hub::push_task(const spray_rig_TaskState& s) {
+  std::lock_guard lock(m_);
+  task_ = s;
+  task_at_ = SteadyClock::now();
+}
+
+std::optional<std::string> Hub::task_json() const {
+  std::lock_guard lock(m_);
+  if (!task_) return std::nullopt;
+  const double age = std::chrono::duration<double>(SteadyClock::now() - task_at_).count();
+  return task_state_json(*task_, age).dump();
+}
+
 // --- DDS thread -------------------------------------------------------------------------------
 
 void run_dds_thread(Hub& hub, daemon::DdsClient& client, const ServerOptions& o) {
@@ -194,7 +210,16 @@ void run_dds_thread(Hub& hub, daemon::DdsClient& client, const ServerOptions& o)
   std::vector<spray_rig_Telemetry> batch;
   batch.reserve(256);
   uint64_t last_cycles = 0;
+  // Field job map: spray-task's state, when one runs (a reader that fails only costs the map).
+  std::unique_ptr<TaskStateReader> task_reader;
+  try {
+    task_reader = std::make_unique<TaskStateReader>(o.dds.domain_id, o.dds.network_interface, o.dds.rig_id);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "spray-dashboard: no field map: {}\n", e.what());
+  }
+  spray_rig_TaskState task{};
   while (!hub.stopping()) {
+    if (task_reader && task_reader->take(task)) hub.push_task(task);
     client.wait_for_data(20ms);  // also bounds how long a command waits to be written
     client.take_telemetry(batch);
     const auto now = SteadyClock::now();
@@ -268,6 +293,23 @@ struct HttpServer::Impl {
       json(res, 503, body);
     });
 
+    // Field job map: spray-task's state and the job's maps (404 until there is one).
+    svr.Get("/api/task", [this](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-store");
+      if (auto t = hub.task_json()) {
+        res.set_content(*t, "application/json");
+      } else {
+        json(res, 404, {{"error", "no spray-task state yet (is spray-task running on this DDS domain?)"}});
+      }
+    });
+    svr.Get("/api/field", [this](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-store");
+      if (o.field_geojson.empty()) {
+        json(res, 404, {{"error", "no job map (start spray-dashboard with --job FILE)"}});
+        return;
+      }
+      res.set_content(o.field_geojson, "application/geo+json");
+    });
     svr.Get("/api/telemetry", [this](const httplib::Request&, httplib::Response& res) {
       if (!hub.acquire_stream()) {
         json(res, 503, {{"error", fmt::format("too many telemetry streams (at most {})", o.max_streams)}});

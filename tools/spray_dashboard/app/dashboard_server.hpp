@@ -32,6 +32,8 @@ struct ServerOptions {
   std::string token;                 // required when commands_enabled
   double command_timeout_s = 3.0;
   unsigned max_streams = 4;          // concurrent /api/telemetry clients
+  // Field job map: spray-task's TaskState (/api/task) and the job's maps as GeoJSON (/api/field).
+  std::string field_geojson;         // the job's boundary and zones (--job), empty = none
 };
 
 class Hub {
@@ -68,6 +70,10 @@ class Hub {
   void stop();
   bool stopping() const;
 
+  // Field job map: the newest TaskState (DDS thread) and its /api/task document (HTTP threads).
+  void push_task(const spray_rig_TaskState& s);
+  std::optional<std::string> task_json() const;
+
  private:
   DashboardInfo info_locked(SteadyClock::time_point now) const;
   std::string status_event_locked(SteadyClock::time_point now) const;
@@ -86,6 +92,9 @@ class Hub {
   std::deque<daemon::CommandResult> outcomes_;  // every last_command seen, newest last
   std::vector<daemon::OperatorCommand> pending_;
   unsigned streams_ = 0;
+  // Field job map.
+  std::optional<spray_rig_TaskState> task_;
+  SteadyClock::time_point task_at_{};
 };
 
 // Runs the DDS side until hub.stop(); the client (created by the caller, so start-up errors are

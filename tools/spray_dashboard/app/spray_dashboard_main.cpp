@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "dashboard_server.hpp"
+#include "field_document.hpp"
 #include "spray/dashboard/access.hpp"
 
 namespace {
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
                  "seconds to wait for the daemon's answer to a command")
       ->check(CLI::Range(0.1, 30.0))
       ->capture_default_str();
+  std::string job_path;  // field job map
+  app.add_option("--job", job_path, "job file whose boundary and zones the field map draws");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -82,6 +85,14 @@ int main(int argc, char** argv) {
   if (o.commands_enabled && token_file.empty()) {
     fmt::print(stderr, "spray-dashboard: --commands-enabled needs --token-file FILE\n");
     return 2;
+  }
+  if (!job_path.empty()) {  // field job map
+    try {
+      o.field_geojson = field_geojson(job_path);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "spray-dashboard: --job: {}\n", e.what());
+      return 1;
+    }
   }
   if (o.web_root.empty()) o.web_root = default_web_root();
   std::error_code ec;

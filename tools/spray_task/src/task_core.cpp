@@ -9,8 +9,9 @@ namespace spray::task {
 
 TaskCore::TaskCore(const field::FieldMap& map, const field::BoomFootprint& boom,
                    const field::SectionControlParams& params, const TaskConfig& config)
-    : map_(map), boom_(boom), planner_(map, boom, params), config_(config), monitor_(config.gnss),
+    : map_(map), boom_(boom), params_(params), config_(config), monitor_(config.gnss),
       coverage_(config.coverage_cell_m) {
+  planner_.emplace(map, boom, params);
   snap_.hold_left_m = monitor_.hold_left_m();
   // The sprayable area: the boundary less 0-rate zones, sampled on the coverage grid once.
   const auto box = map.box();
@@ -72,17 +73,19 @@ void TaskCore::on_fix(double t_s, const gnss::GnssFix& fix, field::Vec2 pos, dou
     snap_.heading_rad = heading_rad;
     snap_.have_position = true;
   }
+  sync_gnss();
   if (!monitor_.position_usable()) {
     last_pos_.reset();  // no coverage is painted across a fault
     return;
   }
+  if (closed_sent_) planner_.emplace(map_, boom_, params_);  // resume from "all off"
   if (last_pos_)
     field::paint_coverage(coverage_, boom_, *last_pos_, last_heading_, pos, heading_rad, snap_.fb_mask);
   last_pos_ = pos;
   last_heading_ = heading_rad;
   closed_sent_ = false;
   const field::Fix f{t_s - config_.gnss_latency_s, pos, heading_rad, snap_.speed_mps};
-  enqueue(planner_.plan(f, coverage_, config_.leads, op_));
+  enqueue(planner_->plan(f, coverage_, config_.leads, op_));
 }
 
 void TaskCore::enqueue(const field::PlanOutput& plan) {
@@ -129,12 +132,16 @@ void TaskCore::recount_area() {
   snap_.area_done_m2 = done;
 }
 
-std::vector<TaskCommand> TaskCore::due(double t_s) {
-  monitor_.tick(t_s, snap_.odometer_m);
+void TaskCore::sync_gnss() {
   snap_.gnss_state = monitor_.state();
   snap_.gnss_reason = monitor_.reason();
   snap_.gnss_faults = monitor_.faults();
   snap_.hold_left_m = monitor_.hold_left_m();
+}
+
+std::vector<TaskCommand> TaskCore::due(double t_s) {
+  monitor_.tick(t_s, snap_.odometer_m);
+  sync_gnss();
   snap_.mode = op_.mode;
   if (monitor_.state() == gnss::GnssState::kHolding) {
     // Holding: the sections keep their state; planned switches past the fix are not trusted.

@@ -84,11 +84,13 @@ class TaskCore {
   void enqueue(const field::PlanOutput& plan);
   void close_all(double t_s);
   void recount_area();
+  void sync_gnss();
   uint64_t all_mask() const;
 
   const field::FieldMap& map_;
   const field::BoomFootprint& boom_;
-  field::SectionPlanner planner_;
+  field::SectionControlParams params_;
+  std::optional<field::SectionPlanner> planner_;  // re-made after a close-all: it knows only its own wishes
   TaskConfig config_;
   gnss::GnssMonitor monitor_;
   field::CoverageMap coverage_;
