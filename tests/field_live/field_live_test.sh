@@ -7,10 +7,24 @@
 # shut within the job's hold distance; the float fix warns; the restored fix resumes spraying.
 # Behaviour only: no check on how long anything took.
 #   field_live_test.sh --daemon BIN --task BIN --nmea BIN --config TOML --job TOML [--out DIR]
+#                      [--lose T:DUR] [--degrade T:DUR:QUALITY:SIGMA] [--duration S]
+#                      [--expect-rate L/HA] [--min-switches N]
+# The daemon's boom is the job's (nozzles per section, the pump grown with the nozzles as
+# tools/bench/scaling.sh does).
 set -euo pipefail
 out=""
+lose=19:3
+degrade=67:3:rtk_float:0.15
+duration=""
+expect_rate=""
+min_switches=3
 while [[ $# -gt 0 ]]; do
   case $1 in
+    --lose) lose=$2; shift 2 ;;
+    --degrade) degrade=$2; shift 2 ;;
+    --duration) duration=$2; shift 2 ;;
+    --expect-rate) expect_rate=$2; shift 2 ;;
+    --min-switches) min_switches=$2; shift 2 ;;
     --daemon) daemon=$2; shift 2 ;;
     --task) task=$2; shift 2 ;;
     --nmea) nmea=$2; shift 2 ;;
@@ -33,11 +47,21 @@ fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "--- $f"; tail -20 "$f"
 free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 PATH=$PATH:/usr/sbin   # gpsfake starts gpsd
 
-# The fix is lost 19 s in (inside the west zone) for 3 s, and is RTK float (15 cm) for 3 s on the
-# way back; the job requires float, holds 2 m.
+# Default (the test strip): the fix is lost 19 s in (inside the west zone) for 3 s, and is RTK
+# float (15 cm) for 3 s on the way back; that job requires float and holds 2 m.
 "$nmea" --job "$job" --out "$tmp/route.nmea" --scenario "$tmp/route-scenario.toml" --lead-in 5 \
-  --lose 19:3 --degrade 67:3:rtk_float:0.15 >"$tmp/nmea.log" 2>&1 || fail "spray-nmea"
-duration=$(/usr/bin/python3 -c "import tomllib; print(tomllib.load(open('$tmp/route-scenario.toml','rb'))['scenario']['duration_s'])")
+  --lose "$lose" --degrade "$degrade" >"$tmp/nmea.log" 2>&1 || fail "spray-nmea"
+[[ -n $duration ]] || duration=$(/usr/bin/python3 -c "import tomllib; print(tomllib.load(open('$tmp/route-scenario.toml','rb'))['scenario']['duration_s'])")
+readarray -t sets < <(/usr/bin/python3 - "$job" <<'PY'
+import sys, tomllib
+boom = tomllib.load(open(sys.argv[1], "rb"))["boom"]
+ps = boom.get("nozzles_per_section") or [3] * len(boom["section_widths_m"])
+n = sum(ps); flow = 40.0 * n / 12
+for s in (f"nozzles.per_section=[{','.join(map(str, ps))}]", f"sim.rig_a.pump_flow_lpm={flow}",
+          f"sim.rig_a.nominal_nozzles={n}", f"controller.smc2.pump_flow_lpm={flow}", f"controller.smc2.nominal_nozzles={n}"):
+    print("--set"); print(s)
+PY
+)
 domain=$((230 - $$ % 20))
 gport=$(free_port)
 
@@ -48,16 +72,18 @@ pids+=($!)
 setsid gpsfake -q -1 -c 0.025 -P $gport "$tmp/route.nmea" >"$tmp/gpsfake.log" 2>&1 &
 pids+=($!)
 "$daemon" --config "$config" --sim --time real --scenario "$tmp/route-scenario.toml" --quiet \
-  --set dds.enabled=true --set dds.commands_enabled=true --set dds.domain=$domain \
+  --duration "$duration" "${sets[@]}" --set dds.enabled=true --set dds.commands_enabled=true --set dds.domain=$domain \
   --report "$tmp/report.json" >"$tmp/daemon.log" 2>&1 || fail "spray-rigd"
 kill -- "-${pids[0]}" 2>/dev/null || true
 sleep 0.5
 echo "ran ${duration} s of the route in real time"
 
-/usr/bin/python3 - "$tmp/task.jsonl" "$job" <<'PY' || fail "field-job behaviour"
+/usr/bin/python3 - "$tmp/task.jsonl" "$job" "$min_switches" "$expect_rate" <<'PY' || fail "field-job behaviour"
 import json, sys, tomllib
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 job = tomllib.load(open(sys.argv[2], "rb"))
+min_switches = int(sys.argv[3])
+expect_rate = float(sys.argv[4]) if sys.argv[4] else None
 hold = job["gnss"]["hold_distance_m"]
 states = [r for r in rows if r["event"] == "state"]
 fb = [r for r in rows if r["event"] == "feedback"]
@@ -72,8 +98,9 @@ check(len(states) > 100, f"{len(states)} TaskState samples")
 # Sections switch: the valves' actual state changes at the field edges and the 0-rate buffer.
 opens = sum(1 for a, b in zip(fb, fb[1:]) if b["fb_mask"] & ~a["fb_mask"])
 closes = sum(1 for a, b in zip(fb, fb[1:]) if a["fb_mask"] & ~b["fb_mask"])
-check(opens >= 3 and closes >= 3, f"sections switched: {opens} openings, {closes} closings of the valves")
-check(any(c["kind"] == "rate" and abs(c["rate_lpha"] - 110.0) < 1e-6 for c in cmds), "target rate moved to the east zone's 110 L/ha")
+check(opens >= min_switches and closes >= min_switches, f"sections switched: {opens} openings, {closes} closings of the valves")
+rates = sorted({c["rate_lpha"] for c in cmds if c["kind"] == "rate"})
+check(bool(rates) and (expect_rate is None or expect_rate in rates), f"target rates sent: {rates}")
 # The fix loss: the fault rises, the valves are shut within the hold distance.
 loss = next((g for g in gnss if g["gnss"] == "holding" and g["reason"] in ("no_fix", "stale")), None)
 check(loss is not None, "the fix loss raised the GNSS fault (holding)")

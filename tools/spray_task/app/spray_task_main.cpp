@@ -178,7 +178,12 @@ int main(int argc, char** argv) {
             << '\n';
       last_fb = t.sections_fb_mask;
     }
-    if (auto s = client->take_status()) core->on_operator_master(s->spray_on);
+    if (auto s = client->take_status()) {
+      core->on_operator_master(s->spray_on);
+      // The daemon's own lead (valve timing + compensation + DDS budget) replaces the options'.
+      auto lead = [](double v) { return std::isfinite(v) && v > 0.0 ? v : -1.0; };
+      core->set_leads(lead(s->timed_section_lead_s), lead(s->timed_section_lead_s), lead(s->timed_rate_lead_s));
+    }
     for (const auto& c : tdds->take_operator_commands("spray-task")) {
       if (c.kind == spray_rig_SECTIONS) core->on_operator_sections(c.sections_mask);
       if (c.kind == spray_rig_SPRAY) core->on_operator_master(c.value > 0.5);
