@@ -16,6 +16,7 @@ packages=(
   # the field job (maps: GDAL/OGR, PROJ, GEOS) and the record (GeoPackage, ISOXML, PostGIS sync)
   libgdal-dev gdal-bin libproj-dev libgeos-dev libsqlite3-dev libpugixml-dev libpq-dev
   postgresql postgresql-15-postgis-3
+  gpsd gpsd-clients libgps-dev                   # GNSS from gpsd, gpsfake tests
 )
 # spray-dashboard's page (uPlot) and its browser test (playwright-core) come from npm lock files;
 # Debian's npm only where the machine has no Node.js/npm of its own.
