@@ -4,8 +4,11 @@
 # n0 = the nozzles, as tools/bench/scaling.sh grows it). Writes out/field-job.json (the report, its
 # "field" object) and out/field-job.png (the map), and prints the figures beside their floors.
 # Extra arguments go to spray-rigd (e.g. --set sim.seed=2). docs/field-job.md explains the figures.
+# --real-time: the same job live (spray-rigd, spray-task, gpsd with gpsfake, the dashboard):
+# tools/field-job-live.sh, docs/field-job-live.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--real-time" ]; then shift; exec bash tools/field-job-live.sh "$@"; fi
 BUILD=${BUILD_DIR:-build}
 JOB=${JOB:-config/fields/demo/job.toml}
 cmake --build "$BUILD" -j2 --target spray-rigd >/dev/null
