@@ -20,6 +20,10 @@ SectionTimingEstimator::SectionTimingEstimator(const SectionTimingParams& p, int
   const auto finite_ge0 = [](double x) { return std::isfinite(x) && x >= 0.0; };
   require(sections >= 1 && sections <= kMaxTimedSections, "needs 1 to 64 sections");
   require(std::isfinite(p.told_total_s) && p.told_total_s <= 10.0, "told time must be <= 10 s");
+  for (int i = 0; i < kMaxTimedSections; ++i)
+    require(std::isfinite(p.told_open_s[static_cast<std::size_t>(i)]) && p.told_open_s[static_cast<std::size_t>(i)] <= 10.0 &&
+                std::isfinite(p.told_close_s[static_cast<std::size_t>(i)]) && p.told_close_s[static_cast<std::size_t>(i)] <= 10.0,
+            "open_s and close_s must be <= 10 s");
   require(std::isfinite(p.told_dead_s) && p.told_dead_s <= 5.0, "told dead time must be <= 5 s");
   require(std::isfinite(p.prior_max_s) && p.prior_max_s > 0.0 && p.prior_max_s <= 10.0,
           "prior_max_s must be in (0, 10]");
@@ -36,8 +40,13 @@ SectionTimingEstimator::SectionTimingEstimator(const SectionTimingParams& p, int
   // A told switching time without a told dead time is the config's ramp from the command on.
   if (told && p_.told_dead_s < 0.0) p_.told_dead_s = 0.0;
   const double told_dead = std::max(p_.told_dead_s, 0.0);
-  for (ValveTiming& v : timing_) {
-    if (told) {
+  for (std::size_t k = 0; k < timing_.size(); ++k) {
+    ValveTiming& v = timing_[k];
+    const double each = (k % 2 == 1 ? p.told_open_s : p.told_close_s)[k / 2];
+    if (each >= 0.0) {
+      v.total_s = v.told_s = each;  // told for this valve: trusted until measured
+      v.confirms_told = true;
+    } else if (told) {
       v.total_s = p.told_total_s + told_dead;  // trusted until measured
       v.uncertainty_s = 0.0;
       v.told_s = v.total_s;
@@ -62,8 +71,9 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample) n
     v.total_s = sample;
     v.first_total_s = sample;
     // One sample: caution until the next ones agree, unless it agrees with the told time.
-    v.spread_s = p_.told_total_s >= 0.0 ? std::min(0.1 * sample, std::fabs(sample - p_.told_total_s))
-                                        : 0.1 * sample;
+    const bool each = (opening ? p_.told_open_s : p_.told_close_s)[static_cast<std::size_t>(section)] >= 0.0;
+    const double told = each ? v.told_s : p_.told_total_s;
+    v.spread_s = told >= 0.0 ? std::min(0.1 * sample, std::fabs(sample - told)) : 0.1 * sample;
   } else {
     const double w = std::max(1.0 / v.switches, p_.blend);
     v.total_s += w * e;

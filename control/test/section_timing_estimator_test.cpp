@@ -110,6 +110,31 @@ TEST(SectionTimingEstimator, AValveThatSlowsIsAMaintenanceWarning) {
   EXPECT_EQ(b.est.overdue(), 0U);  // slower, yet within its learnt range: not a fault
 }
 
+TEST(SectionTimingEstimator, ToldPerSectionStartsEachValveFromItsOwnTime) {
+  SectionTimingParams p{.told_total_s = 0.0};  // the single figure, overridden per valve
+  p.told_close_s[1] = 0.4;
+  p.told_open_s[1] = 0.6;
+  SectionTimingEstimator e(p, 4);
+  EXPECT_DOUBLE_EQ(e.bounds(0b0010, false).total_lo_s, 0.4);
+  EXPECT_DOUBLE_EQ(e.bounds(0b0010, false).total_hi_s, 0.4);
+  EXPECT_DOUBLE_EQ(e.bounds(0b0010, true).total_hi_s, 0.6);
+  EXPECT_DOUBLE_EQ(e.bounds(0b0001, true).total_hi_s, 0.0);  // section 1: the single figure
+  // Measured as told: still planned as told.
+  Bench b{SectionTimingEstimator(p, 4)};
+  b.close_s = {0.0, 0.4, 0.0, 0.0};
+  b.open_s = {0.0, 0.6, 0.0, 0.0};
+  b.run(0.1);
+  for (int k = 0; k < 3; ++k) {
+    b.command(0b1101);
+    b.run(1.0);
+    b.command(0xF);
+    b.run(1.0);
+  }
+  EXPECT_EQ(b.est.timing(1, false).switches, 3);
+  EXPECT_TRUE(b.est.timing(1, false).confirms_told);
+  EXPECT_DOUBLE_EQ(b.est.bounds(0b0010, true).total_hi_s, 0.6);
+}
+
 TEST(SectionTimingEstimator, RejectsBadParameters) {
   EXPECT_THROW(SectionTimingEstimator({.prior_max_s = 0.0}, 4), std::invalid_argument);
   EXPECT_THROW(SectionTimingEstimator({.blend = 0.0}, 4), std::invalid_argument);

@@ -752,6 +752,11 @@ constexpr KeyMeaning kKeyMeanings[] = {
      "simulated Rig B: pump ripple frequency", ""},
     {"sim.rig_b.sensor_noise_sigma_bar",
      "simulated Rig B: transducer noise σ", ""},
+    // Section valves' timing told per section (spray-tune writes them).
+    {"section_valves.open_s",
+     "told per section: command → end position when opening; [] = not told per section", ""},
+    {"section_valves.close_s",
+     "told per section: command → end position when closing; [] = not told per section", ""},
 };
 }  // namespace
 

@@ -625,6 +625,18 @@ void read_section_valves(const ConfigView& root, RigConfig& c) {
   p.slow_share = v.get_or<double>("slow_share_pct", p.slow_share * 100.0, Range::closed(0, 1000)) / 100.0;
   p.slow_min_s = v.get_or<double>("slow_min_s", p.slow_min_s, Range::closed(0, 10));
   l.section_instant_below_s = v.get_or<double>("instant_below_s", l.section_instant_below_s, Range::closed(0, 1));
+  // Per section, command → end position, as spray-tune measures them; [] = not told per section.
+  const std::size_t n_sections = l.nozzles_per_section.size();
+  for (const bool opening : {true, false}) {
+    const char* key = opening ? "open_s" : "close_s";
+    const auto each = v.get_array_or<double>(key, {}, Range::closed(0, 10));
+    if (each.empty()) continue;
+    if (each.size() != n_sections)
+      v.fail(key, "needs one time per section (" + std::to_string(n_sections) + ", as [nozzles] per_section), has " +
+                      std::to_string(each.size()));
+    auto& told = opening ? p.told_open_s : p.told_close_s;
+    for (std::size_t i = 0; i < each.size() && i < told.size(); ++i) told[i] = each[i];
+  }
   checked(v, "", [&] {
     control::SectionTimingEstimator probe(p, static_cast<int>(l.nozzles_per_section.size()));
     return 0;

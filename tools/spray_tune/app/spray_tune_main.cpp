@@ -17,15 +17,19 @@ constexpr const char* kFooter = R"(Experiments, by the config's actuator.kind:
     delay     pulses from rest in each direction: command to the onset of the pressure change
     gain      pulses at several voltages: valve speed vs voltage through the config's map -> K_m, c0
     step      a small step just past the dead zone: reaction curve -> PI/PID by 000 Table 1
+    sections  each section closed and reopened alone, 5 times, the valve held: command ->
+              SectionFeedback per section and direction, dead time from the pressure's onset
     -> [controller.smc2] (K_m, c0, c1, h_hat_up/down, h_max, E < Theorem 1, u_d > K_m c1),
-       [controller.pi], [controller.pid]
+       [controller.pi], [controller.pid], [section_valves] close_s/open_s/dead_time_s,
+       [section_compensation] section_switch_s
   time_proportioning (Rig B; 000):
     reaction  +-10 % aperture steps at several operating points (000 Table 2), FOPDT per step
     -> [[controller.gain_scheduled.opening/closing]] (000 Table 1 PI per band), [controller.pi],
        [controller.pi_split]
 
-Safety: the sections are opened as the config's [nozzles] describes and stay so (also on an
-abort: with a constant-flow pump, closing them sends the pressure to the check valve). The
+Safety: the sections are opened as the config's [nozzles] describes and stay so, but for one at a
+time in 'sections' (also on an abort all are open: with a constant-flow pump, closing them sends
+the pressure to the check valve). The
 filtered pressure is watched against supervisor.soft_limit_bar (for supervisor.soft_limit_ms),
 the pressure frame against can.pressure.stale_after_ms (and rejected frames), and the valve
 node's heartbeat against supervisor.valve_heartbeat_timeout_ms. On any of them the experiment

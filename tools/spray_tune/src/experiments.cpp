@@ -115,7 +115,82 @@ auto analysis(const char* what, F&& f) -> decltype(f()) {
   }
 }
 
+// One section switch from rest: the command at the first cycle, then cycles until the feedback
+// reports the new end (+ ep.section_after_s). Returns the sample, command → end position.
+double section_switch(RigSession& s, int section, bool opening, const RigAExperimentParams& ep, double period_s,
+                      Segment& seg) {
+  const uint32_t bit = 1u << section;
+  seg.kind = opening ? "section_open" : "section_close";
+  seg.direction = opening ? -1 : 1;  // on the pressure: closing raises it
+  seg.amplitude = section;
+  s.hold(ep.section_rest_s, 0.0, &seg.rec);
+  s.set_sections(opening ? s.configured_sections() : s.configured_sections() & ~bit);
+  seg.t_cmd_s = s.cycle(0.0, &seg.rec).t_s;
+  for (;;) {
+    const CycleSample& c = s.cycle(0.0, &seg.rec);
+    if (((c.sections_fb & bit) != 0u) == opening) {
+      seg.t_end_s = c.t_s;
+      break;
+    }
+    if (c.t_s - seg.t_cmd_s > ep.section_timeout_s)
+      throw ExperimentFailed(fmt::format("section valves: section {} did not report {} within {:.1f} s of the command",
+                                         section + 1, opening ? "open" : "closed", ep.section_timeout_s));
+  }
+  s.hold(ep.section_after_s, 0.0, &seg.rec);
+  return std::max(0.0, seg.t_end_s - seg.t_cmd_s - 0.5 * period_s);
+}
+
 }  // namespace
+
+SectionTimingResults run_section_timing(RigSession& s, const daemon::RigConfig& cfg, const RigAExperimentParams& ep) {
+  SectionTimingResults r;
+  r.feedback_period_s = cfg.loop.section_timing.feedback_period_s;
+  const int n = static_cast<int>(cfg.loop.nozzles_per_section.size());
+  if (n > 32) throw ExperimentFailed("section valves: more than 32 sections");
+  const RigAAnalysisParams ap = rig_a_analysis_params(cfg);
+  r.valves.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) r.valves[static_cast<std::size_t>(i)].section = i;
+  for (int rep = 0; rep < ep.section_switches; ++rep) {
+    for (int i = 0; i < n; ++i) {
+      auto& v = r.valves[static_cast<std::size_t>(i)];
+      for (const bool opening : {false, true}) {
+        Segment seg;
+        const double sample = section_switch(s, i, opening, ep, r.feedback_period_s, seg);
+        (opening ? v.open_samples_s : v.close_samples_s).push_back(sample);
+        // The pressure's onset: zero-phase [filters], the ramp's start (5–30 % of the jump) fitted
+        // back to the rest level.
+        const std::vector<double> y = zero_phase_filter(seg.rec.p_raw_bar, ap.filters);
+        OnsetParams op;
+        op.rest_s = 0.8 * ep.section_rest_s;
+        op.min_threshold = 0.02;
+        op.fit_lo_fraction = 0.05;
+        op.fit_hi_fraction = 0.3;
+        op.t_fit_end_s = seg.t_end_s + ep.section_after_s * 0.5;
+        try {
+          if (const auto o = find_onset(seg.rec.t_s, y, seg.t_cmd_s, seg.direction, op))
+            (opening ? v.open_onset_s : v.close_onset_s).push_back(o->t_onset_s - seg.t_cmd_s);
+        } catch (const std::invalid_argument&) {
+          // no baseline or no jump (instant valves at a low pressure): the dead time stays unknown
+        }
+        r.switches.push_back(std::move(seg));
+      }
+    }
+  }
+  std::vector<double> on_close, on_open;
+  double fastest = 1e300;
+  for (auto& v : r.valves) {
+    v.close_s = mean_of(v.close_samples_s);
+    v.open_s = mean_of(v.open_samples_s);
+    fastest = std::min({fastest, v.close_s, v.open_s});
+    on_close.insert(on_close.end(), v.close_onset_s.begin(), v.close_onset_s.end());
+    on_open.insert(on_open.end(), v.open_onset_s.begin(), v.open_onset_s.end());
+  }
+  r.dead_close_s = median(on_close);
+  r.dead_open_s = median(on_open);
+  if (std::isfinite(r.dead_close_s) && std::isfinite(r.dead_open_s))
+    r.dead_time_s = std::clamp(0.5 * (r.dead_close_s + r.dead_open_s), 0.0, fastest);
+  return r;
+}
 
 RigAAnalysisParams rig_a_analysis_params(const daemon::RigConfig& cfg) {
   RigAAnalysisParams p;
@@ -202,6 +277,14 @@ RigAResults run_rig_a(RigSession& s, const daemon::RigConfig& cfg, const std::se
       r.steps.push_back(pulse_experiment(s, "step", dir, u, 3.0, ep.step_dp_bar, ep));
     }
     r.log.push_back(fmt::format("step: ±{:.2f} V held until the pressure moved {:.2f} bar", u, ep.step_dp_bar));
+  }
+  if (which.count("sections") != 0u) {
+    const double p_sec = np.p_min_bar + ep.section_operating_fraction * (np.p_max_bar - np.p_min_bar);
+    const double p_at = pos.go(p_sec, ep.position_tolerance_bar + 0.25);
+    r.sections = run_section_timing(s, cfg, ep);
+    r.sections->operating_bar = p_at;
+    r.log.push_back(fmt::format("sections: each of {} sections closed and reopened {} times at {:.2f} bar, valve held",
+                                r.sections->valves.size(), ep.section_switches, p_at));
   }
   pos.go(r.operating_bar, ep.position_tolerance_bar + 0.25);  // leave the rig where it was asked to work
   s.release(0.1);

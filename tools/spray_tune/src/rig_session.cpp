@@ -120,7 +120,8 @@ RigSession::RigSession(const daemon::RigConfig& cfg, const can::DbcDatabase& db,
       dt_s_(1.0 / cfg.loop_rate_hz),
       period_ns_(static_cast<int64_t>(std::llround(1e9 / cfg.loop_rate_hz))),
       u_max_v_(cfg.loop.motor.u_max_v),
-      sections_mask_(all_sections(cfg.loop.nozzles_per_section)) {
+      all_sections_(all_sections(cfg.loop.nozzles_per_section)),
+      sections_mask_(all_sections_) {
   if (cfg.loop.actuator == daemon::ActuatorKind::TimeProportioning) tp_.emplace(cfg.loop.time_proportioning);
   next_ns_ = b_->clock->now_ns() + (b_->clock->simulated() ? 0 : period_ns_);
 }
@@ -183,6 +184,7 @@ const CycleSample& RigSession::run_cycle(double command, bool volts_direct, Reco
   last_.p_raw_bar = have_pressure_ ? p_raw_ : std::numeric_limits<double>::quiet_NaN();
   last_.p_filt_bar = p_filt;
   last_.pressure_new = in.pressure_new;
+  last_.sections_fb = static_cast<uint32_t>(in.sections_fb_mask);
   ++stats_.cycles;
   if (const AbortReason r = safety_.check(now, in, have_pressure_, p_filt); r != AbortReason::None) abort(r);
 
@@ -212,11 +214,12 @@ void RigSession::release(double seconds) noexcept {
     }
     (void)io_.poll(now);
     io_.send_valve(0.0, false);  // released: motor stopped, output disabled
-    io_.send_sections(sections_mask_, now);  // sections stay as configured (see --help)
+    io_.send_sections(all_sections_, now);  // sections as configured (see --help)
     last_.t_s = static_cast<double>(now - t0_ns_) * 1e-9;
     last_.command = 0.0;
     last_.valve_v = 0.0;
   }
+  sections_mask_ = all_sections_;
   if (tp_) tp_->reset(tp_->aperture_estimate_pct());  // a pulse under way is lost
 }
 

@@ -1,5 +1,6 @@
 #include "spray/tune/tuned_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -120,6 +121,49 @@ Fragment rig_a_fragment(const RigAResults& r, const daemon::RigConfig& cfg, cons
   smc.rows.push_back(std::move(e));
   f.blocks.push_back(std::move(smc));
 
+  if (r.sections) {
+    const SectionTimingResults& st = *r.sections;
+    auto list = [&](bool opening) {
+      std::vector<std::string> v;
+      for (const auto& x : st.valves) v.push_back(toml_float(opening ? x.open_s : x.close_s, 3));
+      return "[" + join(v, ", ") + "]";
+    };
+    double slowest = 0.0;
+    for (const auto& x : st.valves) slowest = std::max({slowest, x.open_s, x.close_s});
+    const std::size_t n = st.valves.empty() ? 0 : st.valves.front().close_samples_s.size();
+    const std::string how = fmt::format(
+        "mean of {} switches per section, command to the SectionFeedback edge less half its {:.0f} ms frame; "
+        "section 1 first",
+        n, st.feedback_period_s * 1e3);
+    const bool dead = std::isfinite(st.dead_time_s);
+    FragmentBlock sv;
+    sv.path = "section_valves";
+    sv.comment = {fmt::format("Section valves, each closed and reopened alone at {:.2f} bar with the return valve held: "
+                              "the daemon starts from these times and keeps measuring.",
+                              st.operating_bar)};
+    std::vector<FragmentEntry> se;
+    se.push_back({"close_s", list(false), "closing: " + how});
+    se.push_back({"open_s", list(true), "opening: " + how});
+    if (dead) {
+      se.push_back(num("dead_time_s", st.dead_time_s, 3,
+                      fmt::format("pressure onset after the command (zero-phase [filters], line fit back to rest): "
+                                  "median closing {:.3f} s, opening {:.3f} s, averaged",
+                                  st.dead_close_s, st.dead_open_s)));
+    } else {
+      se.push_back({"dead_time_s", "-1.0", "no pressure onset found: not told, taken within [0, dead_max_s]"});
+    }
+    sv.rows.push_back(std::move(se));
+    f.blocks.push_back(std::move(sv));
+    FragmentBlock sc;
+    sc.path = "section_compensation";
+    sc.rows.push_back({dead ? num("section_switch_s", std::max(0.0, slowest - st.dead_time_s), 3,
+                                  "the slowest valve less the dead time: where one figure is used "
+                                  "([section_valves] learn = false, the valve monitor's hold-off)")
+                            : FragmentEntry{"section_switch_s", "-1.0",
+                                            "not told as one figure: section_valves.open_s/close_s are"}});
+    f.blocks.push_back(std::move(sc));
+  }
+
   if (r.pi_source) {
     const auto& q = *r.pi_source;
     const std::string how = fmt::format(
@@ -234,6 +278,18 @@ nlohmann::json rig_a_report(const RigAResults& r) {
                {"warnings", d.check.warnings()}, {"notes", d.notes}};
   if (r.pi_source) j["pi"] = {{"from", dir_name(r.pi_source->direction)}, {"pi", gains_json(r.pi_source->pi)},
                               {"pid", gains_json(r.pi_source->pid)}};
+  if (r.sections) {
+    const SectionTimingResults& st = *r.sections;
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& x : st.valves)
+      v.push_back({{"section", x.section + 1}, {"close_s", x.close_s}, {"open_s", x.open_s},
+                   {"close_samples_s", x.close_samples_s}, {"open_samples_s", x.open_samples_s},
+                   {"close_pressure_onset_s", x.close_onset_s}, {"open_pressure_onset_s", x.open_onset_s}});
+    auto nan_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+    j["section_valves"] = {{"operating_bar", st.operating_bar}, {"feedback_period_s", st.feedback_period_s},
+                           {"dead_time_s", nan_null(st.dead_time_s)}, {"dead_close_s", nan_null(st.dead_close_s)},
+                           {"dead_open_s", nan_null(st.dead_open_s)}, {"valves", v}};
+  }
   return j;
 }
 
@@ -308,6 +364,14 @@ std::string rig_a_summary(const RigAResults& r) {
     s += fmt::format("  pi (from the {} step): kp {:.3f} V/bar, ti {:.3f} s; pid: kp {:.3f}, ti {:.3f} s, td {:.3f} s\n",
                      dir_name(r.pi_source->direction), r.pi_source->pi.kp, r.pi_source->pi.ti_s, r.pi_source->pid.kp,
                      r.pi_source->pid.ti_s, r.pi_source->pid.td_s);
+  if (r.sections) {
+    const SectionTimingResults& st = *r.sections;
+    s += fmt::format("  section valves ({:.2f} bar, valve held), command -> end position:", st.operating_bar);
+    for (const auto& x : st.valves)
+      s += fmt::format("  {} close {:.3f} s open {:.3f} s;", x.section + 1, x.close_s, x.open_s);
+    s += fmt::format("  dead time {:.3f} s (pressure onset: closing {:.3f}, opening {:.3f} s)\n", st.dead_time_s,
+                     st.dead_close_s, st.dead_open_s);
+  }
   for (const auto& w : d.check.warnings()) s += "  warning: " + w + "\n";
   for (const auto& n : d.notes) s += "  note: " + n + "\n";
   return s;

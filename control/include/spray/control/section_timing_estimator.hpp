@@ -36,6 +36,16 @@ struct SectionTimingParams {
   double slow_bound_s = 0.0;
   double slow_share = 0.3;
   double slow_min_s = 0.1;
+  // Told per section and direction, command → end position (what spray-tune measures); < 0:
+  // that valve falls back to told_total_s. A told valve is trusted as told_total_s is.
+  std::array<double, kMaxTimedSections> told_open_s = filled(-1.0);
+  std::array<double, kMaxTimedSections> told_close_s = filled(-1.0);
+
+  static constexpr std::array<double, kMaxTimedSections> filled(double x) noexcept {
+    std::array<double, kMaxTimedSections> a{};
+    a.fill(x);
+    return a;
+  }
 };
 
 // One section, one direction.

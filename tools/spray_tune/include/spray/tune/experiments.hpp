@@ -16,7 +16,7 @@
 
 namespace spray::tune {
 
-inline const std::vector<std::string> kRigAExperiments{"deadzone", "delay", "gain", "step"};
+inline const std::vector<std::string> kRigAExperiments{"deadzone", "delay", "gain", "step", "sections"};
 inline const std::vector<std::string> kRigBExperiments{"reaction"};
 
 struct RigAExperimentParams {
@@ -34,7 +34,41 @@ struct RigAExperimentParams {
   std::vector<double> gain_levels_above_c1_v{1.0, 2.5, 4.0, 5.5};
   double step_above_c1_v = 1.0;    // small step for the reaction curve: just past the dead zone
   double step_dp_bar = 0.5;        //   held until the pressure moved this much (or 3 s)
+  // (e) section valves: each section closed and reopened this many times, one at a time, the
+  // return valve held (0 V). Positioned first at this share of [nozzles] p_min..p_max, because a
+  // closing section raises the pressure.
+  int section_switches = 5;
+  double section_operating_fraction = 0.25;
+  double section_rest_s = 0.5;      // before each command (the pressure's baseline)
+  double section_timeout_s = 3.0;   // a valve that has not reported its end by then fails the run
+  double section_after_s = 0.3;     // recorded after the end was reported
 };
+
+// One section valve, both directions: command → end position (the SectionFeedback edge less half
+// its frame period, as the daemon's estimator takes it), and the pressure's onset after the
+// command (the dead time plus what the line fit makes of the ramp's start).
+struct SectionValveMeasurement {
+  int section = 0;                      // 0-based
+  std::vector<double> close_samples_s, open_samples_s;
+  std::vector<double> close_onset_s, open_onset_s;  // pressure onset − command, where found
+  double close_s = 0.0, open_s = 0.0;   // means of the samples
+};
+
+struct SectionTimingResults {
+  double operating_bar = 0.0;
+  double feedback_period_s = 0.0;
+  std::vector<SectionValveMeasurement> valves;
+  // The dead time: the median pressure onset of the closing and of the opening switches, averaged
+  // (the line fit of a closing ramp's convex start is late, of an opening's concave start early);
+  // at most the fastest valve's time. NaN: no onset found.
+  double dead_time_s = std::numeric_limits<double>::quiet_NaN();
+  double dead_close_s = std::numeric_limits<double>::quiet_NaN();
+  double dead_open_s = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Segment> switches;  // the records (kind "section_close" / "section_open")
+};
+
+// The section-valve experiment on its own (run_rig_a calls it for "sections").
+SectionTimingResults run_section_timing(RigSession& s, const daemon::RigConfig& cfg, const RigAExperimentParams& ep);
 
 struct RigAResults {
   double operating_bar = 0.0;
@@ -47,6 +81,7 @@ struct RigAResults {
   RigAIdentification id;
   double map_slope_bar_per_deg = 0.0;  // of the config's map at the operating point
   Smc2Design smc2;
+  std::optional<SectionTimingResults> sections;  // "sections" run
   std::vector<std::string> log;  // what ran, in order
 };
 

@@ -83,6 +83,7 @@ struct CycleSample {
   double p_raw_bar = 0.0;
   double p_filt_bar = 0.0;
   bool pressure_new = false;
+  uint32_t sections_fb = 0;  // SectionFeedback: bit i = section i reads open
 };
 
 struct SessionStats {
@@ -125,6 +126,10 @@ class RigSession {
   double aperture_estimate() const noexcept;
   double u_max_v() const noexcept { return u_max_v_; }
   uint32_t sections_mask() const noexcept { return sections_mask_; }
+  // The sections commanded open from the next cycle on (the section-valve experiment). A release
+  // (and an abort) opens every configured section again: fewer open nozzles raise the pressure.
+  void set_sections(uint32_t open_mask) noexcept { sections_mask_ = open_mask & all_sections_; }
+  uint32_t configured_sections() const noexcept { return all_sections_; }
   const SessionStats& stats() const noexcept { return stats_; }
   const SafetyLimits& safety() const noexcept { return safety_.limits(); }
   bool is_simulated() const noexcept;
@@ -148,6 +153,7 @@ class RigSession {
   int64_t period_ns_;
   int64_t next_ns_ = 0, t0_ns_ = -1;
   double u_max_v_;
+  uint32_t all_sections_;
   uint32_t sections_mask_;
   bool have_pressure_ = false;
   double p_raw_ = 0.0;
