@@ -17,7 +17,7 @@ the slowest recovery. Targets: no fault from the first switch; after learning pe
 time of each section and direction against the simulated one, and the maintenance warnings.
 
   /usr/bin/python3 tools/reports/section_valves.py [--rigd BUILD/daemon/spray-rigd] [--json out.json]
-                                                   [--nominal-only] [--set KEY=VALUE ...]
+                                                   [--nominal-only] [--floor-only] [--set KEY=VALUE ...]
 """
 import argparse
 import json
@@ -101,17 +101,88 @@ def met(mean_s, f):
     return ok and f["recovery_learnt"] is not None and f["recovery_learnt"] <= 0.5
 
 
+def scenario_changes(path):
+    """(from mask, to mask) of each section change of a scenario file."""
+    with open(os.path.join(ROOT, path), "rb") as f:
+        rows = tomllib.load(f)["events"]["sections"]
+    masks = [sum(1 << i for i, o in enumerate(r["open"]) if o) for r in rows]
+    return [(a, b) for a, b in zip(masks, masks[1:]) if a != b]
+
+
+def return_valve_floor(cfg, hyd, mps, scen):
+    """Can any return-valve plan keep p under the ceiling at the worst robustness corners? On the
+    simulator's balance (Hydraulics) with instant section valves, the worst case. Closing sections:
+    the valve must have opened to where the new nozzles hold ceiling_bar before they close; at full
+    voltage that takes the corner's delay plus the travel at its speed, K_m (u_max - c0). The plan
+    uses the identified delay and speed; the needed lead is set beside it and beside max_lead_s.
+    Opening sections need no pre-move at all (the pressure then dips): the plan's pre-move up to
+    the ceiling with the old nozzles overshoots on a faster valve (K_m +15 %, dead zone -15 %)."""
+    r, sc = cfg["sim"]["rig_a"], cfg["section_compensation"]
+    ceiling, lead_max = sc["ceiling_bar"], sc["max_lead_s"]
+    u_max = cfg["actuator"]["u_max_v"]
+    p_set = hyd.set_point(mps)
+    P = hyd.pressure
+
+    def x_at(p, n):  # the pressure grows with the angle: the position that holds p with n nozzles
+        lo, hi = hyd.x_min, hyd.x_max
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if P(mid, n) < p else (lo, mid)
+        return 0.5 * (lo + hi)
+
+    def speed(z, k):
+        return k * r["k_m_deg_per_vs"] * (u_max - z * r["c0_v"])
+
+    print(f"\nReturn-valve floor at {mps} m/s ({scen}, p_set {p_set:.2f} bar, instant section valves):")
+    print("| change | nozzles | travel to hold <= ceiling deg | lead planned s | lead needed, "
+          "h +25 % dz +15 % K_m -15 % s | max_lead_s | a plan exists |")
+    print("|---|---|---|---|---|---|---|")
+    for a, b in scenario_changes(scen):
+        nf, nt = hyd.nozzles(a), hyd.nozzles(b)
+        if nt >= nf:
+            continue
+        x0 = x_at(p_set, nf)
+        dx = x0 - x_at(ceiling, nt)
+        planned = r["delay_down_s"] + dx / speed(1.0, 1.0)
+        needed = 1.25 * r["delay_down_s"] + dx / speed(1.15, 0.85)
+        print(f"| {a:04b} -> {b:04b} | {nf} -> {nt} | {dx:.2f} | {planned:.3f} | {needed:.3f} | {lead_max:.2f} "
+              f"| {'yes' if needed <= lead_max else 'no'} |")
+    print("| change | nozzles | pre-move planned deg | p before the switch planned bar | same plan, "
+          "K_m +15 % dz -15 %: bar | floor (no pre-move) bar |")
+    print("|---|---|---|---|---|---|")
+    for a, b in scenario_changes(scen):
+        nf, nt = hyd.nozzles(a), hyd.nozzles(b)
+        if nt <= nf:
+            continue
+        x0 = x_at(p_set, nf)
+        # rigs.md split: equal deviations either side of the switch, the old nozzles' side kept
+        # under the ceiling
+        lo, hi = x0, x_at(p_set, nt)
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if P(mid, nf) - p_set < p_set - P(mid, nt) else (lo, mid)
+        x_mid = min(0.5 * (lo + hi), x_at(ceiling, nf))
+        dx = x_mid - x0
+        fast = dx * speed(0.85, 1.15) / speed(1.0, 1.0)
+        print(f"| {a:04b} -> {b:04b} | {nf} -> {nt} | {dx:+.2f} | {P(x_mid, nf):.2f} | {P(x0 + fast, nf):.2f} "
+              f"| {p_set:.2f} |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     add_rigd_argument(ap)
     ap.add_argument("--json", help="also write all reports here")
     ap.add_argument("--nominal-only", action="store_true", help="skip the robustness corners")
     ap.add_argument("--set", action="append", default=[], help="extra spray-rigd --set for every run")
+    ap.add_argument("--floor-only", action="store_true", help="only the return-valve floor at 2.8 m/s (no runs)")
     a = ap.parse_args()
-    check_rigd(a.rigd)
     with open(os.path.join(ROOT, CONFIG), "rb") as f:
         cfg = tomllib.load(f)
     hyd = Hydraulics(cfg)
+    if a.floor_only:
+        return_valve_floor(cfg, hyd, *SCENARIOS[-1])
+        return
+    check_rigd(a.rigd)
     rig_corners = [("nominal", [])] + ([] if a.nominal_only else
                                        [(n, s) for n, s in corners(cfg["sim"]["rig_a"]) if s])
     rows = [(f"T {t:.1f} s", t, valve_sets(t)) for t in TIMES]
@@ -167,6 +238,7 @@ def main():
     print("\nTargets (issue): no over_pressure fault and no latched shutdown in any row from the first switch;"
           "\nafter learning peak <= 1.3 x floor for T <= 0.1 s, <= 10 % for T >= 0.5 s, recovery <= 0.5 s."
           "\nThe floor is the rigs.md instant-valve floor of the learnt changes (ideal pre-positioning).")
+    return_valve_floor(cfg, hyd, *SCENARIOS[-1])
     if a.json:
         with open(a.json, "w") as f:
             json.dump(reports, f, indent=2)
