@@ -129,6 +129,9 @@ DynamicType_ptr make_status_type(bool keyed) {
     s.add(m, f64());
   s.add("speed_ground_source", octet()).add("speed_ground_age_s", f64());
   s.add("speed_ground_dropout", boolean()).add("speed_sources_disagree", boolean());
+  // Field job: time-tagged commands
+  s.add("timed_section_lead_s", f64()).add("timed_rate_lead_s", f64());
+  s.add("timed_pending", u32()).add("timed_late", u32());
   return s.build();
 }
 

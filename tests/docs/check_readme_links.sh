@@ -11,7 +11,7 @@ for page in "$root"/docs/*.md; do
   name=docs/$(basename "$page")
   grep -q "($name)" "$readme" || { echo "README.md does not link $name"; fail=1; }
 done
-EXPECTED="docs/section-valves.md docs/speed.md docs/field-job.md docs/record.md"
+EXPECTED=""
 for link in $(grep -o '(docs/[^)#]*\.md' "$readme" | tr -d '(' | sort -u); do
   [[ -f $root/$link ]] && continue
   [[ " $EXPECTED " == *" $link "* ]] && { echo "note: $link is linked, not yet present"; continue; }
