@@ -162,5 +162,21 @@ TEST(CommandValidator, InconsistentLimitsThrowNamingTheField) {
   expect_throw(l, "limits.section_count");
 }
 
+// field job: time-tagged commands are checked as their plain kinds.
+TEST(CommandValidator, TimedSectionsAndRateAreRangeChecked) {
+  const CommandValidator v(limits());
+  OperatorCommand s = cmd(Kind::SectionsAt, 0);
+  s.at_ns = 1'000'000'000;
+  s.sections_mask = 0xF;
+  EXPECT_TRUE(v.validate(s).accepted);
+  s.sections_mask = 0x1F;  // a fifth section on a 4-section boom
+  EXPECT_FALSE(v.validate(s).accepted);
+  EXPECT_TRUE(v.validate(cmd(Kind::TargetRateAt, 180)).accepted);
+  const CommandResult r = v.validate(cmd(Kind::TargetRateAt, 700));
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(reason(r).find("target_rate_at 700 L/ha outside"), std::string::npos) << reason(r);
+}
+
 }  // namespace
 }  // namespace spray::daemon
+
