@@ -3,7 +3,7 @@ add_subdirectory(dds)
 
 spray_library(spray_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}
   PUBLIC_LIBS spray_control spray_sim spray_sim_nodes spray_drivers spray_dds spray_alloc
-              spray_field_io
+              spray_field_io spray_record
               tomlplusplus::tomlplusplus
               CLI11::CLI11 nlohmann_json::nlohmann_json
               spdlog::spdlog fmt::fmt Threads::Threads PkgConfig::LIBSYSTEMD

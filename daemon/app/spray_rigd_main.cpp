@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   app.add_option("--status-period", o.status_period_s, "seconds between console status lines (0: none)");
   app.add_flag("--quiet,-q", o.quiet, "no periodic status lines");
   app.add_option("--job", o.job, "--sim: run this field job (TOML, docs/field-job.md) in simulated time");
+  app.add_option("--record", o.record_gpkg, "--job: write the as-applied record to this GeoPackage (resumes the job if it holds it)");
   app.add_option("--field-map", o.field_map, "--job: write the field map with as-applied rate, overlap and skip (JSON)");
   app.add_flag("--fault-table", o.fault_table, "print the supervisor's fault table (Markdown) and exit");
   std::string stall;

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
+#include <cmath>
 #include <csignal>
+#include <ctime>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -26,6 +29,10 @@
 #include "spray/daemon/rig_config.hpp"
 #include "spray/daemon/rig_io.hpp"
 #include "spray/daemon/field_cosimulation.hpp"
+#include "spray/record/geopackage.hpp"
+#include "spray/record/job_file.hpp"
+#include "spray/record/job_record.hpp"
+#include "spray/record/recorder.hpp"
 #include "spray/daemon/run_report.hpp"
 #include "spray/daemon/systemd_notifier.hpp"
 #include "spray/sim/scenario_toml.hpp"
@@ -108,6 +115,14 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                                   " sections, the rig config " + std::to_string(cfg.loop.nozzles_per_section.size()));
   }
 
+  // --record: the job record's tables are checked by the record library before anything runs.
+  std::optional<record::JobInfo> record_job;
+  if (!o.record_gpkg.empty()) {
+    if (!job) throw std::invalid_argument("--record needs --sim --job FILE");
+    record_job = record::load_job_file(o.job);
+    if (record_job->rig_id.empty()) record_job->rig_id = job->rig_id.empty() ? cfg.rig_name : job->rig_id;
+  }
+
   const bool replay = !o.replay.empty();
   const bool simulated_world = o.sim || replay;
   const std::string time_mode = !o.time_mode.empty() ? o.time_mode
@@ -156,6 +171,38 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     auto s = std::make_unique<FieldCoSimulation>(cfg.sim, db, *hub, *job, dt_s);
     field_sim = s.get();
     hooks = std::move(s);
+  }
+  // --record: the GeoPackage, resumed when it holds this job; the writer thread drains the queue.
+  std::unique_ptr<record::GpkgStore> record_store;
+  std::unique_ptr<record::Recorder> record_writer;
+  std::unique_ptr<FieldCoSimulation::RecordQueue> record_queue;
+  nlohmann::json record_resumed;
+  if (field_sim != nullptr && record_job) {
+    const std::string& crs = job->map.frame().crs;  // "EPSG:326zz"
+    const auto colon = crs.find(':');
+    const int epsg = colon == std::string::npos ? 0 : std::atoi(crs.c_str() + colon + 1);
+    if (epsg <= 0) throw std::invalid_argument(o.job + ": the field's frame has no EPSG code (" + crs + ")");
+    record_store = std::make_unique<record::GpkgStore>(o.record_gpkg, record::Crs{epsg});
+    const record::ResumeState rs = record::resume(*record_store, record_job->id, record_job->rig_id);
+    double t0 = std::floor(static_cast<double>(std::time(nullptr)));
+    if (rs.records > 0) {
+      const std::size_t cells = field_sim->paint_resumed(rs.covered.polygons());
+      t0 = std::max(t0, std::ceil(rs.t_end_s) + 1.0);  // after the last record: nothing overwritten
+      spdlog::info("record: resuming job {} from {}: {} records, {:.4f} ha covered", record_job->id,
+                   o.record_gpkg, rs.records, rs.covered.area_m2() / 1e4);
+      record_resumed = {{"records", rs.records}, {"area_ha", rs.covered.area_m2() / 1e4},
+                        {"t_end_s", rs.t_end_s}, {"cells_painted", cells}};
+    }
+    record_writer = std::make_unique<record::Recorder>(
+        *record_store, field_sim->record_boom(control::make_nozzle_model(cfg.loop.setpoint.nozzle_size)),
+        *record_job, 1.0, static_cast<int>(job->gnss.required));
+    // Sized for the whole job up front: in simulated time the loop may outrun the writer.
+    const double fixes = field_sim->duration_s() * job->gnss.sim_rate_hz;
+    record_queue = std::make_unique<FieldCoSimulation::RecordQueue>(static_cast<std::size_t>(fixes) + 1024);
+    field_sim->set_record_queue(record_queue.get(), t0, job->gnss.sim_noise_m <= 0.05 ? 4 : 2);
+  }
+  if (o.sim && job) {
+    // the field job's hooks: above
   } else if (o.sim) {
     hub = std::make_unique<can::VirtualCanBus>(4096);
     bus = &hub->endpoint("spray-rigd");
@@ -274,6 +321,28 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   }
   const CpuSample cpu0 = sample_process_cpu();
   RunResult result{};
+  // --record: the writer, off the loop (SQLite never runs on the loop thread).
+  std::atomic<bool> record_stop{false};
+  std::string record_error;
+  std::thread record_thread;
+  if (record_writer)
+    record_thread = std::thread([&] {
+      record::AsAppliedSample s;
+      try {
+        for (;;) {
+          const bool last = record_stop.load();
+          bool any = false;
+          while (record_queue->try_dequeue(s)) {
+            record_writer->consume(s);
+            any = true;
+          }
+          if (last) break;
+          if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+      } catch (const std::exception& e) {
+        record_error = e.what();
+      }
+    });
   SizedThread loop_thread("spray-loop", cfg.rt.loop_stack_bytes, [&] {
     result = run_control_loop(*clock, loop, hooks.get(), rc, stop);
   });
@@ -283,6 +352,13 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   notifier.ready();
   watchdog.start();
   loop_thread.join();
+  nlohmann::json record_summary;
+  if (record_thread.joinable()) {
+    record_stop = true;
+    record_thread.join();
+    if (!record_error.empty()) throw std::runtime_error("record: " + record_error);
+    record_summary = record_writer->finish();
+  }
   result.rt.cpu_dma_latency_us = pm_qos.latency_us();
   pm_qos = CpuLatencyRequest();  // released with the loop
   watchdog.stop();
@@ -339,6 +415,13 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   if (field_sim != nullptr) {  // field job
     report["field"] = field_sim->report(loop);
     if (!o.field_map.empty()) field_sim->write_map_json(o.field_map);
+  }
+  if (record_writer) {  // --record: the as-applied record and the job record it completed
+    report["record"] = {{"gpkg", o.record_gpkg},
+                        {"written", record_writer->written()},
+                        {"dropped_samples", field_sim->record_dropped()},
+                        {"resumed", record_resumed},
+                        {"job_record", record_summary}};
   }
   if (const GainTrace& g = loop.gain_trace(); g.samples > 0)
     report["controller_gains"] = {{"samples", g.samples}, {"changes", g.changes},

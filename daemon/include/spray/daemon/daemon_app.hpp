@@ -41,6 +41,8 @@ struct DaemonOptions {
   // field job: --sim --job FILE drives the simulated rig over the job's field; --field-map
   // writes the map the plot is drawn from (local frame JSON).
   std::string job, field_map;
+  // --job: the as-applied record (GeoPackage); an existing file of the same job is resumed.
+  std::string record_gpkg;
 };
 
 struct DaemonOutcome {

@@ -13,6 +13,7 @@
 #include <random>
 
 #include <nlohmann/json.hpp>
+#include <readerwriterqueue/readerwriterqueue.h>
 
 #include "spray/can/virtual_can_bus.hpp"
 #include "spray/daemon/loop_runner.hpp"
@@ -20,6 +21,8 @@
 #include "spray/field/io/job_file.hpp"
 #include "spray/field/route.hpp"
 #include "spray/field/section_planner.hpp"
+#include "spray/record/as_applied.hpp"
+#include "spray/record/job_record.hpp"
 #include "spray/sim/sim_world.hpp"
 
 namespace spray::daemon {
@@ -43,6 +46,18 @@ class FieldCoSimulation final : public CycleHooks {
   // The map for tools/field-job.sh's plot (local frame): boundary, zones, route, as-applied
   // rate, and overlap / skip / outside points on a 0.5 m grid.
   void write_map_json(const std::string& path) const;
+
+  // --record: one AsAppliedSample per GNSS fix (measured pressure and speed, SectionFeedback, the
+  // fix the planner used) into `q`, which a writer thread drains; t0_unix_s is the UTC time of
+  // simulated t = 0. fix_quality: the GGA quality the simulated receiver reports.
+  using RecordQueue = moodycamel::ReaderWriterQueue<record::AsAppliedSample>;
+  void set_record_queue(RecordQueue* q, double t0_unix_s, int fix_quality) noexcept;
+  uint64_t record_dropped() const noexcept { return record_dropped_; }
+  // The as-applied boom of this job (sections left to right, lateral + to the left).
+  record::BoomGeometry record_boom(const control::NozzleModel& nozzle) const;
+  // Resume: paints the planner's coverage from polygons already recorded (projected CRS), so
+  // the planner treats that ground as covered. Returns the cells painted.
+  std::size_t paint_resumed(const std::vector<record::Polygon>& projected);
 
  private:
   void fix(double t_s, ControlLoop& loop);
@@ -71,6 +86,10 @@ class FieldCoSimulation final : public CycleHooks {
   std::vector<std::pair<double, field::SectionMask>> feedback_;
   field::SectionMask feedback_mask_at_last_fix_ = 0;
   double next_feedback_s_ = 0.0;
+  RecordQueue* record_q_ = nullptr;  // --record
+  double record_t0_s_ = 0.0;
+  int record_fix_quality_ = 0;
+  uint64_t record_dropped_ = 0;
 };
 
 }  // namespace spray::daemon
