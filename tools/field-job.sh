@@ -4,6 +4,8 @@
 # n0 = the nozzles, as tools/bench/scaling.sh grows it). Writes out/field-job.json (the report, its
 # "field" object) and out/field-job.png (the map), and prints the figures beside their floors.
 # Extra arguments go to spray-rigd (e.g. --set sim.seed=2). docs/field-job.md explains the figures.
+# --record OUT.gpkg also writes the as-applied record and prints the job record against the truth
+# (docs/record.md); an existing OUT.gpkg of the same job is resumed.
 # --real-time: the same job live (spray-rigd, spray-task, gpsd with gpsfake, the dashboard):
 # tools/field-job-live.sh, docs/field-job-live.md.
 set -euo pipefail
@@ -40,5 +42,23 @@ for z in r["zones"]:
           f"{z['transition_m']:.2f} m ({z['transitions']} crossings) | hydraulic floor {z['transition_floor_m']:.2f} m "
           f"(target ≤ 1.3 × floor) |")
 print(f"| volume | {r['volume_l']:.1f} L | prescribed {r['prescribed_volume_l']:.1f} L |")
+rec = json.load(open("out/field-job.json")).get("record")
+if rec:  # --record OUT.gpkg: the job record against the simulator's true figures
+    jr = rec["job_record"]
+    ta, tv = r["sprayed_area_m2"] / 1e4, r["volume_l"]
+    print(f"\nas-applied record {rec['gpkg']}: {jr['records']} records, {rec['dropped_samples']} samples dropped"
+          + (f", resumed from {rec['resumed']['records']} records ({rec['resumed']['area_ha']:.4f} ha)" if rec["resumed"] else ""))
+    if rec["resumed"]:  # the record holds both runs, the truth this run only
+        grown = jr["treated_area_ha"] - rec["resumed"]["area_ha"]
+        print(f"| resumed run | this run sprayed {ta:.4f} ha, {tv:.1f} L (true); the record's treated area grew "
+              f"{rec['resumed']['area_ha']:.4f} -> {jr['treated_area_ha']:.4f} ha (+{grown:.4f} ha, "
+              f"{100 * grown / r['field_area_ha']:.2f} % of the field) |")
+        raise SystemExit(0)
+    print("| figure | job record | true (simulator) | difference |\n|---|---|---|---|")
+    print(f"| treated area | {jr['treated_area_ha']:.4f} ha | {ta:.4f} ha | {100 * (jr['treated_area_ha'] / ta - 1):+.2f} % |")
+    print(f"| volume | {jr['volume_l']:.1f} L | {tv:.1f} L | {100 * (jr['volume_l'] / tv - 1):+.2f} % |")
+    print(f"| applied rate mean / min / max | {jr['applied_rate_lpha']['mean']:.1f} / {jr['applied_rate_lpha']['min']:.1f} / "
+          f"{jr['applied_rate_lpha']['max']:.1f} L/ha | | |")
+    print(f"| product quantity | {jr['product_quantity']['amount']:.3f} {jr['product_quantity']['unit']} | | |")
 PY
 echo "field job: report out/field-job.json, map out/field-job.png"
