@@ -343,6 +343,14 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
         record_error = e.what();
       }
     });
+  struct JoinRecordWriter {  // an exception before the normal join still stops the writer
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~JoinRecordWriter() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join_record_writer{record_stop, record_thread};
   SizedThread loop_thread("spray-loop", cfg.rt.loop_stack_bytes, [&] {
     result = run_control_loop(*clock, loop, hooks.get(), rc, stop);
   });
