@@ -6,7 +6,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <climits>
+#include <cstdlib>
+#include <cstring>
 #include <cstdio>
 #include <string>
 
@@ -118,6 +121,28 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "spray-rigd: --sim and --replay exclude each other\n");
     return 2;
   }
+#ifdef SPRAY_LEAN_DAEMON
+  // The vehicle daemon does not load the field job's map and record libraries (GDAL, PROJ, GEOS,
+  // SQLite: 100+ MB of shared objects, all locked by mlockall): --job and --record run the same
+  // daemon built with them, spray-rigd-field, with the same arguments.
+  if (!o.job.empty() || !o.record_gpkg.empty()) {
+    std::string field_bin;
+    if (const char* env = std::getenv("SPRAY_RIGD_FIELD"); env != nullptr && *env != '\0') {
+      field_bin = env;
+    } else if (::access(SPRAY_RIGD_FIELD_BUILD, X_OK) == 0) {
+      field_bin = SPRAY_RIGD_FIELD_BUILD;  // a build tree
+    } else {
+      char self[PATH_MAX];
+      const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+      std::string dir = n > 0 ? std::string(self, static_cast<std::size_t>(n)) : std::string();
+      dir = dir.substr(0, dir.find_last_of('/') + 1);
+      field_bin = dir + SPRAY_RIGD_FIELD_RELATIVE;  // installed: <prefix>/sbin -> <prefix>/libexec
+    }
+    ::execv(field_bin.c_str(), argv);
+    std::fprintf(stderr, "spray-rigd: --job/--record need %s: %s\n", field_bin.c_str(), std::strerror(errno));
+    return 1;
+  }
+#endif
   try {
     return run_daemon(o).exit_code;
   } catch (const ConfigError& e) {

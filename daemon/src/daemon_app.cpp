@@ -28,11 +28,13 @@
 #include "spray/daemon/process_stats.hpp"
 #include "spray/daemon/rig_config.hpp"
 #include "spray/daemon/rig_io.hpp"
+#ifndef SPRAY_LEAN_DAEMON
 #include "spray/daemon/field_cosimulation.hpp"
 #include "spray/record/geopackage.hpp"
 #include "spray/record/job_file.hpp"
 #include "spray/record/job_record.hpp"
 #include "spray/record/recorder.hpp"
+#endif
 #include "spray/daemon/run_report.hpp"
 #include "spray/daemon/systemd_notifier.hpp"
 #include "spray/sim/scenario_toml.hpp"
@@ -99,6 +101,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   const can::DbcDatabase db = can::load_dbc_file(cfg.dbc_path);
   std::optional<sim::Scenario> scenario;
   if (!o.scenario.empty()) scenario = sim::load_scenario_file(o.scenario);
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   // field job: the whole job is loaded (maps projected, checked) before anything starts.
   std::optional<field::io::Job> job;
   if (!o.job.empty()) {
@@ -122,6 +125,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     record_job = record::load_job_file(o.job);
     if (record_job->rig_id.empty()) record_job->rig_id = job->rig_id.empty() ? cfg.rig_name : job->rig_id;
   }
+#else
+  const std::optional<int> job;  // no field job in the vehicle daemon
+#endif
 
   const bool replay = !o.replay.empty();
   const bool simulated_world = o.sim || replay;
@@ -132,7 +138,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     throw std::invalid_argument("--time simulated needs --sim or --replay (a real bus runs in real time)");
   double duration = o.duration_s;
   if (duration < 0) duration = scenario ? scenario->duration_s : 0.0;
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   if (job && o.duration_s < 0) duration = field_scenario(*job).duration_s;
+#endif
 
   ControllerBank bank(cfg.controllers,
                       cfg.loop.actuator == ActuatorKind::TimeProportioning
@@ -161,10 +169,13 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   can::CanBus* bus = nullptr;
   std::unique_ptr<CycleHooks> hooks;
   SimCoSimulation* simulation = nullptr;
+#ifndef SPRAY_LEAN_DAEMON
   FieldCoSimulation* field_sim = nullptr;  // field job
+#endif
   ReplayBus* replay_bus = nullptr;
   std::unique_ptr<can::LogRecorder> recorder;
   int64_t t_start_ns = 0;
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   if (o.sim && job) {
     hub = std::make_unique<can::VirtualCanBus>(4096);
     bus = &hub->endpoint("spray-rigd");
@@ -201,6 +212,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     record_queue = std::make_unique<FieldCoSimulation::RecordQueue>(static_cast<std::size_t>(fixes) + 1024);
     field_sim->set_record_queue(record_queue.get(), t0, job->gnss.sim_noise_m <= 0.05 ? 4 : 2);
   }
+#endif
   if (o.sim && job) {
     // the field job's hooks: above
   } else if (o.sim) {
@@ -321,6 +333,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   }
   const CpuSample cpu0 = sample_process_cpu();
   RunResult result{};
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   // --record: the writer, off the loop (SQLite never runs on the loop thread).
   std::atomic<bool> record_stop{false};
   std::string record_error;
@@ -351,6 +364,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
       if (t.joinable()) t.join();
     }
   } join_record_writer{record_stop, record_thread};
+#endif
   SizedThread loop_thread("spray-loop", cfg.rt.loop_stack_bytes, [&] {
     result = run_control_loop(*clock, loop, hooks.get(), rc, stop);
   });
@@ -360,6 +374,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   notifier.ready();
   watchdog.start();
   loop_thread.join();
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   nlohmann::json record_summary;
   if (record_thread.joinable()) {
     record_stop = true;
@@ -367,6 +382,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     if (!record_error.empty()) throw std::runtime_error("record: " + record_error);
     record_summary = record_writer->finish();
   }
+#endif
   result.rt.cpu_dma_latency_us = pm_qos.latency_us();
   pm_qos = CpuLatencyRequest();  // released with the loop
   watchdog.stop();
@@ -414,12 +430,15 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     // speed continuously and every wiggle would count as a "step".
     if (!scenario || scenario->set_point != sim::SetPointSource::Pressure) metrics->steps.clear();
   }
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   if (field_sim != nullptr) {
     metrics = field_sim->world().metrics().report();
     metrics->steps.clear();
     d.scenario = "field-job " + job->id;
   }
+#endif
   nlohmann::json report = make_run_report(d, result, metrics);
+#ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   if (field_sim != nullptr) {  // field job
     report["field"] = field_sim->report(loop);
     if (!o.field_map.empty()) field_sim->write_map_json(o.field_map);
@@ -431,6 +450,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                         {"resumed", record_resumed},
                         {"job_record", record_summary}};
   }
+#endif
   if (const GainTrace& g = loop.gain_trace(); g.samples > 0)
     report["controller_gains"] = {{"samples", g.samples}, {"changes", g.changes},
                                   {"kp_min", g.kp_min}, {"kp_max", g.kp_max},

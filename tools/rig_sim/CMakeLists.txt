@@ -7,7 +7,7 @@ if(NOT TARGET spray_daemon)
 endif()
 
 spray_library(spray_rig_sim DIR ${CMAKE_CURRENT_SOURCE_DIR}
-  PUBLIC_LIBS spray_daemon
+  PUBLIC_LIBS spray_daemon_lean  # not the field job's libraries: it runs on the vehicle and in the VM
   TEST_LIBS tomlplusplus::tomlplusplus)
 
 add_executable(spray-rig-sim app/spray_rig_sim_main.cpp)
