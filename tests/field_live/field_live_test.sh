@@ -38,6 +38,15 @@ tmp=$(mktemp -d)
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -- "-$p" 2>/dev/null || kill "$p" 2>/dev/null || true; done
+  # A process group that outlives SIGTERM (gpsd under gpsfake) must not hold the test until
+  # ctest's timeout: SIGKILL what is left after 3 s, then reap.
+  for _ in $(seq 30); do
+    left=0
+    for p in "${pids[@]}"; do pgrep -g "$p" >/dev/null 2>&1 && left=1; done
+    [[ $left = 0 ]] && break
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -KILL -- "-$p" 2>/dev/null || true; done
   wait 2>/dev/null || true
   if [[ -n $out ]]; then mkdir -p "$out"; cp "$tmp"/* "$out"/ 2>/dev/null || true; fi
   rm -rf "$tmp"
