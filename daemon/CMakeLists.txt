@@ -37,7 +37,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/spray_rigd_main.cpp)
        ${CMAKE_INSTALL_FULL_LIBEXECDIR}/spray-rig/spray-rigd-field)
   target_compile_definitions(spray-rigd PRIVATE SPRAY_LEAN_DAEMON
     SPRAY_RIGD_FIELD_BUILD="$<TARGET_FILE:spray-rigd-field>" SPRAY_RIGD_FIELD_RELATIVE="${rigd_field_rel}")
-  add_dependencies(spray-rigd spray-rigd-field)
   install(TARGETS spray-rigd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
   foreach(exe spray-rigd spray-rigd-field)
     spray_warnings(${exe})

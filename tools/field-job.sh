@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 if [ "${1:-}" = "--real-time" ]; then shift; exec bash tools/field-job-live.sh "$@"; fi
 BUILD=${BUILD_DIR:-build}
 JOB=${JOB:-config/fields/demo/job.toml}
-cmake --build "$BUILD" -j2 --target spray-rigd >/dev/null
+cmake --build "$BUILD" -j2 --target spray-rigd spray-rigd-field >/dev/null
 mkdir -p out
 nozzles=$(/usr/bin/python3 -c "import tomllib,sys; j=tomllib.load(open(sys.argv[1],'rb')); print(j['boom']['nozzles_per_section'])" "$JOB")
 n=$(/usr/bin/python3 -c "import sys,json; print(sum(json.loads(sys.argv[1])))" "$nozzles")

@@ -139,7 +139,8 @@ int main(int argc, char** argv) {
       field_bin = dir + SPRAY_RIGD_FIELD_RELATIVE;  // installed: <prefix>/sbin -> <prefix>/libexec
     }
     ::execv(field_bin.c_str(), argv);
-    std::fprintf(stderr, "spray-rigd: --job/--record need %s: %s\n", field_bin.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "spray-rigd: --job/--record run %s: %s (build it: cmake --build BUILD --target spray-rigd-field)\n",
+                 field_bin.c_str(), std::strerror(errno));
     return 1;
   }
 #endif
