@@ -26,7 +26,7 @@ start=$(date +%s)
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSPRAY_WERROR=ON -DSPRAY_SANITIZE=thread "${launcher[@]}" >/dev/null
 cmake --build "$BUILD" -j "$JOBS" --target spray-rigd spray-telemetry \
-  spray_daemon_io_worker_test spray_daemon_systemd_notifier_test spray_dds_dds_bridge_test
+  spray_daemon_core_io_worker_test spray_daemon_core_systemd_notifier_test spray_dds_dds_bridge_test
 built=$(date +%s)
 
 # exitcode: any report fails the step even when the program itself would have succeeded.
