@@ -131,24 +131,24 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
         rate_lead = std::max(rate_lead, lp.rate_lead_s(za.rate_lpha, zb.rate_lpha, f.speed_mps, total_nozzles_));
   leads.rate_s = rate_lead;
   const field::PlanOutput out = planner_.plan(f, coverage_, leads, {});
-  const int64_t base = t0_ns_;
+  // Each planned switch as a time-tagged command, through the path DDS commands take.
+  auto send_at = [&](OperatorCommand c, double t_s) {
+    c.at_ns = t0_ns_ + static_cast<int64_t>(std::llround(t_s * 1e9));
+    c.sequence = ++seq_;
+    loop.apply(c);
+    ++commands_sent_;
+  };
   for (const auto& s : out.sections) {
     OperatorCommand c{};
     c.kind = OperatorCommand::Kind::SectionsAt;
     c.sections_mask = s.mask;
-    c.at_ns = base + static_cast<int64_t>(std::llround(s.t_s * 1e9));
-    c.sequence = ++seq_;
-    loop.apply(c);
-    ++commands_sent_;
+    send_at(c, s.t_s);
   }
   for (const auto& r : out.rates) {
     OperatorCommand c{};
     c.kind = OperatorCommand::Kind::TargetRateAt;
     c.value = r.rate_lpha;
-    c.at_ns = base + static_cast<int64_t>(std::llround(r.t_s * 1e9));
-    c.sequence = ++seq_;
-    loop.apply(c);
-    ++commands_sent_;
+    send_at(c, r.t_s);
   }
 }
 
