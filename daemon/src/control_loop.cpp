@@ -410,6 +410,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   si.spray_requested = op_.spray_on;
   si.valve_response_judged = valve.response != control::ValveResponse::NotJudged;
   si.valve_not_responding = valve.response == control::ValveResponse::NotResponding;
+  // speed fusion's warnings (as on Status)
+  const bool fusion_on = cfg_.speed_fusion_enabled && fusion_.state().ground_seen;
+  si.speed_ground_dropout = fusion_on && fusion_.state().dropout_warning;
+  si.speed_sources_disagree = fusion_on && fusion_.state().disagreement;
   const SupervisorDecision& d = supervisor_.step(si);
 
   double p_set = sp.p_set_bar;

@@ -284,6 +284,9 @@ const SupervisorDecision& Supervisor::step(const SupervisorInputs& in) noexcept 
     }
     update(FaultId::OffRate, judged(off_rate), c.off_rate_ns, c.off_rate_clear_ns, false, in);
   }
+  // Speed fusion's warnings: alarms only (in neither kSafeFaults nor kFaultFaults), timed by it.
+  update(FaultId::SpeedGroundDropout, judged(cond(in.speed_ground_dropout)), 0, 0, false, in);
+  update(FaultId::SpeedSourcesDisagree, judged(cond(in.speed_sources_disagree)), 0, 0, false, in);
 
   // Speed lost: hold the last set point for speed_hold_ns, then stop.
   const bool speed_fault = active(FaultId::SpeedStale) || active(FaultId::SpeedInvalid);
@@ -436,6 +439,17 @@ constexpr std::array<FaultTableRow, kFaultCount> kTable{{
      &C::valve_not_responding_ns, &C::valve_not_responding_clear_ns,
      "motor stop (no law, feed-forward or relief drive); sections as they are; alarm",
      S::Fault, true},
+    // speed fusion (docs/speed.md): warnings, timed by [speed_fusion]
+    {FaultId::SpeedGroundDropout,
+     "a fused ground speed (radar, GNSS) silent or not available for [speed_fusion] dropout_warn_s",
+     nullptr, nullptr,
+     "warning only: the speed carries on from the wheel and the last slip, its sigma growing",
+     S::Spraying, false},
+    {FaultId::SpeedSourcesDisagree,
+     "wheel / ground beyond [speed_fusion] disagreement_pct of the slip estimate for "
+     "disagreement_confirm_s; clears after disagreement_clear_s of agreement",
+     nullptr, nullptr, "warning only: the wheel is left out, the rate follows the ground speed",
+     S::Spraying, false},
 }};
 }  // namespace
 

@@ -36,6 +36,7 @@ class Bench {
   double target_lpha = 200, applied_lpha = 200;
   bool spray = true;
   bool valve_judged = true, valve_stuck = false;  // the valve response monitor's verdict
+  bool ground_dropout = false, sources_disagree = false;  // the speed fusion's warnings
 
   Supervisor sup;
   int64_t t = 0;  // time of the next step
@@ -73,6 +74,8 @@ class Bench {
     in.spray_requested = spray;
     in.valve_response_judged = valve_judged;
     in.valve_not_responding = valve_stuck;
+    in.speed_ground_dropout = ground_dropout;
+    in.speed_sources_disagree = sources_disagree;
     t += ms(1);
     return sup.step(in);
   }
@@ -416,6 +419,28 @@ TEST(SupervisorTest, OffRateAlarmsAfterFiveSecondsOnly) {
   EXPECT_EQ(b.step_to(ms(12002)).alarms, 0u);
 }
 
+// The speed fusion's warnings inform: spraying goes on, the law runs, the sections stay open.
+TEST(SupervisorTest, SpeedFusionWarningsAreAlarmsThatChangeNothing) {
+  Bench b;
+  b.run_for(ms(1100));
+  ASSERT_EQ(b.sup.state(), SupervisorState::Spraying);
+  const uint32_t transitions = b.sup.transitions();
+  b.ground_dropout = true;
+  b.sources_disagree = true;
+  auto d = b.run_for(ms(500));
+  const uint32_t both = fault_bit(FaultId::SpeedGroundDropout) | fault_bit(FaultId::SpeedSourcesDisagree);
+  EXPECT_EQ(d.active_faults, both);
+  EXPECT_EQ(d.alarms, both);
+  EXPECT_EQ(d.state, SupervisorState::Spraying);
+  EXPECT_EQ(d.cause, FaultId::Count);
+  expect_control(d);
+  EXPECT_EQ(b.sup.transitions(), transitions);
+  b.ground_dropout = false;
+  b.sources_disagree = false;
+  d = b.run_for(ms(2));
+  EXPECT_EQ(d.active_faults, 0u) << "cleared as soon as the fusion clears them";
+}
+
 TEST(SupervisorTest, OffRateIsNotJudgedWhileNotSpraying) {
   Bench b;
   b.spray = false;
@@ -540,6 +565,8 @@ const std::map<FaultId, Inducer>& inducers() {
       {FaultId::OverrunStreak, [](Bench& b) { b.overrun_streak = 10; return b.t; }},
       {FaultId::OffRate, [](Bench& b) { b.applied_lpha = 150; return b.t; }},
       {FaultId::ValveNotResponding, [](Bench& b) { b.valve_stuck = true; return b.t; }},
+      {FaultId::SpeedGroundDropout, [](Bench& b) { b.ground_dropout = true; return b.t; }},
+      {FaultId::SpeedSourcesDisagree, [](Bench& b) { b.sources_disagree = true; return b.t; }},
   };
   return m;
 }

@@ -107,6 +107,11 @@ TEST(SpeedFusionClosedLoop, RadarDropoutWarnsAndTheDoseHoldsWithinTwoPercent) {
   EXPECT_GE(st.at("with_dropout_warning").get<int>(), 6);
   EXPECT_LE(st.at("with_dropout_warning").get<int>(), 10);
   EXPECT_EQ(st.at("with_disagreement").get<int>(), 0);
+  // A supervisor row raised once, a warning: no state change beyond the pass's own.
+  const auto& sup = r.at("supervisor");
+  EXPECT_EQ(sup.at("fault_counts").at("speed_ground_dropout").get<int>(), 1);
+  EXPECT_EQ(sup.at("fault_counts").at("speed_sources_disagree").get<int>(), 0);
+  EXPECT_EQ(sup.at("transitions"), run("field-pass-slip-radar").at("supervisor").at("transitions"));
 }
 
 TEST(SpeedFusionClosedLoop, WheelSpinIsRaisedAndTheRateFollowsTheGround) {
@@ -122,6 +127,12 @@ TEST(SpeedFusionClosedLoop, WheelSpinIsRaisedAndTheRateFollowsTheGround) {
   // The set point's speed stays on the radar, not 30 % above it.
   EXPECT_LT(w[0].at("max_speed_error_pct").get<double>(), 5.0);
   EXPECT_LE(std::fabs(w[0].at("dose_error_pct").get<double>()), 2.0);
+  // The supervisor's speed_sources_disagree row was raised, and only warned: the state went
+  // through the same transitions as the pass without a spin (no hold, no closed sections).
+  const auto& sup = r.at("supervisor");
+  EXPECT_GE(sup.at("fault_counts").at("speed_sources_disagree").get<int>(), 1);
+  EXPECT_EQ(sup.at("fault_counts").at("speed_ground_dropout").get<int>(), 0);
+  EXPECT_EQ(sup.at("transitions"), run("field-pass-slip-radar").at("supervisor").at("transitions"));
 }
 
 TEST(SpeedFusionClosedLoop, LearnsTheWheelCalibrationWithinPointThreePercent) {

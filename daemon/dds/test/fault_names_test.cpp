@@ -14,6 +14,8 @@ TEST(FaultNames, OneNamePerFaultIdInOrder) {
   EXPECT_EQ(names[0], "pressure_stale");
   EXPECT_EQ(names[static_cast<std::size_t>(FaultId::OffRate)], "off_rate");
   EXPECT_EQ(names[static_cast<std::size_t>(FaultId::ValveNotResponding)], "valve_not_responding");
+  EXPECT_EQ(names[static_cast<std::size_t>(FaultId::SpeedGroundDropout)], "speed_ground_dropout");
+  EXPECT_EQ(names[static_cast<std::size_t>(FaultId::SpeedSourcesDisagree)], "speed_sources_disagree");
   for (auto n : names) EXPECT_NE(n, "?");
 }
 

@@ -174,6 +174,9 @@
     $('speed-fused').textContent = fmt(f.fused_mps, 2) + ' ± ' + fmt(f.fused_sigma_mps, 2) + ' m/s';
   }
 
+  // speed fusion: supervisor rows that only warn (state unchanged), shown amber
+  const SPEED_WARNINGS = new Set(['speed_ground_dropout', 'speed_sources_disagree']);
+
   function renderStatus(s) {
     lastStatus = s;
     renderSpeedFusion(s.speed_fusion);
@@ -190,7 +193,7 @@
     const chips = $('active-faults');
     chips.textContent = '';
     if (active.length === 0) chips.appendChild(chip('none', 'ok'));
-    active.forEach((f) => chips.appendChild(chip(f.name, 'bad')));
+    active.forEach((f) => chips.appendChild(chip(f.name, SPEED_WARNINGS.has(f.name) ? 'warn' : 'bad')));
     const d = s.dashboard || {};
     if (d.sections && d.sections !== sections) { sections = d.sections; buildSections(sections); }
     setCommandsEnabled(!!d.commands_enabled);

@@ -22,6 +22,9 @@ enum class FaultId : uint8_t {
   OverrunStreak,
   OffRate,            // applied rate off target for 5 s: alarm only
   ValveNotResponding, // driven, but the pressure does not follow (a stuck valve): motor stop
+  // speed fusion (control/speed_fusion.hpp): warnings only, no state change
+  SpeedGroundDropout,    // the ground-speed source (radar, GNSS) fell silent: wheel + last slip
+  SpeedSourcesDisagree,  // wheel and ground speed disagree (wheel spin, a blocked radar)
   Count
 };
 
@@ -55,6 +58,8 @@ constexpr std::string_view to_string(FaultId f) {
     case FaultId::OverrunStreak: return "overrun_streak";
     case FaultId::OffRate: return "off_rate";
     case FaultId::ValveNotResponding: return "valve_not_responding";
+    case FaultId::SpeedGroundDropout: return "speed_ground_dropout";
+    case FaultId::SpeedSourcesDisagree: return "speed_sources_disagree";
     case FaultId::Count: break;
   }
   return "?";

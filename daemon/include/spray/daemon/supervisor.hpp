@@ -110,6 +110,10 @@ struct SupervisorInputs {
   // section_mismatch when a monitored section is overdue, no common deadline.
   bool section_deadlines_per_valve = false;
   SectionMask sections_overdue_mask = 0;
+  // Speed fusion's warnings, already timed by it ([speed_fusion] dropout_warn_s,
+  // disagreement_confirm_s / _clear_s); false while no ground source is fused.
+  bool speed_ground_dropout = false;
+  bool speed_sources_disagree = false;
 };
 
 // What the loop must do this cycle. Exactly one of allow_control, motor_stop, drive_to_relief
