@@ -77,6 +77,7 @@ void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexc
   s.spraying = op.spray_on && world_.plant().effective_open_nozzles() > 0.0;
   s.true_mps = world_.vehicle().true_speed_mps();
   s.wheel_mps = world_.vehicle().wheel_speed_mps();
+  s.wheel_factor = world_.vehicle().wheel_factor();
   s.setpoint_mps = loop.last().speed_for_setpoint_mps;
   s.nozzle_flow_lpm = world_.plant().nozzle_flow_lpm();
   s.open_nozzles = world_.plant().effective_open_nozzles();

@@ -42,12 +42,16 @@ void SpeedFigures::record(const SpeedSample& s) noexcept {
       a.dropout = a.dropout || s.dropout_warning;
       a.disagree = a.disagree || s.disagreement;
     }
-    if (s.t_s >= w.t_s - 1.0 && s.t_s < w.t_s) {
-      a.pre_ratio += s.wheel_mps / s.true_mps * ds;
-      a.pre_dist += ds;
+    if (s.t_s < w.t_s) {
+      a.start_factor = s.wheel_factor;  // the last before the window: the slip a hold keeps
+      continue;
     }
-    if (s.t_s < w.t_s || s.t_s >= w.t_s + w.duration_s) continue;
-    a.in_ratio += s.wheel_mps / s.true_mps * ds;
+    if (s.t_s >= w.t_s + w.duration_s) continue;
+    if (!a.started) {
+      a.started = true;
+      if (!(a.start_factor > 0.0)) a.start_factor = s.wheel_factor;
+    }
+    a.in_factor += s.wheel_factor * ds;
     a.dist += ds;
     a.err_sum += e * ds;
     a.err_max = std::max(a.err_max, std::fabs(e));
@@ -88,8 +92,8 @@ SpeedFiguresReport SpeedFigures::report() const {
     w.mean_speed_error_pct = a.dist > 0.0 ? a.err_sum / a.dist : 0.0;
     w.dropout_warning = a.dropout;
     w.disagreement = a.disagree;
-    if (a.pre_dist > 0.0 && a.dist > 0.0)
-      w.slip_drift_pct = 100.0 * ((a.in_ratio / a.dist) / (a.pre_ratio / a.pre_dist) - 1.0);
+    if (a.start_factor > 0.0 && a.dist > 0.0)
+      w.slip_drift_pct = 100.0 * ((a.in_factor / a.dist) / a.start_factor - 1.0);
     r.windows.push_back(w);
   }
   return r;

@@ -18,6 +18,7 @@ struct SpeedSample {
   double t_s = 0.0, dt_s = 0.0;
   bool spraying = false;
   double true_mps = 0.0, wheel_mps = 0.0, setpoint_mps = 0.0;
+  double wheel_factor = 1.0;     // the wheel's true factor (1 + slip) · calibration, no soil noise
   double nozzle_flow_lpm = 0.0;  // per nozzle
   double open_nozzles = 0.0, nozzle_spacing_m = 0.5;
   double target_rate_lpha = 0.0;
@@ -30,10 +31,10 @@ struct SpeedWindowReport {
   double max_speed_error_pct = 0.0;   // |set-point speed − true| / true, largest in the window
   double mean_speed_error_pct = 0.0;
   bool dropout_warning = false, disagreement = false;  // seen within the window (or 1 s after)
-  // The floor of "carry on from the last slip": how far the wheel's true factor (wheel / true)
-  // moved from its mean over the second before the window to its mean within it, %. No estimator
-  // without a ground source can know that drift; the speed (and the dose, with the sign turned)
-  // is off by about it.
+  // The floor of "carry on from the last slip": how far the wheel's true factor ((1 + slip) ·
+  // calibration, from the simulated slip, no soil noise) moved from its value as the window began
+  // to its distance-weighted mean within it, %. An estimator that holds the last slip, even the
+  // exact one, has its speed (and the dose, same sign) off by about this.
   double slip_drift_pct = 0.0;
 };
 
@@ -55,7 +56,8 @@ class SpeedFigures {
     double volume_l = 0.0, area_m2 = 0.0, target_l = 0.0;
     double err_sum = 0.0, dist = 0.0, err_max = 0.0;
     bool dropout = false, disagree = false;
-    double pre_ratio = 0.0, pre_dist = 0.0, in_ratio = 0.0;
+    double start_factor = 0.0, in_factor = 0.0;  // at the window's start; ∫ factor ds within
+    bool started = false;
   };
   std::vector<SpeedWindow> windows_;
   std::vector<Acc> acc_;

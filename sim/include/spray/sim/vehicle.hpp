@@ -53,6 +53,8 @@ class Vehicle {
   double wheel_speed_mps() const noexcept { return wheel_speed_mps_; }  // magnitude, ≥ 0
   Direction direction() const noexcept { return direction_; }
   double slip() const noexcept { return slip_; }                        // in force now
+  // wheel / true without the soil noise: (1 + slip) · calibration, the factor a fusion estimates.
+  double wheel_factor() const noexcept { return (1.0 + slip_) * params_.wheel_calibration; }
   // The profile's true speed (magnitude) at any t: what a late ground sensor saw.
   double true_speed_at_mps(double t_s) const noexcept;
   double distance_m() const noexcept { return distance_m_; }              // true, travelled (≥ 0)

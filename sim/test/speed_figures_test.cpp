@@ -1,0 +1,43 @@
+#include "spray/sim/speed_figures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace spray::sim {
+namespace {
+
+// 2 m/s for 10 s at 100 Hz; the wheel's true factor holds 1.05 until 4 s, then rises linearly to
+// 1.07 at 6 s (the window 4-6 s), with a noisy wheel reading on top.
+SpeedFiguresReport run(double noise_mps) {
+  SpeedFigures f({{"radar_dropout", 4.0, 2.0}}, 1000);
+  for (int k = 1; k <= 1000; ++k) {
+    SpeedSample s{};
+    s.t_s = k * 0.01;
+    s.dt_s = 0.01;
+    s.spraying = true;
+    s.true_mps = 2.0;
+    s.wheel_factor = s.t_s < 4.0 ? 1.05 : 1.05 + 0.01 * std::min(s.t_s - 4.0, 2.0);
+    s.wheel_mps = 2.0 * s.wheel_factor + noise_mps * (k % 2 == 0 ? 1.0 : -1.0) * (k % 7);
+    s.setpoint_mps = 2.0;
+    s.nozzle_flow_lpm = 1.0;
+    s.open_nozzles = 12;
+    s.target_rate_lpha = 100.0;
+    f.record(s);
+  }
+  return f.report();
+}
+
+TEST(SpeedFiguresTest, TheDropoutFloorIsTheTrueFactorsDriftFromTheWindowsStart) {
+  const SpeedFiguresReport r = run(0.0);
+  ASSERT_EQ(r.windows.size(), 1u);
+  // Mean over the window 1.06 against 1.05 as it began.
+  EXPECT_NEAR(r.windows[0].slip_drift_pct, 100.0 * (1.06 / 1.05 - 1.0), 0.02);
+}
+
+TEST(SpeedFiguresTest, TheDropoutFloorDoesNotSeeTheWheelsSoilNoise) {
+  EXPECT_NEAR(run(0.1).windows[0].slip_drift_pct, run(0.0).windows[0].slip_drift_pct, 1e-12);
+}
+
+}  // namespace
+}  // namespace spray::sim
