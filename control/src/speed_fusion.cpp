@@ -200,8 +200,15 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
 }
 
 WheelCalibrationLearner::WheelCalibrationLearner(double min_speed_mps, double min_distance_m,
-                                                 double max_accel_mps2)
-    : min_speed_mps_(min_speed_mps), min_distance_m_(min_distance_m), max_accel_mps2_(max_accel_mps2) {
+                                                 double max_accel_mps2, double settle_s)
+    : min_speed_mps_(min_speed_mps),
+      min_distance_m_(min_distance_m),
+      max_accel_mps2_(max_accel_mps2),
+      settle_s_(settle_s),
+      calm_s_(settle_s) {
+  if (!std::isfinite(settle_s) || settle_s < 0.0) {
+    throw std::invalid_argument("WheelCalibrationLearner: settle_s must be finite and >= 0");
+  }
   if (!std::isfinite(max_accel_mps2) || !(max_accel_mps2 > 0.0)) {
     throw std::invalid_argument("WheelCalibrationLearner: max_accel_mps2 must be > 0");
   }
@@ -215,10 +222,15 @@ WheelCalibrationLearner::WheelCalibrationLearner(double min_speed_mps, double mi
 
 void WheelCalibrationLearner::add(double dt_s, double wheel_mps, bool wheel_valid,
                                   double ground_mps, bool ground_valid, double accel_mps2) noexcept {
-  if (!wheel_valid || !ground_valid || !(dt_s > 0.0) || !std::isfinite(dt_s) ||
-      !std::isfinite(wheel_mps) || !std::isfinite(ground_mps))
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return;
+  if (!(std::fabs(accel_mps2) <= max_accel_mps2_)) {  // NaN too
+    calm_s_ = 0.0;
     return;
-  if (!(std::fabs(accel_mps2) <= max_accel_mps2_)) return;  // NaN too
+  }
+  calm_s_ += dt_s;
+  if (calm_s_ < settle_s_) return;
+  if (!wheel_valid || !ground_valid || !std::isfinite(wheel_mps) || !std::isfinite(ground_mps))
+    return;
   if (std::fabs(ground_mps) < min_speed_mps_) return;
   wheel_m_ += std::fabs(wheel_mps) * dt_s;
   ground_m_ += std::fabs(ground_mps) * dt_s;

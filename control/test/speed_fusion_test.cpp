@@ -204,3 +204,16 @@ TEST(WheelCalibrationLearner, CountsOnlyWhileBothAreValidAndMoving) {
   EXPECT_FALSE(l.done());
   EXPECT_THROW(WheelCalibrationLearner(0.5, 0.0), std::invalid_argument);
 }
+
+TEST(WheelCalibrationLearner, NothingCountsUntilSettleAfterARamp) {
+  WheelCalibrationLearner l(0.5, 100.0, 0.3, 1.0);
+  l.add(0.25, 2.2, true, 2.0, true, 0.6);  // ramp
+  for (int k = 0; k < 3; ++k) l.add(0.25, 2.2, true, 2.0, true, 0.0);  // 0.75 s after it
+  EXPECT_EQ(l.ground_distance_m(), 0.0);
+  l.add(0.25, 2.1, true, 2.0, true, 0.25);  // 1 s: settled; |a| within the gate counts
+  EXPECT_DOUBLE_EQ(l.factor(), 1.05);
+  l.add(0.25, 2.2, true, 2.0, true, std::nan(""));  // unknown acceleration: a ramp
+  l.add(0.25, 2.2, true, 2.0, true, 0.0);
+  EXPECT_DOUBLE_EQ(l.factor(), 1.05);
+  EXPECT_THROW(WheelCalibrationLearner(0.5, 100.0, 0.3, -1.0), std::invalid_argument);
+}

@@ -263,9 +263,14 @@ void ControlLoop::fuse_speed(int64_t now) noexcept {
   }
   fusion_frame_ = w_new || g_new;
   fusion_.update(dt_s_, w_new ? &w : nullptr, g_new ? &g : nullptr);
-  // Raw wheel distance against ground distance (the calibration factor, no slip assumed).
-  calib_.add(dt_s_, wheel ? wheel->speed_mps : 0.0, wheel.has_value(),
-             ground ? ground->speed_mps : 0.0, ground.has_value(), fusion_.state().accel_mps2);
+  // Raw wheel distance against ground distance (the calibration factor, no slip assumed). The
+  // wheel as it was when the ground speed was measured: a GNSS speed is `latency` old.
+  double wheel_then = 0.0;
+  const bool wheel_then_ok =
+      wheel.has_value() &&
+      fusion_.wheel_at(now - static_cast<int64_t>(std::llround(latency * 1e9)), wheel_then);
+  calib_.add(dt_s_, wheel_then, wheel_then_ok, ground ? ground->speed_mps : 0.0, ground.has_value(),
+             fusion_.state().accel_mps2);
 }
 
 void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept {

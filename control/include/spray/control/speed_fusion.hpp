@@ -81,6 +81,9 @@ class SpeedFusion {
                                  const GroundSpeedMeasurement* ground) noexcept;
   const SpeedFusionState& state() const noexcept { return st_; }
   const SpeedFusionParams& params() const noexcept { return p_; }
+  // The wheel speed at t_ns from the frames seen (linear between two, the newest after them);
+  // false when t_ns is older than the history (≈ 3 s) or no frame came yet.
+  bool wheel_at(int64_t t_ns, double& v) const noexcept;
 
  private:
   struct WheelPoint {
@@ -90,7 +93,6 @@ class SpeedFusion {
   static constexpr std::size_t kHistory = 32;  // ≥ 3 s of 100 ms wheel frames
   static constexpr double kGroundLiveS = 0.35;
   static constexpr double kGateSigmas = 4.0;  // ground older than this no longer vetoes the wheel
-  bool wheel_at(int64_t t_ns, double& v) const noexcept;
   void predict(double dt_s) noexcept;
   void correct(double y, double h1, double r) noexcept;
   void learn_ratio(const GroundSpeedMeasurement& g) noexcept;
@@ -108,15 +110,17 @@ class SpeedFusion {
 };
 
 // Learns the wheel's calibration factor (wheel distance per true metre) from a run with a ground
-// source: the ratio of the distances both measured over the same stretch, counted only while
-// both are fresh, the vehicle moves faster than min_speed_mps and holds its speed (|a| at most
-// max_accel_mps2: a late GNSS speed is short of the wheel's by a·latency while speeding up, which
-// on a 3 s start to 2 m/s is +0.2 % of 100 m). On hard ground (no slip) this is the "drive 100 m"
-// calibration without the measured 100 m.
+// source: the ratio of the distances both measured over the same stretch (the wheel as it was
+// when the ground speed was measured), counted only while both are fresh, the vehicle moves
+// faster than min_speed_mps and holds its speed: nothing counts from a cycle with |a| above
+// max_accel_mps2 until settle_s after the last one (a ramp's ends, where the sources' sampling
+// differs most). The gate is far above the estimate's noise (≈ 0.07 m/s² with a GNSS), so it
+// does not pick cycles by that noise, which would bias the ratio. On hard ground (no slip) this
+// is the "drive 100 m" calibration without the measured 100 m.
 class WheelCalibrationLearner {
  public:
   explicit WheelCalibrationLearner(double min_speed_mps = 0.5, double min_distance_m = 100.0,
-                                   double max_accel_mps2 = 0.1);
+                                   double max_accel_mps2 = 0.3, double settle_s = 1.0);
   // Both speeds over dt_s, and the acceleration; either speed invalid: nothing counts.
   void add(double dt_s, double wheel_mps, bool wheel_valid, double ground_mps, bool ground_valid,
            double accel_mps2 = 0.0) noexcept;
@@ -127,7 +131,8 @@ class WheelCalibrationLearner {
   double factor() const noexcept;
 
  private:
-  double min_speed_mps_, min_distance_m_, max_accel_mps2_;
+  double min_speed_mps_, min_distance_m_, max_accel_mps2_, settle_s_;
+  double calm_s_ = 0.0;  // since |a| was last above max_accel_mps2
   double wheel_m_ = 0.0, ground_m_ = 0.0;
 };
 
