@@ -134,6 +134,13 @@ def main():
             "GNSS without latency": (g.replace("latency_s = 0.15", "latency_s = 0.0"),
                                      ["speed_fusion.machine_selected_latency_s=0"]),
             "GNSS without noise": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), []),
+            # The latency's own cost: the ground speed exact but 0.15 s late, the wheel not used,
+            # extrapolated over the latency by its own slope (jerk_psd 30: the best of 0.03-100 on
+            # the tuning seeds). The wheel could only beat this by seeing a ramp's start within
+            # 0.15 s through its soil noise, whose slope reaches 1 m/s^2 between 0.2-s draws.
+            "exact ground speed 0.15 s late, wheel unused": (
+                g.replace("noise_mps = 0.02", "noise_mps = 0.0"),
+                ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.jerk_psd=30"]),
         }
         print("What the GNSS speed costs (held-out seeds): on-rate min / mean, worst dose")
         out["gnss_floor"] = {}
@@ -142,18 +149,25 @@ def main():
             sm = out["gnss_floor"][name] = summary(rows)
             print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %")
         # Events: radar dropout 5 s, wheel spin 30 % for 2 s (held-out seeds).
-        print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the wheel factor's own "
-              "drift over it (the dose follows it, same sign), which no estimator sees without a ground source], dropout warning on Status")
+        print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the true wheel factor's "
+              "drift from the dropout's start to its mean over the dropout, from the simulated slip: an estimator "
+              "that holds the last slip, even the exact one, doses off by about it, same sign], dropout warning")
         drop = [row(r.run(read("field-pass-radar-dropout"), s)) for s in HELD_OUT_SEEDS]
         ws = [x["windows"][0] for x in drop]
-        out["radar_dropout"] = ws
-        print("  " + ", ".join(f"{w['dose_error_pct']:+.2f} [{w['slip_drift_pct']:+.2f}]"
-                               f"{'' if w['dropout_warning'] else ' (no warning)'}" for w in ws))
-        beyond = [w for w in ws if abs(w["dose_error_pct"]) > 2.0]
+        out["radar_dropout"] = [{"seed": s, **w} for s, w in zip(HELD_OUT_SEEDS, ws)]
+        print("  " + ", ".join(f"{s}: {w['dose_error_pct']:+.2f} [{w['slip_drift_pct']:+.2f}]"
+                               f"{'' if w['dropout_warning'] else ' (no warning)'}"
+                               for s, w in zip(HELD_OUT_SEEDS, ws)))
+        beyond = [(s, w) for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["dose_error_pct"]) > 2.0]
+        floor_out = [s for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["slip_drift_pct"]) > 2.0]
         print(f"  worst {max(abs(w['dose_error_pct']) for w in ws):.2f} % (target +/-2 %), {len(beyond)} of "
-              f"{len(ws)} beyond; there the slip drifted by "
-              + (", ".join(f"{w['slip_drift_pct']:+.2f}" for w in beyond) or "-") +
-              f" %; warning on {sum(w['dropout_warning'] for w in ws)} of {len(ws)}")
+              f"{len(ws)} beyond: seeds " + (", ".join(f"{s} ({w['dose_error_pct']:+.2f}, floor "
+                                                      f"{w['slip_drift_pct']:+.2f})" for s, w in beyond) or "-") +
+              f"; warning on {sum(w['dropout_warning'] for w in ws)} of {len(ws)}")
+        print(f"  floor beyond +/-2 % (no estimator that holds the last slip can meet the target): seeds "
+              + (", ".join(str(s) for s in floor_out) or "none") +
+              f"; dose minus floor: {min(w['dose_error_pct'] - w['slip_drift_pct'] for w in ws):+.2f} .. "
+              f"{max(w['dose_error_pct'] - w['slip_drift_pct'] for w in ws):+.2f} %")
         print("\nWheel spin, 30 % for 2 s at 12 s (held-out seeds): disagreement raised, largest "
               "set-point speed error % in the spin")
         spin = [row(r.run(read("field-pass-wheel-spin"), s)) for s in HELD_OUT_SEEDS]
@@ -162,20 +176,39 @@ def main():
         print("  " + ", ".join(f"{'raised' if w['disagreement'] else 'NOT raised'} {w['max_speed_error_pct']:.2f}"
                                for w in ws))
         print("\nWheel calibration learnt on a 115 m straight run at 2 m/s with GNSS (simulated 1.015):")
-        cal, dist = [], []
+        # Per seed, the same run without the soil noise, and without the GNSS's noise too: the
+        # differences are what each noise alone put into the distances, the floor of any
+        # distance-ratio estimate over that run; what is left without either is the estimator's.
+        cal, parts, dist = [], [], []
+        calib = read("wheel-calibration")
+        no_soil = calib.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0")
+        no_noise = no_soil.replace("noise_mps = 0.02", "noise_mps = 0.0")
         for s in HELD_OUT_SEEDS:
-            c = r.run(read("wheel-calibration"), s)["speed"]["wheel_calibration_learnt"]
-            cal.append(100.0 * (c["factor"] / 1.015 - 1.0))
-            dist.append(c["ground_distance_m"])
-        # Floor: the soil noise (+/-0.1 m/s uniform, linear between draws 0.2 s apart) integrates
-        # into the wheel distance: sigma = A * T * sqrt(K / 3) over K = (d / v) / T segments.
+            e = []
+            for text in (calib, no_soil, no_noise):
+                c = r.run(text, s)["speed"]["wheel_calibration_learnt"]
+                e.append(100.0 * (c["factor"] / 1.015 - 1.0))
+                if text is calib:
+                    dist.append(c["ground_distance_m"])
+            cal.append(e[0])
+            parts.append((e[0] - e[1], e[1] - e[2], e[2]))  # soil noise, GNSS noise, estimator
+        # The soil noise (+/-0.1 m/s uniform, linear between draws 0.2 s apart) integrates into the
+        # wheel distance: sigma = A * T * sqrt(K / 3) over K = (d / v) / T segments.
         d_m = sum(dist) / len(dist)
         sigma_pct = 100.0 * 0.1 * 0.2 * ((d_m / 2.0) / 0.2 / 3.0) ** 0.5 / d_m
+        out["calibration"] = [{"seed": s, "error_pct": x, "soil_noise_pct": p[0], "gnss_noise_pct": p[1],
+                               "without_noise_pct": p[2]} for s, x, p in zip(HELD_OUT_SEEDS, cal, parts)]
         out["calibration_error_pct"] = cal
         out["calibration_floor_sigma_pct"] = sigma_pct
-        print("  error % " + ", ".join(f"{x:+.3f}" for x in cal) +
-              f"; worst {max(abs(x) for x in cal):.3f} % (target 0.3 %), "
-              f"{sum(abs(x) > 0.3 for x in cal)} of {len(cal)} beyond")
+        print("  seed: error % [floor: the soil noise's part + the GNSS noise's part]")
+        print("  " + ", ".join(f"{s}: {x:+.3f} [{p[0] + p[1]:+.3f} = {p[0]:+.3f} {p[1]:+.3f}]"
+                               for s, x, p in zip(HELD_OUT_SEEDS, cal, parts)))
+        floor_out = [s for s, p in zip(HELD_OUT_SEEDS, parts) if abs(p[0] + p[1]) > 0.3]
+        own = [p[2] for p in parts]
+        print(f"  worst {max(abs(x) for x in cal):.3f} % (target 0.3 %), "
+              f"{sum(abs(x) > 0.3 for x in cal)} of {len(cal)} beyond; the noises alone beyond 0.3 %: seeds "
+              + (", ".join(str(s) for s in floor_out) or "none") +
+              f"; without either noise {min(own):+.3f} .. {max(own):+.3f} % (the estimator's own error)")
         print(f"  floor: the soil noise over the {d_m:.0f} m counted (at constant speed) is 1 sigma = "
               f"{sigma_pct:.2f} % of the distance; it falls as 1/sqrt(distance): 300 m, "
               f"{sigma_pct * (d_m / 300.0) ** 0.5:.2f} %")
