@@ -290,6 +290,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   if (time_mode == "real" && cfg.rt.enabled) iw.fifo_priority = cfg.io_fifo_priority;
   iw.stack_bytes = cfg.rt.thread_stack_bytes;
   iw.timed_commands_from_realtime = time_mode == "real";  // field job
+  // Real time: one drain per telemetry sample, not a poll (drain_pacer.hpp).
+  if (time_mode == "real")
+    iw.drain_period_s = 1.0 / std::min(cfg.loop.telemetry_rate_hz, cfg.loop_rate_hz);
   IoWorker worker(channels, iw, dds.get(), validator ? &*validator : nullptr, &notifier);
   worker.start();
 
@@ -332,6 +335,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                    pm_qos.latency_us());
   }
   const CpuSample cpu0 = sample_process_cpu();
+  const uint64_t io_wakeups0 = worker.wakeups();
   RunResult result{};
 #ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   // --record: the writer, off the loop (SQLite never runs on the loop thread).
@@ -388,6 +392,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   watchdog.stop();
   notifier.stopping();
   const CpuSample cpu1 = sample_process_cpu();
+  const uint64_t io_wakeups = worker.wakeups() - io_wakeups0;
   result.sensor_to_command = io.sensor_to_command();
   if (result.rt_error) {
     worker.stop();
@@ -457,6 +462,11 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                                   {"ti_min_s", g.ti_min_s}, {"ti_max_s", g.ti_max_s},
                                   {"td_min_s", g.td_min_s}, {"td_max_s", g.td_max_s}};
   report["supervisor"] = {{"transitions", supervisor.transitions()}};
+  // The io thread's wake-ups (it drains the loop's queues and publishes): what it costs on top
+  // of the loop's own 1 per cycle.
+  report["io_thread"] = {{"wakeups", io_wakeups},
+                         {"wakeups_per_s", d.wall_s > 0 ? static_cast<double>(io_wakeups) / d.wall_s : 0.0},
+                         {"drain_period_s", iw.drain_period_s}};
   report["speed"] = speed_json(loop, simulation);
   if (const ValveMonitorTrace& v = loop.valve_monitor_trace(); v.enabled) {
     // How close normal operation came to valve_not_responding: the longest run of cycles the

@@ -8,11 +8,13 @@
 
 #include <cerrno>
 #include <ctime>
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
 
+#include "spray/daemon/drain_pacer.hpp"
 #include "spray/daemon/fault_ids.hpp"
 #include "spray/daemon/systemd_notifier.hpp"
 #include "spray/dds/telemetry_csv.hpp"
@@ -28,6 +30,19 @@ std::string fault_list(uint32_t mask) {
     out += to_string(static_cast<FaultId>(i));
   }
   return out.empty() ? "-" : out;
+}
+
+// The loop's clock in real time (MonotonicClock).
+int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void sleep_until_ns(int64_t t_ns) noexcept {
+  const timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
 }
 
 }  // namespace
@@ -84,10 +99,12 @@ void IoWorker::publish_final_status(const StatusSnapshot& s) {
 
 bool IoWorker::drain_once() {
   bool any = false;
+  newest_telemetry_ns_ = -1;
   TelemetrySample t{};
-  std::array<char, kTelemetryCsvRowMax> row{};
+  std::array<char, kTelemetryCsvRowMax> row;
   while (ch_.telemetry.try_dequeue(t)) {
     any = true;
+    newest_telemetry_ns_ = t.t_ns;
     // The CSV, the console and the log count time from the first sample (0 s).
     if (t0_ns_ < 0) t0_ns_ = t.t_ns;
     if (csv_ != nullptr) {
@@ -100,7 +117,7 @@ bool IoWorker::drain_once() {
     if (dds_ != nullptr) dds_->publish_telemetry(t);
     last_telemetry_ = t;
   }
-  StatusSnapshot s{};
+  StatusSnapshot& s = status_in_;
   while (ch_.status.try_dequeue(s)) {
     any = true;
     if (dds_ != nullptr) dds_->publish_status(s);
@@ -195,7 +212,15 @@ void IoWorker::run() {
   using clock = std::chrono::steady_clock;
   auto next_console = clock::now();
   auto next_sd = clock::now();
+  std::optional<DrainPacer> pacer;
+  if (cfg_.drain_period_s > 0) {
+    DrainPacerParams pp{};
+    pp.period_ns = static_cast<int64_t>(cfg_.drain_period_s * 1e9);
+    pp.margin_ns = std::min<int64_t>(pp.margin_ns, pp.period_ns / 4);
+    pacer.emplace(pp);
+  }
   while (!stop_.load(std::memory_order_relaxed)) {
+    wakeups_.fetch_add(1, std::memory_order_relaxed);
     const bool any = drain_once();
     const auto now = clock::now();
     if (cfg_.console_period_s > 0 && now >= next_console) {
@@ -212,7 +237,13 @@ void IoWorker::run() {
                                       to_string(static_cast<SupervisorState>(s->state)),
                                       s->p_set_bar, fault_list(s->active_faults)));
     }
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (pacer) {
+      const int64_t now_ns = monotonic_ns();
+      const int64_t wake_ns = pacer->next_wake_ns(now_ns, newest_telemetry_ns_);
+      if (dds_ == nullptr || !dds_->wait_for_commands(wake_ns - now_ns)) sleep_until_ns(wake_ns);
+    } else if (!any) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <ctime>
 
 namespace spray::daemon {
 namespace {
@@ -71,6 +72,42 @@ TEST(IoWorker, DrainsEverythingALoopThreadQueuesWhileOthersRead) {
   for (std::string l; std::getline(in, l);) ++lines;
   EXPECT_EQ(lines, kSamples + 1);  // header + one row per sample
   std::filesystem::remove(csv);
+}
+
+// Real time: the worker wakes about once per telemetry period, not every 2 ms, and still drains
+// every sample. The bound is the pacer's own (at most 1 + retries wake-ups per period, however the
+// producer is scheduled), over the time the test actually took.
+TEST(IoWorker, PacedDrainWakesPerPeriodNotPerPollAndDrainsEverything) {
+  LoopChannels ch(1024);
+  IoWorkerConfig cfg{};
+  cfg.stack_bytes = 128 * 1024;
+  cfg.drain_period_s = 0.02;
+  constexpr int kSamples = 15;
+  const auto mono_ns = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  };
+  IoWorker worker(ch, cfg, nullptr, nullptr, nullptr);
+  const int64_t t0 = mono_ns();
+  worker.start();
+  for (int i = 1; i <= kSamples; ++i) {
+    const timespec due{static_cast<time_t>((t0 + i * 20'000'000LL) / 1'000'000'000),
+                       static_cast<long>((t0 + i * 20'000'000LL) % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &due, nullptr);
+    TelemetrySample t{};
+    t.t_ns = mono_ns();
+    ASSERT_TRUE(ch.telemetry.try_enqueue(t));
+  }
+  // The thread itself drains the last one (stop() would drain what is left: not waited for).
+  for (int i = 0; i < 2000 && ch.telemetry.size_approx() > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(ch.telemetry.size_approx(), 0u);
+  const uint64_t wakeups = worker.wakeups();
+  const double periods = static_cast<double>(mono_ns() - t0) / 20e6;
+  worker.stop();
+  EXPECT_GE(wakeups, static_cast<uint64_t>(kSamples) / 2);
+  EXPECT_LE(static_cast<double>(wakeups), 4.0 * (periods + 1.0));  // a 2 ms poll: 10 per period
 }
 
 }  // namespace

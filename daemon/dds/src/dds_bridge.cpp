@@ -109,6 +109,12 @@ DdsBridge::DdsBridge(const DdsSettings& settings) : settings_(settings) {
         dds_create_reader(p, command_topic, command_reader_qos().get(), nullptr),
         "dds: create Command reader");
     for (std::size_t i = 0; i < kCommandBatch; ++i) command_ptrs_[i] = &command_samples_[i];
+    // wait_for_commands: triggered while any sample (valid or not) is in the reader.
+    command_waitset_ = dds_check(dds_create_waitset(p), "dds: create Command waitset");
+    command_condition_ = dds_check(dds_create_readcondition(command_reader_, DDS_ANY_STATE),
+                                   "dds: create Command read condition");
+    dds_check(dds_waitset_attach(command_waitset_, command_condition_, 0),
+              "dds: attach the Command read condition");
   }
   spdlog::info("dds: rig '{}' on domain {} ({}), telemetry <= {} Hz, commands {}",
                settings_.rig_id, settings_.domain_id,
@@ -183,6 +189,12 @@ std::size_t DdsBridge::take_commands(std::vector<OperatorCommand>& out) noexcept
     if (static_cast<std::size_t>(n) < kCommandBatch) break;
   }
   return taken;
+}
+
+bool DdsBridge::wait_for_commands(int64_t timeout_ns) noexcept {
+  if (command_waitset_ <= 0) return false;
+  if (timeout_ns <= 0) return true;
+  return dds_waitset_wait(command_waitset_, nullptr, 0, timeout_ns) >= 0;
 }
 
 uint32_t DdsBridge::telemetry_readers() const noexcept {

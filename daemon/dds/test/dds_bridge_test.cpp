@@ -171,6 +171,39 @@ TEST_F(DdsBridgeTest, CommandsReachTheBridgeOnlyWhenEnabledAndForThisRig) {
   EXPECT_EQ(got.size(), 1u);  // not taken: addressed to another rig
 }
 
+// The io thread sleeps in wait_for_commands between drains: a command must end the wait, and
+// with nothing to take the wait must last (not return at once, which would make a poller).
+TEST_F(DdsBridgeTest, WaitForCommandsEndsWhenACommandArrivesAndOnlyThen) {
+  settings_.commands_enabled = true;
+  DdsBridge bridge(settings_);
+  DdsClient client(client_options(true));
+  ASSERT_TRUE(eventually([&] { return client.command_readers() > 0; }));
+  std::vector<OperatorCommand> got;
+  bridge.take_commands(got);
+  ASSERT_TRUE(got.empty());
+  // Nothing to take: the whole timeout is slept (a wait never ends early on its own; load can
+  // only make it longer), and no error.
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(bridge.wait_for_commands(int64_t{50'000'000}));
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 45ms);
+  bridge.take_commands(got);
+  EXPECT_TRUE(got.empty());
+  spray_rig_Command c{};
+  c.sequence_no = 91;
+  c.kind = spray_rig_TARGET_RATE;
+  c.value = 240;
+  ASSERT_TRUE(client.send_command(c));
+  // A 20 s wait that the command cuts short (a broken wait would run the whole 20 s).
+  const auto t1 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(bridge.wait_for_commands(int64_t{20'000'000'000}));
+  EXPECT_LT(std::chrono::steady_clock::now() - t1, 10s);
+  ASSERT_TRUE(eventually([&] { return bridge.take_commands(got) > 0 || !got.empty(); }));
+  EXPECT_EQ(got[0].sequence, 91u);
+  settings_.commands_enabled = false;
+  DdsBridge no_reader(settings_);
+  EXPECT_FALSE(no_reader.wait_for_commands(int64_t{1'000'000'000}));  // at once: caller sleeps
+}
+
 TEST_F(DdsBridgeTest, NoCommandReaderWhenCommandsDisabled) {
   settings_.commands_enabled = false;
   DdsBridge bridge(settings_);

@@ -31,6 +31,10 @@ struct IoWorkerConfig {
   // field job: SectionsAt / TargetRateAt from DDS carry CLOCK_REALTIME ns; convert them to the
   // loop's CLOCK_MONOTONIC on receipt (real time only: a simulated loop has no such relation).
   bool timed_commands_from_realtime = false;
+  // Real time: drain once per telemetry period, just after the loop queued its sample
+  // (drain_pacer.hpp), and sleep in between; a DDS command wakes the thread at once.
+  // 0: drain, and poll every 2 ms while idle (simulated time: the loop runs ahead of the clock).
+  double drain_period_s = 0.0;
 };
 
 class IoWorker {
@@ -51,6 +55,8 @@ class IoWorker {
   uint64_t telemetry_rows() const noexcept { return rows_.load(); }
   uint64_t events_logged() const noexcept { return events_.load(); }
   uint64_t commands_forwarded() const noexcept { return commands_.load(); }
+  // Times the thread woke to drain (the report: what the pacing saves).
+  uint64_t wakeups() const noexcept { return wakeups_.load(); }
 
   // Publishes (and remembers) a status snapshot from the main thread after the loop stopped.
   void publish_final_status(const StatusSnapshot& s);
@@ -73,8 +79,11 @@ class IoWorker {
   std::optional<TelemetrySample> last_telemetry_;
   std::vector<SupervisorEvent> event_log_;  // guarded by status_mutex_
   std::vector<OperatorCommand> commands_in_;
-  std::atomic<uint64_t> rows_{0}, events_{0}, commands_{0};
+  std::atomic<uint64_t> rows_{0}, events_{0}, commands_{0}, wakeups_{0};
   int64_t t0_ns_ = -1;
+  int64_t newest_telemetry_ns_ = -1;  // of the last drain_once(); -1: it drained none
+  // drain_once() scratch, not rebuilt on every drain (the Status block is kilobytes)
+  StatusSnapshot status_in_{};
 };
 
 }  // namespace spray::daemon

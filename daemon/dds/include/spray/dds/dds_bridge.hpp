@@ -47,6 +47,12 @@ class DdsBridge {
   // rig (or to any rig) and returns how many. Empty when commands are disabled.
   std::size_t take_commands(std::vector<OperatorCommand>& out) noexcept;
 
+  // Sleeps until a Command is waiting to be taken or timeout_ns passed, whichever is first
+  // (a Cyclone waitset on the Command reader): the io thread sleeps between drains yet hands an
+  // operator's command on at once. False, at once, without a Command reader (commands disabled)
+  // or on a DDS error: the caller sleeps instead.
+  bool wait_for_commands(int64_t timeout_ns) noexcept;
+
   // Number of matched remote/local readers of each topic (diagnostics, tests).
   uint32_t telemetry_readers() const noexcept;
   uint32_t status_readers() const noexcept;
@@ -69,6 +75,7 @@ class DdsBridge {
   std::array<void*, kCommandBatch> command_ptrs_{};
   std::array<dds_sample_info_t, kCommandBatch> command_infos_{};
   Counters counters_{};
+  dds_entity_t command_waitset_ = 0, command_condition_ = 0;  // wait_for_commands
 };
 
 }  // namespace spray::daemon
