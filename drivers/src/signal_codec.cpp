@@ -8,6 +8,7 @@
 #include <bit>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -18,20 +19,19 @@ constexpr uint64_t mask_of(uint8_t length) noexcept {
   return length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << length) - 1);
 }
 
+// The payload as one 64-bit word, byte 0 first (Motorola) or last (Intel): one load and at most
+// one byte swap instead of a loop of eight shifts (every frame of every cycle comes through here).
 uint64_t word_of(const std::array<uint8_t, 8>& d, bool motorola) noexcept {
   uint64_t w = 0;
-  for (unsigned i = 0; i < 8; ++i) {
-    const unsigned shift = motorola ? 56 - 8 * i : 8 * i;
-    w |= static_cast<uint64_t>(d[i]) << shift;
-  }
-  return w;
+  std::memcpy(&w, d.data(), sizeof w);
+  const bool swap = motorola == (std::endian::native == std::endian::little);
+  return swap ? __builtin_bswap64(w) : w;
 }
 
 void store_word(uint64_t w, std::array<uint8_t, 8>& d, bool motorola) noexcept {
-  for (unsigned i = 0; i < 8; ++i) {
-    const unsigned shift = motorola ? 56 - 8 * i : 8 * i;
-    d[i] = static_cast<uint8_t>(w >> shift);
-  }
+  const bool swap = motorola == (std::endian::native == std::endian::little);
+  if (swap) w = __builtin_bswap64(w);
+  std::memcpy(d.data(), &w, sizeof w);
 }
 
 bool mux_matches(const SignalRef& s, const CanFrame& f) noexcept {
