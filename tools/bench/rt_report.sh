@@ -56,12 +56,19 @@ echo "machine: $(uname -n) $(uname -r), $(nproc) CPUs; $(date -u +%FT%TZ)"
 echo "cyclictest: ${ct_cmd[*]}"
 echo "spray-rigd: ${qos_cmd[*]}"
 echo "spray-rigd: ${noqos_cmd[*]}"
+# cyclictest's own CPU (getrusage of the child over its wall time): what one thread waking at
+# 1 kHz costs on this machine, the floor under the daemon's CPU figure.
+ct_cpu=(/usr/bin/python3 -c 'import json, resource, subprocess, sys, time
+t = time.monotonic(); rc = subprocess.call(sys.argv[2:], stdout=sys.stdout, stderr=sys.stderr)
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+json.dump({"cpu_pct": 100 * (r.ru_utime + r.ru_stime) / (time.monotonic() - t)}, open(sys.argv[1], "w"))
+sys.exit(rc)' "$out/cyclictest-cpu.json")
 if [ "$concurrent" -eq 1 ]; then
-  "${ct_cmd[@]}" > "$out/cyclictest.out" 2>&1 & ct_pid=$!
+  "${ct_cpu[@]}" "${ct_cmd[@]}" > "$out/cyclictest.out" 2>&1 & ct_pid=$!
   "${qos_cmd[@]}" > "$out/spray-rigd.out" 2>&1
   wait "$ct_pid"
 else
-  "${ct_cmd[@]}" > "$out/cyclictest.out" 2>&1
+  "${ct_cpu[@]}" "${ct_cmd[@]}" > "$out/cyclictest.out" 2>&1
   "${qos_cmd[@]}" > "$out/spray-rigd.out" 2>&1
 fi
 "${noqos_cmd[@]}" > "$out/spray-rigd-no-pmqos.out" 2>&1
@@ -125,9 +132,16 @@ else:
 print()
 for label, r in (("PM QoS", d), ("no PM QoS", d0)):
     loop, rt = r["loop"], r["rt"]
+    io = r.get("io_thread", {}).get("wakeups_per_s")
     print(f"spray-rigd ({label}): {loop['cycles']} cycles, {loop['overruns']} overruns, {loop['skipped']} skipped, "
           f"CPU {loop['cpu_pct']:.2f} %, max RSS {loop['max_rss_kib']} KiB, loop heap allocations "
           f"{loop['heap_allocations']}, sched_fifo {rt['sched_fifo']} prio {rt['priority']}, "
-          f"cpu_dma_latency {rt.get('cpu_dma_latency_us', -1)} us")
+          f"cpu_dma_latency {rt.get('cpu_dma_latency_us', -1)} us"
+          + (f", io thread {io:.0f} wake-ups/s" if io is not None else ""))
+try:
+    ct_cpu = json.load(open(f"{out}/cyclictest-cpu.json"))["cpu_pct"]
+    print(f"cyclictest (own CPU, the floor of one thread waking at 1 kHz here): CPU {ct_cpu:.2f} %")
+except (OSError, ValueError, KeyError):
+    pass
 print(f"files: {out}")
 PY

@@ -161,7 +161,7 @@ try:
     m = re.search(r"wake-up latency.*?(?=\n\n)", txt, re.S)
     w("```")
     w(m.group(0) if m else txt.strip()[-1500:])
-    for line in re.findall(r"^spray-rigd[^:]*: \d+ cycles.*$", txt, re.M):
+    for line in re.findall(r"^spray-rigd[^:]*: \d+ cycles.*$|^cyclictest \(own CPU.*$", txt, re.M):
         w(line)
     w("```")
 except OSError:
