@@ -163,16 +163,21 @@ def main():
         print(f"\nper thread, real time without valgrind (`--sim --time real --duration {d:g}`, DDS on; "
               f"sampled from /proc over the middle {d - 3:g} s):")
         print(f"  {'thread':14} {'wake-ups/s':>10} {'CPU %':>7}")
+        quiet = {k: v for k, v in rows.items() if v[1] < 1.0 and v[0] < 0.01}
         for k, v in sorted(rows.items(), key=lambda kv: -kv[1][0]):
-            print(f"  {k:14} {v[1]:10.1f} {v[0]:7.3f}")
+            if k not in quiet:
+                print(f"  {k:14} {v[1]:10.1f} {v[0]:7.3f}")
+        if quiet:
+            print(f"  {'the other ' + str(len(quiet)):14} {sum(v[1] for v in quiet.values()):10.1f} "
+                  f"{sum(v[0] for v in quiet.values()):7.3f}   ({', '.join(sorted(quiet))})")
         print(f"  {'all':14} {sum(v[1] for v in rows.values()):10.1f} {sum(v[0] for v in rows.values()):7.3f}")
         if shutil.which("cyclictest"):
             ct = per_thread(["cyclictest", "-p", "80", "-i", "1000", "-D", f"{int(d)}", "-m", "-q", "-t", "1"], d)
             cpu = sum(v[0] for v in ct.values())
-            wk = max(v[1] for v in ct.values())
+            wk = sum(v[1] for v in ct.values())
             res["cyclictest"] = {"cpu_pct": cpu, "wakeups_per_s": wk, "us_per_wakeup": cpu * 1e4 / wk if wk else None}
-            print(f"  floor: cyclictest -p 80 -i 1000, same machine, just after: CPU {cpu:.3f} % for "
-                  f"{wk:.0f} wake-ups/s = {cpu * 1e4 / wk:.1f} us of CPU per wake-up (kernel: timer, switch, idle)")
+            print(f"  floor: cyclictest -p 80 -i 1000 (all its threads), same machine, just after: CPU {cpu:.3f} % "
+                  f"for {wk:.0f} wake-ups/s = {cpu * 1e4 / wk:.1f} us of CPU per wake-up (kernel: timer, switch, idle)")
             loop = rows.get("spray-loop")
             if loop and wk:
                 print(f"  spray-loop: {loop[0] * 1e4 / loop[1]:.1f} us per wake-up; spray-io: "
