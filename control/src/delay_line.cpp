@@ -55,7 +55,16 @@ DelayLine::Range DelayLine::range(double h_from, double h_to) const noexcept {
   };
   widen(at(h_to));
   const auto k_end = static_cast<std::size_t>(std::floor(h_to / dt_s_));
-  for (auto k = static_cast<std::size_t>(std::ceil(h_from / dt_s_)); k <= k_end; ++k) widen(sample(k));
+  const auto k_begin = static_cast<std::size_t>(std::ceil(h_from / dt_s_));
+  if (k_begin > k_end) return r;
+  // The same samples in the same order as sample(k) for k = k_begin..k_end, stepping the ring
+  // index back by one instead of a modulo per sample (this runs every cycle over 50-100 samples).
+  const std::size_t n = buf_.size();
+  std::size_t i = (newest_ + n - k_begin % n) % n;
+  for (std::size_t k = k_begin; k <= k_end; ++k) {
+    widen(buf_[i]);
+    i = i == 0 ? n - 1 : i - 1;
+  }
   return r;
 }
 
