@@ -75,6 +75,11 @@ int main(int argc, char** argv) {
   app.add_option("--job", o.job, "--sim: run this field job (TOML, docs/field-job.md) in simulated time");
   app.add_option("--record", o.record_gpkg, "--job: write the as-applied record to this GeoPackage (resumes the job if it holds it)");
   app.add_option("--field-map", o.field_map, "--job: write the field map with as-applied rate, overlap and skip (JSON)");
+  app.add_flag("--reverse-route", o.reverse_route, "--job: drive the job's route backwards (a second rig from the other end)");
+  app.add_option("--lockstep-peers", o.lockstep_peers,
+                 "--job with [dds] enabled: keep simulated time in step with this many other rigs' shared coverage")
+      ->check(CLI::Range(0, 8));
+  app.add_option("--truth-out", o.truth_out, "--job: write the true track and coverage (JSON) for the two-sprayer figures");
   app.add_flag("--fault-table", o.fault_table, "print the supervisor's fault table (Markdown) and exit");
   std::string stall;
   app.add_option("--sim-stall-loop", stall,

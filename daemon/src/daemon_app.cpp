@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -29,6 +30,8 @@
 #include "spray/daemon/rig_config.hpp"
 #include "spray/daemon/rig_io.hpp"
 #ifndef SPRAY_LEAN_DAEMON
+#include "spray/daemon/coverage_share_thread.hpp"
+#include "spray/dds/dds_settings.hpp"
 #include "spray/daemon/field_cosimulation.hpp"
 #include "spray/record/geopackage.hpp"
 #include "spray/record/job_file.hpp"
@@ -108,6 +111,10 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     if (!o.sim) throw std::invalid_argument("--job runs in the simulator: add --sim (on the vehicle spray-task reads the job)");
     if (scenario) throw std::invalid_argument("--job and --scenario: the job's route is the scenario");
     job = field::io::load_job(o.job, cfg.loop.setpoint);
+    if (o.reverse_route) {  // two sprayers: the second starts where the route ends
+      std::reverse(job->route.begin(), job->route.end());
+      for (auto& leg : job->route) std::reverse(leg.points.begin(), leg.points.end());
+    }
     for (const auto& w : job->warnings) spdlog::warn("{}", w.message);
     if (!job->nozzles_per_section.empty() && job->nozzles_per_section != cfg.loop.nozzles_per_section)
       throw std::invalid_argument(o.job + ": [boom] nozzles_per_section (" + std::to_string(job->nozzles_per_section.size()) +
@@ -183,6 +190,22 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     field_sim = s.get();
     hooks = std::move(s);
   }
+  // Two sprayers, one field: coverage shared on the DDS domain, by rig id and job.
+  std::unique_ptr<CoverageShareThread> coverage_share;
+  if (field_sim != nullptr && cfg.dds.enabled) {
+    const std::string& crs = job->map.frame().crs;
+    const auto colon = crs.find(':');
+    const auto epsg = static_cast<uint32_t>(colon == std::string::npos ? 0 : std::atoi(crs.c_str() + colon + 1));
+    coverage_share = std::make_unique<CoverageShareThread>(
+        std::make_unique<CoverageShare>(cfg.dds.domain_id, cfg.dds.network_interface,
+                                        cyclone_resource_xml(cfg.rt.thread_stack_bytes)),
+        job->map.frame().origin_e, job->map.frame().origin_n, epsg);
+    field_sim->set_coverage_share(&coverage_share->out(), &coverage_share->in(), cfg.dds.rig_id, o.lockstep_peers);
+    coverage_share->start();
+  } else if (o.lockstep_peers > 0) {
+    throw std::invalid_argument("--lockstep-peers needs --sim --job and [dds] enabled = true");
+  }
+  if (field_sim != nullptr && !o.truth_out.empty()) field_sim->keep_true_track();
   // --record: the GeoPackage, resumed when it holds this job; the writer thread drains the queue.
   std::unique_ptr<record::GpkgStore> record_store;
   std::unique_ptr<record::Recorder> record_writer;
@@ -375,6 +398,8 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   watchdog.start();
   loop_thread.join();
 #ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
+  if (coverage_share)  // the others stop waiting for this rig
+    coverage_share->finish(cfg.dds.rig_id, job->id, static_cast<double>(result.t_end_ns - result.t_start_ns) * 1e-9);
   nlohmann::json record_summary;
   if (record_thread.joinable()) {
     record_stop = true;
@@ -442,6 +467,13 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   if (field_sim != nullptr) {  // field job
     report["field"] = field_sim->report(loop);
     if (!o.field_map.empty()) field_sim->write_map_json(o.field_map);
+    if (coverage_share) {
+      report["field"]["share"] = field_sim->share_report();
+      report["field"]["share"]["dds_published"] = coverage_share->published();
+      report["field"]["share"]["dds_received"] = coverage_share->received();
+      report["field"]["share"]["dds_foreign_crs"] = coverage_share->foreign_crs();
+    }
+    if (!o.truth_out.empty()) field_sim->write_truth_json(o.truth_out);
   }
   if (record_writer) {  // --record: the as-applied record and the job record it completed
     report["record"] = {{"gpkg", o.record_gpkg},

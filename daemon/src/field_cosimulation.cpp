@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "spray/alloc/heap_allocation_counter.hpp"
 #include "spray/daemon/control_loop.hpp"
@@ -93,14 +96,17 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
     double t_from = last_fix_.t_s;
     field::SectionMask mask = feedback_mask_at_last_fix_;
     for (const auto& [t_fb, m] : feedback_) {
-      if (t_fb > t_from)
+      if (t_fb > t_from) {
         field::paint_coverage(coverage_, boom_, at(t_from), heading(t_from), at(t_fb), heading(t_fb), mask);
+        if (share_out_ != nullptr) field::open_runs(boom_, at(t_from), heading(t_from), at(t_fb), heading(t_fb), mask, painted_);
+      }
       t_from = std::max(t_from, t_fb);
       mask = m;
     }
     feedback_mask_at_last_fix_ = world_.plant().section_feedback();
   }
   feedback_.clear();
+  if (share_out_ != nullptr) share(t, std::move(painted_));
   if (record_q_ != nullptr) {
     // What was measured, never commanded: the transducer, the measured speed, the feedback.
     record::AsAppliedSample r;
@@ -130,6 +136,7 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
       if (za.rate_lpha > 0 && zb.rate_lpha > 0)
         rate_lead = std::max(rate_lead, lp.rate_lead_s(za.rate_lpha, zb.rate_lpha, f.speed_mps, total_nozzles_));
   leads.rate_s = rate_lead;
+  const field::SectionMask planned_before = planner_.planned_mask();
   const field::PlanOutput out = planner_.plan(f, coverage_, leads, {});
   // Each planned switch as a time-tagged command, through the path DDS commands take.
   auto send_at = [&](OperatorCommand c, double t_s) {
@@ -138,11 +145,63 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
     loop.apply(c);
     ++commands_sent_;
   };
-  for (const auto& s : out.sections) {
+  // The planner gives the whole boom's mask at each T, one fix at a time, and a fix may plan a
+  // switch before one an earlier fix planned (their windows overlap): that earlier-planned,
+  // later mask then undoes it, and the planner, believing it done, never asks again. With
+  // shared coverage this strands a section open over a peer's pass (a covered-edge sliver turns
+  // it on, the off lands before the stale on). There each mask sent is the planner's state at T
+  // on the time line of every switch it planned, and a later mask already sent is corrected.
+  // One rig alone keeps the masks as planned (its figures as published: docs/record.md).
+  if (share_out_ == nullptr) {
+    for (const auto& s : out.sections) {
+      OperatorCommand c{};
+      c.kind = OperatorCommand::Kind::SectionsAt;
+      c.sections_mask = s.mask;
+      send_at(c, s.t_s);
+    }
+  }
+  auto sections_at = [&](field::SectionMask m, double t_s) {
     OperatorCommand c{};
     c.kind = OperatorCommand::Kind::SectionsAt;
-    c.sections_mask = s.mask;
-    send_at(c, s.t_s);
+    c.sections_mask = m;
+    send_at(c, t_s);
+  };
+  if (share_out_ != nullptr && !out.sections.empty()) {
+    field::SectionMask m = planned_before;
+    for (const auto& s : out.sections) {
+      for (int i = 0; i < boom_.sections(); ++i)
+        if (((s.mask ^ m) >> i) & 1u) switches_.push_back({s.t_s, i, ((s.mask >> i) & 1u) != 0});
+      m = s.mask;
+    }
+    std::stable_sort(switches_.begin(), switches_.end(), [](const Switch& a, const Switch& b) { return a.t_s < b.t_s; });
+    auto mask_at = [&](double tau) {
+      field::SectionMask r = switched_base_;
+      for (const Switch& w : switches_) {
+        if (w.t_s > tau + 1e-9) break;
+        r = w.on ? (r | (field::SectionMask{1} << w.section)) : (r & ~(field::SectionMask{1} << w.section));
+      }
+      return r;
+    };
+    const double earliest = out.sections.front().t_s;
+    for (auto& [tau, sent] : sent_)
+      if (tau > earliest && mask_at(tau) != sent) {
+        sent = mask_at(tau);
+        sections_at(sent, tau + 1e-6);  // just after the stale one
+      }
+    for (const auto& s : out.sections) {
+      sent_.push_back({s.t_s, mask_at(s.t_s)});
+      sections_at(sent_.back().second, s.t_s);
+    }
+    // What lies 2 s behind is settled.
+    const double settled = t - 2.0;
+    std::size_t k = 0;
+    for (; k < switches_.size() && switches_[k].t_s < settled; ++k) {
+      const Switch& w = switches_[k];
+      switched_base_ = w.on ? (switched_base_ | (field::SectionMask{1} << w.section))
+                            : (switched_base_ & ~(field::SectionMask{1} << w.section));
+    }
+    switches_.erase(switches_.begin(), switches_.begin() + static_cast<std::ptrdiff_t>(k));
+    std::erase_if(sent_, [&](const auto& e) { return e.first < settled; });
   }
   for (const auto& r : out.rates) {
     OperatorCommand c{};
@@ -191,6 +250,10 @@ void FieldCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept
       s.nozzle_flow_lpm = p.nozzle_flow_lpm();
       truth_->step(s);
       next_truth_s_ += 0.005;
+      if (keep_track_ && t + 1e-9 >= next_track_s_) {
+        track_.push_back({t, pose_.position, pose_.heading_rad});
+        next_track_s_ += 0.02;
+      }
     }
   } catch (...) {
     // Allocation failure in the planner or the recorder: the run goes on, the figures are short.
@@ -304,6 +367,97 @@ std::size_t FieldCoSimulation::paint_resumed(const std::vector<record::Polygon>&
     }
   }
   return painted;
+}
+
+void FieldCoSimulation::set_coverage_share(SegmentQueue* out, SegmentQueue* in, const std::string& rig_id,
+                                           int lockstep_peers, double wait_timeout_s) {
+  share_out_ = out;
+  share_in_ = in;
+  rig_id_ = rig_id;
+  lockstep_peers_ = lockstep_peers;
+  wait_timeout_s_ = wait_timeout_s;
+  // A peer's coverage reaches this planner one fix period late: it paints at its fix, this
+  // planner reads it at its next (DDS itself takes milliseconds).
+  peers_ = std::make_unique<field::PeerCoverage>(rig_id, job_.id, 1.0 / job_.gnss.sim_rate_hz);
+}
+
+void FieldCoSimulation::share(double t, std::vector<field::SwathQuad>&& quads) {
+  // Published before waiting: two rigs at the same fix then always see each other's.
+  field::CoverageSegment out{rig_id_, job_.id, t, false, std::move(quads)};
+  painted_.clear();
+  if (share_out_->enqueue(std::move(out))) ++segments_out_;
+  auto drain = [&] {
+    bool any = false;
+    field::CoverageSegment s;
+    while (share_in_->try_dequeue(s)) {
+      peers_->accept(std::move(s));
+      ++segments_in_;
+      any = true;
+    }
+    return any;
+  };
+  drain();
+  if (lockstep_peers_ > 0) {
+    const double need = t - peers_->delay_s();
+    auto behind = [&] {
+      return peers_->peers() < static_cast<std::size_t>(lockstep_peers_) || peers_->slowest_peer_s() < need - 1e-9;
+    };
+    auto last_progress = std::chrono::steady_clock::now();
+    const auto t0 = last_progress;
+    while (behind()) {
+      if (drain()) {
+        last_progress = std::chrono::steady_clock::now();
+        continue;
+      }
+      if (std::chrono::steady_clock::now() - last_progress > std::chrono::duration<double>(wait_timeout_s_)) {
+        // The peer is gone or never came: run on alone rather than hang.
+        ++lockstep_timeouts_;
+        lockstep_peers_ = 0;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    waited_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  peers_->paint_until(t, coverage_);
+}
+
+nlohmann::json FieldCoSimulation::share_report() const {
+  if (peers_ == nullptr) return nullptr;
+  return {{"rig_id", rig_id_},
+          {"peers", peers_->peers()},
+          {"delay_s", peers_->delay_s()},
+          {"segments_out", segments_out_},
+          {"segments_in", segments_in_},
+          {"peer_quads_painted", peers_->quads_painted()},
+          {"echoes_dropped", peers_->echoes_dropped()},
+          {"lockstep_wait_s", waited_s_},
+          {"lockstep_timeouts", lockstep_timeouts_}};
+}
+
+void FieldCoSimulation::write_truth_json(const std::string& path) const {
+  nlohmann::json j;
+  j["job"] = job_.id;
+  j["cell_m"] = truth_->coverage().cell_m();
+  nlohmann::json tr = nlohmann::json::array();
+  for (const auto& s : track_) tr.push_back({s.t_s, s.antenna.x, s.antenna.y, s.heading_rad});
+  j["track"] = std::move(tr);
+  // The true coverage (valves past half open), as runs of cells along each row: [row, col0, col1).
+  std::vector<std::pair<int, int>> cells;
+  const double c = truth_->coverage().cell_m();
+  truth_->coverage().for_each_painted([&](field::Vec2 p, int) {
+    cells.emplace_back(static_cast<int>(std::floor(p.y / c)), static_cast<int>(std::floor(p.x / c)));
+  });
+  std::sort(cells.begin(), cells.end());
+  nlohmann::json runs = nlohmann::json::array();
+  for (std::size_t k = 0; k < cells.size();) {
+    std::size_t e = k + 1;
+    while (e < cells.size() && cells[e].first == cells[k].first && cells[e].second == cells[e - 1].second + 1) ++e;
+    runs.push_back({cells[k].first, cells[k].second, cells[e - 1].second + 1});
+    k = e;
+  }
+  j["coverage_runs"] = std::move(runs);
+  std::ofstream(path) << j.dump();
 }
 
 void FieldCoSimulation::write_map_json(const std::string& path) const {

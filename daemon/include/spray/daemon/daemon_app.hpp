@@ -43,6 +43,12 @@ struct DaemonOptions {
   std::string job, field_map;
   // --job: the as-applied record (GeoPackage); an existing file of the same job is resumed.
   std::string record_gpkg;
+  // --job, two sprayers one field: drive the route backwards (last leg first); keep simulated
+  // time in step with this many other rigs' coverage on the DDS domain ([dds] enabled); write
+  // the true track and coverage (JSON) for the two-sprayer figures.
+  bool reverse_route = false;
+  int lockstep_peers = 0;
+  std::string truth_out;
 };
 
 struct DaemonOutcome {

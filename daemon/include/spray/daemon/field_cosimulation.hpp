@@ -21,6 +21,7 @@
 #include "spray/field/io/job_file.hpp"
 #include "spray/field/route.hpp"
 #include "spray/field/section_planner.hpp"
+#include "spray/field/shared_coverage.hpp"
 #include "spray/record/as_applied.hpp"
 #include "spray/record/job_record.hpp"
 #include "spray/sim/sim_world.hpp"
@@ -59,6 +60,20 @@ class FieldCoSimulation final : public CycleHooks {
   // the planner treats that ground as covered. Returns the cells painted.
   std::size_t paint_resumed(const std::vector<record::Polygon>& projected);
 
+  // Two sprayers, one field: every fix, the quads this rig's planner painted go out through
+  // `out` (a host thread publishes them on DDS) and the other rigs' segments come in through
+  // `in`; the planner treats them as covered one fix period late. lockstep_peers > 0: simulated
+  // time waits (at most wait_timeout_s of wall time without progress) until that many peers'
+  // coverage is complete up to then, so two simulations see each other exactly as in real time.
+  using SegmentQueue = moodycamel::ReaderWriterQueue<field::CoverageSegment>;
+  void set_coverage_share(SegmentQueue* out, SegmentQueue* in, const std::string& rig_id, int lockstep_peers,
+                          double wait_timeout_s = 20.0);
+  nlohmann::json share_report() const;
+  // The true antenna track (local frame, every 20 ms) and the true coverage as cell runs, for
+  // the two-sprayer figures (--truth-out).
+  void keep_true_track() { track_.reserve(static_cast<std::size_t>(scenario_.duration_s / 0.02) + 16); keep_track_ = true; }
+  void write_truth_json(const std::string& path) const;
+
  private:
   void fix(double t_s, ControlLoop& loop);
   const field::io::Job& job_;
@@ -90,6 +105,28 @@ class FieldCoSimulation final : public CycleHooks {
   double record_t0_s_ = 0.0;
   int record_fix_quality_ = 0;
   uint64_t record_dropped_ = 0;
+  // every section switch the planner asked for, on one time line (see fix())
+  struct Switch {
+    double t_s;
+    int section;
+    bool on;
+  };
+  std::vector<Switch> switches_;
+  field::SectionMask switched_base_ = 0;
+  std::vector<std::pair<double, field::SectionMask>> sent_;  // T and the mask sent for it
+  // two sprayers, one field
+  void share(double t_s, std::vector<field::SwathQuad>&& quads);
+  SegmentQueue* share_out_ = nullptr;
+  SegmentQueue* share_in_ = nullptr;
+  std::unique_ptr<field::PeerCoverage> peers_;
+  std::string rig_id_;
+  int lockstep_peers_ = 0;
+  double wait_timeout_s_ = 20.0, waited_s_ = 0.0;
+  uint64_t lockstep_timeouts_ = 0, segments_in_ = 0, segments_out_ = 0;
+  std::vector<field::SwathQuad> painted_;
+  bool keep_track_ = false;
+  double next_track_s_ = 0.0;
+  std::vector<field::TrackSample> track_;
 };
 
 }  // namespace spray::daemon
