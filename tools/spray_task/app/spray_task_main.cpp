@@ -14,12 +14,15 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <numbers>
 #include <string>
 
+#include "spray/daemon/coverage_conversion.hpp"
+#include "spray/dds/coverage_share.hpp"
 #include "spray/dds/dds_client.hpp"
 #include "spray/field/io/job_file.hpp"
 #include "spray/field/io/map_loader.hpp"
@@ -115,6 +118,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<spray::field::io::FrameTransform> frame;
   std::unique_ptr<spray::daemon::DdsClient> client;
   std::unique_ptr<spray::task::TaskDds> tdds;
+  std::unique_ptr<spray::daemon::CoverageShare> cshare;  // two sprayers, one field
   try {
     boom = std::make_unique<spray::field::BoomFootprint>(job->boom);
     core = std::make_unique<spray::task::TaskCore>(job->map, *boom, job->section_control, tc);
@@ -126,6 +130,7 @@ int main(int argc, char** argv) {
     o.commands = true;
     client = std::make_unique<spray::daemon::DdsClient>(o);
     tdds = std::make_unique<spray::task::TaskDds>(domain, iface);
+    cshare = std::make_unique<spray::daemon::CoverageShare>(domain, iface);
   } catch (const std::exception& e) {
     fmt::print(stderr, "spray-task: {}\n", e.what());
     return 1;
@@ -141,6 +146,23 @@ int main(int argc, char** argv) {
              boom->sections(), core->snapshot().area_total_m2 / 1e4, gpsd, domain, rig);
   std::fflush(stdout);
 
+  // Two sprayers, one field: this rig's painted coverage out, the other rigs' of this job in.
+  const std::string share_id = rig.empty() ? "spray-task" : rig;
+  const auto& frame_def = job->map.frame();
+  const auto epsg_colon = frame_def.crs.find(':');
+  const auto epsg = static_cast<uint32_t>(epsg_colon == std::string::npos ? 0 : std::atoi(frame_def.crs.c_str() + epsg_colon + 1));
+  uint64_t coverage_seq = 0, peer_quads = 0;
+  double next_coverage_beat = 0.0;
+  std::vector<spray_rig_Coverage> coverage_in;
+  auto publish_coverage = [&](spray::field::CoverageSegment seg) {
+    spray_rig_Coverage d;
+    std::size_t first = 0;
+    do {
+      spray::daemon::to_dds(seg, first, frame_def.origin_e, frame_def.origin_n, epsg, ++coverage_seq, d);
+      cshare->publish(d);
+      first += spray_rig_MAX_COVERAGE_QUADS;
+    } while (first < seg.quads.size());
+  };
   const double start = realtime_s();
   double next_state = start;
   uint32_t sequence = 0;
@@ -168,6 +190,22 @@ int main(int argc, char** argv) {
         heading = track * std::numbers::pi / 180.0 - frame->convergence_rad(fix->lon_deg, fix->lat_deg);
       }
       core->on_fix(now, *fix, pos, heading);
+    }
+    {
+      auto quads = core->take_painted();
+      if (!quads.empty() || now >= next_coverage_beat) {  // a heartbeat each second when idle
+        publish_coverage({share_id, job->id, now, false, std::move(quads)});
+        next_coverage_beat = now + 1.0;
+      }
+      coverage_in.clear();
+      cshare->take(coverage_in);
+      spray::field::CoverageSegment seg;
+      for (const auto& c : coverage_in)
+        if (spray::daemon::from_dds(c, frame_def.origin_e, frame_def.origin_n, epsg, seg) && seg.rig_id != share_id &&
+            seg.job_id == job->id) {
+          core->paint_peer(seg.quads);
+          peer_quads += seg.quads.size();
+        }
     }
     client->take_telemetry(telemetry);
     for (const auto& t : telemetry) {
@@ -262,7 +300,9 @@ int main(int argc, char** argv) {
             << std::endl;
     }
   }
-  fmt::print("spray-task: stopped ({} commands sent, {:.3f} ha covered, {:.1f} L)\n", core->snapshot().commands_sent,
-             core->snapshot().area_done_m2 / 1e4, core->snapshot().volume_l);
+  publish_coverage({share_id, job->id, realtime_s(), true, {}});
+  cshare->wait_for_acks(1.0);
+  fmt::print("spray-task: stopped ({} commands sent, {:.3f} ha covered, {:.1f} L, {} quads of other rigs' coverage)\n",
+             core->snapshot().commands_sent, core->snapshot().area_done_m2 / 1e4, core->snapshot().volume_l, peer_quads);
   return 0;
 }

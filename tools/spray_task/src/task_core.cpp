@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace spray::task {
 
@@ -79,8 +80,10 @@ void TaskCore::on_fix(double t_s, const gnss::GnssFix& fix, field::Vec2 pos, dou
     return;
   }
   if (closed_sent_) planner_.emplace(map_, boom_, params_);  // resume from "all off"
-  if (last_pos_)
+  if (last_pos_) {
     field::paint_coverage(coverage_, boom_, *last_pos_, last_heading_, pos, heading_rad, snap_.fb_mask);
+    field::open_runs(boom_, *last_pos_, last_heading_, pos, heading_rad, snap_.fb_mask, painted_);
+  }
   last_pos_ = pos;
   last_heading_ = heading_rad;
   closed_sent_ = false;
@@ -182,5 +185,11 @@ std::vector<TaskCommand> TaskCore::due(double t_s) {
   }
   return out;
 }
+
+void TaskCore::paint_peer(const std::vector<field::SwathQuad>& quads) {
+  for (const auto& q : quads) coverage_.paint_quad(q.l0, q.r0, q.l1, q.r1);
+}
+
+std::vector<field::SwathQuad> TaskCore::take_painted() { return std::exchange(painted_, {}); }
 
 }  // namespace spray::task

@@ -18,6 +18,7 @@
 
 #include "spray/field/coverage_map.hpp"
 #include "spray/field/section_planner.hpp"
+#include "spray/field/shared_coverage.hpp"
 #include "spray/gnss/gnss_fix.hpp"
 #include "spray/gnss/gnss_monitor.hpp"
 
@@ -79,6 +80,10 @@ class TaskCore {
   std::vector<TaskCommand> due(double t_s);
   const TaskSnapshot& snapshot() const { return snap_; }
   const field::CoverageMap& coverage() const { return coverage_; }
+  // Two sprayers, one field: the other rigs' coverage of this job, painted as covered; and the
+  // quads this rig painted since the last call, for the Coverage topic.
+  void paint_peer(const std::vector<field::SwathQuad>& quads);
+  std::vector<field::SwathQuad> take_painted();
 
  private:
   void enqueue(const field::PlanOutput& plan);
@@ -101,6 +106,7 @@ class TaskCore {
   double last_heading_ = 0.0;
   double last_telemetry_t_ = -1.0, last_area_t_ = -1e300;
   bool closed_sent_ = false;
+  std::vector<field::SwathQuad> painted_;  // two sprayers, one field
 };
 
 }  // namespace spray::task
