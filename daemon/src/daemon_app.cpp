@@ -130,7 +130,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   if (!o.record_gpkg.empty()) {
     if (!job) throw std::invalid_argument("--record needs --sim --job FILE");
     record_job = record::load_job_file(o.job);
-    if (record_job->rig_id.empty()) record_job->rig_id = job->rig_id.empty() ? cfg.rig_name : job->rig_id;
+    if (record_job->rig_id.empty()) record_job->rig_id = job->rig_id.empty() ? cfg.dds.rig_id : job->rig_id;
   }
 #else
   const std::optional<int> job;  // no field job in the vehicle daemon
@@ -187,6 +187,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     hub = std::make_unique<can::VirtualCanBus>(4096);
     bus = &hub->endpoint("spray-rigd");
     auto s = std::make_unique<FieldCoSimulation>(cfg.sim, db, *hub, *job, dt_s);
+    if (o.sim_script) s->set_script(o.sim_script);
     field_sim = s.get();
     hooks = std::move(s);
   }
@@ -210,6 +211,7 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   std::unique_ptr<record::GpkgStore> record_store;
   std::unique_ptr<record::Recorder> record_writer;
   std::unique_ptr<FieldCoSimulation::RecordQueue> record_queue;
+  std::unique_ptr<FieldCoSimulation::RecordFaultQueue> record_fault_queue;
   nlohmann::json record_resumed;
   if (field_sim != nullptr && record_job) {
     const std::string& crs = job->map.frame().crs;  // "EPSG:326zz"
@@ -234,6 +236,8 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
     const double fixes = field_sim->duration_s() * job->gnss.sim_rate_hz;
     record_queue = std::make_unique<FieldCoSimulation::RecordQueue>(static_cast<std::size_t>(fixes) + 1024);
     field_sim->set_record_queue(record_queue.get(), t0, job->gnss.sim_noise_m <= 0.05 ? 4 : 2);
+    record_fault_queue = std::make_unique<FieldCoSimulation::RecordFaultQueue>(1024);
+    field_sim->set_record_fault_queue(record_fault_queue.get());
   }
 #endif
   if (o.sim && job) {
@@ -370,6 +374,14 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
           bool any = false;
           while (record_queue->try_dequeue(s)) {
             record_writer->consume(s);
+            any = true;
+          }
+          // The supervisor's faults, into the job record's faults (job_faults).
+          FieldCoSimulation::RecordFault f;
+          while (record_fault_queue->try_dequeue(f)) {
+            const std::string code(to_string(static_cast<FaultId>(f.fault)));
+            record_store->write_fault(record_job->id, {f.t_s, f.raised ? code : code + "_cleared",
+                                                       f.raised ? "supervisor: fault raised" : "supervisor: fault cleared"});
             any = true;
           }
           if (last) break;

@@ -225,6 +225,7 @@ void FieldCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept
     loop.apply(c);
   }
   const double t = world_.time_s(now_ns);
+  if (script_) script_(t, world_);
   pose_ = route_.at(world_.vehicle().distance_m());
   try {
     if (have_fix_ && t + 1e-9 >= next_feedback_s_) {
@@ -264,6 +265,17 @@ void FieldCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept
 void FieldCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexcept {
   const OperatorState& op = loop.operator_state();
   world_.record(now_ns, loop.last().p_set_bar, op.spray_on, op.manual ? std::nan("") : op.target_rate_lpha);
+  if (record_faults_q_ != nullptr) {
+    const uint32_t active = loop.supervisor().decision().active_faults;
+    if (active != last_active_faults_) {
+      const double t = record_t0_s_ + world_.time_s(now_ns);
+      for (uint8_t f = 0; f < kFaultCount; ++f) {
+        const uint32_t bit = 1u << f;
+        if ((active ^ last_active_faults_) & bit) record_faults_q_->try_enqueue({t, f, (active & bit) != 0});
+      }
+      last_active_faults_ = active;
+    }
+  }
 }
 
 bool FieldCoSimulation::finished(int64_t) const noexcept {

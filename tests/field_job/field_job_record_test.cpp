@@ -15,6 +15,7 @@
 
 #include "spray/daemon/daemon_app.hpp"
 #include "spray/record/job_file.hpp"
+#include "spray/sim/sim_world.hpp"
 
 using namespace spray::daemon;
 namespace fs = std::filesystem;
@@ -137,5 +138,35 @@ TEST(FieldJobRecord, BadJobTablesAreRefusedBeforeTheRun) {
     EXPECT_NE(std::string(e.what()).find("job.toml:"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "job.gpkg"));  // refused before anything was written
+  fs::remove_all(dir);
+}
+
+// The supervisor's faults that occurred go into the job record: the transducer falls silent for
+// 1 s mid-job; the record lists pressure_stale raised and cleared, at the simulated times.
+TEST(FieldJobRecord, SupervisorFaultsThatOccurredAreInTheJobRecord) {
+  const fs::path dir = fresh_dir("field-job-record-faults");
+  DaemonOptions o = fixture_job((dir / "job.gpkg").string());
+  o.sim_script = [](double t, spray::sim::SimWorld& w) { w.nodes().faults().pressure_silent = t >= 20.0 && t < 21.0; };
+  const DaemonOutcome r = run(o);
+  ASSERT_EQ(r.exit_code, 0);
+  const auto& jr = r.report["record"]["job_record"];
+  int raised = 0, cleared = 0;
+  for (const auto& f : jr["faults"]) {
+    std::printf("job record fault: %s %s (%s)\n", f["time"].get<std::string>().c_str(), f["code"].get<std::string>().c_str(),
+                f["text"].get<std::string>().c_str());
+    raised += f["code"] == "pressure_stale";
+    cleared += f["code"] == "pressure_stale_cleared";
+  }
+  EXPECT_EQ(raised, 1) << jr["faults"].dump(1);
+  EXPECT_EQ(cleared, 1) << jr["faults"].dump(1);
+  // Same in the GeoPackage's job_faults table, with a time stamp inside the job.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2((dir / "job.gpkg").c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT count(*) FROM job_faults WHERE code LIKE 'pressure_stale%'", -1, &st, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), 2);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
   fs::remove_all(dir);
 }

@@ -9,6 +9,7 @@
 // theirs, not the loop's (the counter is paused around them: on the vehicle they are another
 // process).
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <random>
 
@@ -54,6 +55,17 @@ class FieldCoSimulation final : public CycleHooks {
   using RecordQueue = moodycamel::ReaderWriterQueue<record::AsAppliedSample>;
   void set_record_queue(RecordQueue* q, double t0_unix_s, int fix_quality) noexcept;
   uint64_t record_dropped() const noexcept { return record_dropped_; }
+  // --record: the supervisor's faults as they are raised and cleared (UTC time, FaultId), for
+  // the job record's faults; watched every cycle (a compare of the active-fault bits).
+  struct RecordFault {
+    double t_s;
+    uint8_t fault;  // FaultId
+    bool raised;
+  };
+  using RecordFaultQueue = moodycamel::ReaderWriterQueue<RecordFault>;
+  void set_record_fault_queue(RecordFaultQueue* q) noexcept { record_faults_q_ = q; }
+  // In-process fault injection (tests): called before every simulated cycle. Must not allocate.
+  void set_script(std::function<void(double t_s, sim::SimWorld&)> f) { script_ = std::move(f); }
   // The as-applied boom of this job (sections left to right, lateral + to the left).
   record::BoomGeometry record_boom(const control::NozzleModel& nozzle) const;
   // Resume: paints the planner's coverage from polygons already recorded (projected CRS), so
@@ -105,6 +117,9 @@ class FieldCoSimulation final : public CycleHooks {
   double record_t0_s_ = 0.0;
   int record_fix_quality_ = 0;
   uint64_t record_dropped_ = 0;
+  RecordFaultQueue* record_faults_q_ = nullptr;
+  uint32_t last_active_faults_ = 0;
+  std::function<void(double, sim::SimWorld&)> script_;
   // every section switch the planner asked for, on one time line (see fix())
   struct Switch {
     double t_s;
