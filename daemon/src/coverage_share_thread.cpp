@@ -27,12 +27,15 @@ void CoverageShareThread::pump() {
   field::CoverageSegment s;
   spray_rig_Coverage d;
   while (out_.try_dequeue(s)) {
-    // A segment of more runs than a sample holds goes out in several; only the last carries t.
+    // A segment of more runs than a sample holds goes out in several. Only the last says the
+    // coverage is complete up to t; the others are 1 us short of it, so a peer in lockstep
+    // waits for the last before it plans past t.
     std::size_t first = 0;
     do {
       to_dds(s, first, origin_e_, origin_n_, epsg_, ++seq_, d);
-      if (dds_->publish(d)) ++published_;
       first += spray_rig_MAX_COVERAGE_QUADS;
+      if (first < s.quads.size()) d.t_ns -= 1000;
+      if (dds_->publish(d)) ++published_;
     } while (first < s.quads.size());
   }
   std::vector<spray_rig_Coverage> got;

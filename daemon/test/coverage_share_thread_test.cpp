@@ -8,6 +8,8 @@
 
 #include <chrono>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "../dds/test/dds_test_domain.hpp"
 
@@ -54,12 +56,22 @@ TEST(CoverageShareThread, TwoRigsOnOneDomainReceiveEachOthersSegments) {
   field::PeerCoverage seen_by_b("rig-b", "job-7", 0.0);
   field::CoverageSegment s;
   bool got = false;
+  std::vector<std::pair<double, std::size_t>> arrived;  // t, quads
   for (int i = 0; i < 400 && !got; ++i) {  // discovery, then reliable delivery: at most a few s
     a.out().enqueue(segment("rig-a", 20, 1.0 + i));
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    while (b.in().try_dequeue(s)) got = seen_by_b.accept(std::move(s)) || got;
+    while (b.in().try_dequeue(s)) {
+      arrived.push_back({s.t_s, s.quads.size()});
+      got = seen_by_b.accept(std::move(s)) || got;
+    }
   }
   ASSERT_TRUE(got) << "rig-b never saw rig-a's coverage";
+  // 20 runs go out as 16 + 4, in order; the first is 1 us short of t, so a peer in lockstep
+  // waits for the second before it takes rig-a's coverage as complete up to t.
+  ASSERT_GE(arrived.size(), 2u);
+  ASSERT_EQ(arrived[0].second, 16u);
+  EXPECT_EQ(arrived[1].second, 4u);
+  EXPECT_NEAR(arrived[1].first - arrived[0].first, 1e-6, 1e-9);
   EXPECT_EQ(seen_by_b.peers(), 1u);
   a.finish("rig-a", "job-7", 99.0);
   for (int i = 0; i < 300 && !std::isinf(seen_by_b.slowest_peer_s()); ++i) {
