@@ -7,7 +7,8 @@
 // figures come from the simulator's true pose and true valve fractions (field/field_truth.hpp).
 // Runs in simulated time in the loop thread; the planner's and the recorder's allocations are
 // theirs, not the loop's (the counter is paused around them: on the vehicle they are another
-// process).
+// process). With [dds] enabled its planner shares its coverage with other rigs on the domain
+// (two sprayers, one field: set_coverage_share, docs/record.md).
 #include <cstdint>
 #include <functional>
 #include <memory>
