@@ -484,6 +484,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
       report["field"]["share"]["dds_published"] = coverage_share->published();
       report["field"]["share"]["dds_received"] = coverage_share->received();
       report["field"]["share"]["dds_foreign_crs"] = coverage_share->foreign_crs();
+      if (report["field"]["share"]["lockstep_timeouts"].get<uint64_t>() > 0)
+        spdlog::warn("coverage share: lockstep given up: {} of {} peers seen, none progressed for 20 s of wall time",
+                     report["field"]["share"]["peers"].get<std::size_t>(), o.lockstep_peers);
     }
     if (!o.truth_out.empty()) field_sim->write_truth_json(o.truth_out);
   }
