@@ -106,8 +106,9 @@ TEST(FieldTwoRigs, SharedCoverageKeepsTheAreaBothSprayWithinTheFloorPlusPointThr
   // Sprayed by both, and by either, on sprayable ground (true valve states, true poses).
   double both = 0, either = 0, a_only = 0;
   std::map<int, std::vector<std::pair<int, int>>> all = truth[0].rows;
-  for (const auto& [row, runs] : truth[1].rows) all[row];
-  for (const auto& [row, _] : all) {
+  for (const auto& r : truth[1].rows) all.try_emplace(r.first);
+  for (const auto& entry : all) {
+    const int row = entry.first;
     auto mark = [&](const Truth& t, std::map<int, int>& m, int bit) {
       if (auto it = t.rows.find(row); it != t.rows.end())
         for (auto [c0, c1] : it->second)
