@@ -6,7 +6,8 @@
 # __has_feature(thread_sanitizer) exists, and gcc 12 has neither that nor fence support
 # (-Wtsan: "atomic_thread_fence is not supported"), so under gcc every channel would look racy.
 #   1. unit tests with threads: IoWorker (a producer thread against the io worker), WatchdogFeeder
-#      and SystemdNotifier, DdsBridge (Cyclone's receive and delivery threads);
+#      and SystemdNotifier, DdsBridge (Cyclone's receive and delivery threads), CoverageShareThread
+#      (two share threads on one domain, each with its SPSC queues);
 #   2. the real daemon: spray-rigd --sim --time real with DDS on for a few seconds;
 #   3. the daemon against spray-telemetry in another process: commands accepted and rejected
 #      (DDS -> io worker -> loop -> results back), and the watchdog protocol (tests/dds, notify).
@@ -26,13 +27,14 @@ start=$(date +%s)
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSPRAY_WERROR=ON -DSPRAY_SANITIZE=thread "${launcher[@]}" >/dev/null
 cmake --build "$BUILD" -j "$JOBS" --target spray-rigd spray-telemetry \
-  spray_daemon_core_io_worker_test spray_daemon_core_systemd_notifier_test spray_dds_dds_bridge_test
+  spray_daemon_core_io_worker_test spray_daemon_core_systemd_notifier_test spray_dds_dds_bridge_test \
+  spray_daemon_core_coverage_share_thread_test
 built=$(date +%s)
 
 # exitcode: any report fails the step even when the program itself would have succeeded.
 export TSAN_OPTIONS="${TSAN_OPTIONS:-exitcode=66 second_deadlock_stack=1 history_size=4} suppressions=$PWD/tools/tsan.supp"
 ctest --test-dir "$BUILD" --output-on-failure --timeout 300 \
-  -R '^(IoWorker|WatchdogFeeder|SystemdNotifier|DdsBridgeTest)\.'
+  -R '^(IoWorker|WatchdogFeeder|SystemdNotifier|DdsBridgeTest|CoverageShareThread)\.'
 
 echo "tsan: spray-rigd --sim --time real, DDS on (loopback), 5 s"
 out=$(mktemp -d)
