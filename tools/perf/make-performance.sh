@@ -32,7 +32,7 @@ done
 mkdir -p "$out/perf"
 out=$(cd "$out" && pwd)
 if [ "$render_only" -eq 1 ]; then
-  python3 "$root/tools/perf/render_performance.py" --root "$root" --out "$out" > "$root/PERFORMANCE.md"
+  python3 "$root/tools/perf/render_performance.py" --root "$root" --out "$out" > "$out/PERFORMANCE.md.new" && mv "$out/PERFORMANCE.md.new" "$root/PERFORMANCE.md"
   echo "make-performance: wrote $root/PERFORMANCE.md (quick figures of $(date -u -r "$out/perf/realtime.json" +%FT%TZ))"
   exit 0
 fi
@@ -98,5 +98,5 @@ echo "make-performance: section changes"
 /usr/bin/python3 "$root/tools/reports/sections.py" --rigd "$d" --json "$p/sections.json" > "$p/sections.md"
 
 cp /proc/loadavg "$p/loadavg"  # the load at the end of the quick measurements, for the page
-python3 "$root/tools/perf/render_performance.py" --root "$root" --out "$out" > "$root/PERFORMANCE.md"
+python3 "$root/tools/perf/render_performance.py" --root "$root" --out "$out" > "$out/PERFORMANCE.md.new" && mv "$out/PERFORMANCE.md.new" "$root/PERFORMANCE.md"
 echo "make-performance: wrote $root/PERFORMANCE.md"

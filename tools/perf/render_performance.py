@@ -413,4 +413,22 @@ if os.path.exists(sec):
 else:
     w("not present: make-performance.sh runs `tools/reports/sections.py` into out/perf/sections.md.")
 w("")
-print("\n".join(out))
+# Sections other reports append (the record, the field job, the CPU profile, the record's latency
+# effect) are not measured here: carry them over from the current file, so a rerun keeps them.
+generated = {l for l in out if l.startswith("## ")}
+try:
+    current = open(os.path.join(a.root, "PERFORMANCE.md")).read().split("\n")
+except OSError:
+    current = []
+keep, carry = False, []
+for line in current:
+    if line.startswith("## "):
+        keep = line not in generated
+    if keep:
+        carry.append(line)
+if carry:
+    while out and out[-1] == "":
+        out.pop()
+    w("")
+    out.extend(carry)
+print("\n".join(out).rstrip("\n"))
