@@ -78,6 +78,8 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
                                      double dead_minus_s, double dead_plus_s,
                                      double hold_s) noexcept {
   active_ = false;
+  gated_ = ramp_gated_ = switched_ = onset_seen_ = false;
+  seen0_ = std::numeric_limits<double>::quiet_NaN();
   switch_s_ = std::isfinite(ramp_switch_s) && ramp_switch_s >= 0.0 ? std::min(ramp_switch_s, 5.0)
                                                                    : p_.section_switch_s;
   dead_s_ = std::isfinite(ramp_dead_s) && ramp_dead_s >= 0.0 ? std::min(ramp_dead_s, 5.0) : 0.0;
@@ -109,6 +111,20 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   if (!std::isfinite(dx) || std::fabs(dx) < 1e-6) return false;  // nothing for the valve to do
   const int dir = dx > 0.0 ? 1 : -1;
   delay_s_ = dir * raise_sign > 0 ? p_.delay_raise_s : p_.delay_lower_s;
+  follow_delay_s_ = delay_s_;
+  const bool closing = n_to < n_from;
+  // The return valve at its plausible worst: its delay anywhere in [h_lo, h_hi], and it moves
+  // k_slow to k_fast times what the model says of a full-voltage drive. Closing sections risk an
+  // over-pressure from a late or slow valve, opening ones from an early or fast valve.
+  // Speeds are real move / the actuator's estimate: k_learnt_ is measured on the past changes
+  // (1 until then); the speed margin narrows to kLearntSpeedMargin once one has been measured.
+  const bool worst = p_.delay_margin_frac > 0.0 || p_.speed_margin_frac > 0.0;
+  const double h_lo = delay_s_ * (1.0 - std::min(p_.delay_margin_frac, 1.0));
+  const double h_hi = delay_s_ * (1.0 + p_.delay_margin_frac);
+  const double k_nom = k_learnt_;
+  const double k_margin = k_moves_ > 0 ? std::min(kLearntSpeedMargin, p_.speed_margin_frac) : p_.speed_margin_frac;
+  const double k_fast = k_nom * (1.0 + k_margin);
+  const double k_slow = k_nom * std::max(1.0 - k_margin, 0.1);
 
   SectionChangePlan& pl = plan_;
   pl = SectionChangePlan{};
@@ -118,13 +134,21 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   pl.p_set_bar = p_set;
   offset_ = x_now - xm_from;
   pl.x_from = x_now;
-  pl.x_to = x_now + dx;
   pl.x_mid = x_now;
-  const double travel_s = std::fabs(dx) / rate;
   const auto p_from = [&](double xm) { return m.pressure_at(xm, n_from); };
   const auto p_to = [&](double xm) { return m.pressure_at(xm, n_to); };
-  if (switch_s_ > 0.0 && n_to < n_from && travel_s > switch_s_ &&
-      p_to(xm_from + dir * rate * switch_s_) > std::max(p_.ceiling_bar, p_set)) {
+  const double ceiling = std::max(p_.ceiling_bar, p_set);
+  // The drive: to x_to, but far enough that a slow valve takes the new nozzles below the ceiling
+  // (closing), and short enough that a fast one does not take them above it (opening).
+  double drive = std::fabs(dx) / k_nom;
+  const double d_ceil = dir * (m.position_for(ceiling, n_to) - xm_from);
+  if (std::isfinite(d_ceil) && d_ceil > 0.0)
+    drive = closing ? std::max(drive, d_ceil / k_slow) : std::min(drive, d_ceil / k_fast);
+  pl.x_to = x_now + dir * drive;
+  scale_ = drive / std::fabs(dx);
+  const double travel_s = drive / rate;
+  if (switch_s_ > 0.0 && closing && travel_s / k_slow > switch_s_ &&
+      p_to(xm_from + dir * k_slow * rate * switch_s_) > ceiling) {
     // Closing valves faster than the return valve can follow, with the new nozzles' pressure
     // above the ceiling by the time they are closed: plan it as an instant switch somewhere in
     // the ramp's span, which keeps that end below the ceiling.
@@ -140,7 +164,6 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     // p_from(x) − p_set = p_set − p_to(x).
     double xm_mid = bisect([&](double x) { return p_from(x) + p_to(x) - 2.0 * p_set; }, xm_from, xm_to);
     // Neither side above the ceiling: slide the split toward the end that keeps it.
-    const double ceiling = std::max(p_.ceiling_bar, p_set);
     const auto excess = [&](double x) { return std::max(p_from(x), p_to(x)) - ceiling; };
     if (excess(xm_mid) > 0.0) {
       const double safe_end = excess(xm_from) <= excess(xm_to) ? xm_from : xm_to;
@@ -148,34 +171,88 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     }
     pl.x_mid = offset_ + xm_mid;
     // The valves switch dead_s after their command: command them that much earlier.
-    const double lead_split = std::min(p_.max_lead_s, delay_s_ + std::fabs(xm_mid - xm_from) / rate);
-    if (dead_minus_s_ <= 0.0 && dead_plus_s_ <= 0.0) {
+    const double lead_split = std::min(p_.max_lead_s, delay_s_ + std::fabs(xm_mid - xm_from) / (k_nom * rate));
+    if (dead_minus_s_ <= 0.0 && dead_plus_s_ <= 0.0 && !worst) {
       pl.lead_s = std::max(0.0, lead_split - dead_s_);
     } else {
       // The switch comes somewhere in [lead + d_early, lead + d_late]: aim the split at the
       // expected switch, then keep the late end's old nozzles and the early end's new ones below
-      // the ceiling.
+      // the ceiling, with the return valve at its worst for each: the old nozzles with the
+      // furthest it may have got, the new ones with the least.
       const double d_early = dead_s_ - dead_minus_s_, d_late = dead_s_ + dead_plus_s_;
-      const auto seen = [&](double tau) {
-        return xm_from + dir * rate * std::clamp(tau - delay_s_, 0.0, travel_s);
+      const auto seen = [&](double tau, double h, double k) {
+        return xm_from + dir * k * rate * std::clamp(tau - h, 0.0, travel_s);
       };
       double lead = lead_split - dead_s_;
-      const auto late_excess = [&](double l) { return p_from(seen(l + d_late)) - ceiling; };
-      const auto early_excess = [&](double l) { return p_to(seen(l + d_early)) - ceiling; };
-      const double span = travel_s + d_late + delay_s_;
+      const auto late_excess = [&](double l) { return p_from(seen(l + d_late, h_lo, k_fast)) - ceiling; };
+      const auto early_excess = [&](double l) { return p_to(seen(l + d_early, h_hi, k_slow)) - ceiling; };
+      const double span = travel_s / k_slow + d_late + h_hi;
       const bool late_binds = late_excess(lead) > 0.0;
+      const double lead_aimed = lead;
       if (late_binds) lead = bisect(late_excess, lead - span, lead);
       else if (early_excess(lead) > 0.0) lead = bisect(early_excess, lead, lead + span);
       // The late end needs the switch before the request: the return valve waits instead.
       if (late_binds) valve_wait_s_ = std::max(0.0, -lead);
       pl.lead_s = std::clamp(lead, 0.0, p_.max_lead_s);
+      // Closing with the new nozzles above the ceiling at the start: the switch waits, from the
+      // lead aimed at, until the measured pressure shows the return valve past the point where
+      // the new nozzles hold the ceiling (as the pressure will show it right after the switch,
+      // whatever the valve's delay and speed). Without a measurement: the worst valve's lead.
+      gated_ = worst && closing && d_ceil > 0.0 && !late_binds;
+      if (gated_) {
+        lead_worst_s_ = pl.lead_s;
+        d_early_s_ = d_early;
+        pl.lead_s = std::clamp(lead_aimed, 0.0, p_.max_lead_s);
+        d_ceil_ = d_ceil;
+      }
     }
   } else {
-    // Ramping section valves: the valve follows them one delay ahead. A ramp faster than the
-    // valve can follow starts the valve earlier by half the shortfall.
+    // Ramping section valves: the valve follows them one delay ahead, the longest plausible
+    // delay when closing (never behind the ramp), the shortest when opening (never ahead). A ramp
+    // faster than the valve can follow starts the valve earlier by half the shortfall.
+    // Only where the worst valve would take the pressure above the ceiling on the identified
+    // valve's plan: elsewhere that plan costs nothing and follows the ramp closer.
     const double shortfall_s = std::max(0.0, travel_s - switch_s_);
-    pl.lead_s = std::max(0.0, std::min(p_.max_lead_s, delay_s_ + 0.5 * shortfall_s) - dead_s_);
+    const auto lead_for = [&](double h) {
+      return std::max(0.0, std::min(p_.max_lead_s, h + 0.5 * shortfall_s) - dead_s_);
+    };
+    pl.lead_s = lead_for(delay_s_);
+    dir_ = dir;
+    closing_ = closing;
+    // Following a ramp in steps of 4 ms at full voltage: a slower drive would move a valve whose
+    // dead zone is not the model's by much more than the speed margin (or not at all).
+    quantum_ = worst ? 0.004 * rate : 0.0;
+    safe_rounding_ = false;
+    const double drive_scale = scale_;
+    scale_ = 1.0 / k_nom;
+    follow_t0_s_ = pl.lead_s + dead_s_ - follow_delay_s_;
+    if (worst && worst_ramp_pressure_bar(closing ? k_slow : k_fast, closing ? h_hi : h_lo, rate) > ceiling) {
+      safe_rounding_ = true;
+      scale_ = drive_scale;
+      // The valve leads (closing) or trails (opening) the ramp by no more than the worst valve
+      // needs: the follow delay between the identified one and the worst's.
+      const double k_w = closing ? k_slow : k_fast, h_w = closing ? h_hi : h_lo;
+      const auto excess = [&](double f) {
+        follow_delay_s_ = f;
+        pl.lead_s = lead_for(f);
+        follow_t0_s_ = pl.lead_s + dead_s_ - f;
+        return worst_ramp_pressure_bar(k_w, h_w, rate) - ceiling;
+      };
+      const double f_w = closing ? h_hi + 0.05 : h_lo;
+      double f = f_w;
+      if (excess(f_w) <= 0.0 && excess(delay_s_) > 0.0) {
+        f = bisect(excess, delay_s_, f_w);
+        while (excess(f) > 0.0 && f < f_w) f = std::min(f_w, f + 0.002);  // the safe side of the root
+      } else {
+        (void)excess(f);
+      }
+    }
+    pl.x_to = x_now + dir * scale_ * std::fabs(dx);
   }
+  k_slow_ = k_slow;
+  h_lo_ = h_lo;
+  dir_ = dir;
+  closing_ = closing;
   // Where the valve is as the sensor sees it (one delay late) at the switch.
   const double seen_at_switch_s = std::clamp(pl.lead_s + dead_s_ - delay_s_ - valve_wait_s_, 0.0, travel_s);
   const double xm_switch = xm_from + dir * rate * seen_at_switch_s;
@@ -184,8 +261,18 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   pl.handback_at_s =
       t + std::max(pl.lead_s + dead_s_ + switch_s_, valve_wait_s_ + delay_s_ + travel_s) + p_.handback_s;
   handback_nominal_s_ = pl.handback_at_s;
-  if (std::isfinite(hold_s) && hold_s > 0.0)
+  held_ = std::isfinite(hold_s) && hold_s > 0.0;
+  if (held_)
     pl.handback_at_s = std::max(pl.handback_at_s, t + pl.lead_s + std::min(hold_s, 10.0) + p_.handback_s);
+  // The closing move: once the sensor has seen the end of the drive even with the longest delay,
+  // the measured pressure says where the valve really is; one more move corrects it.
+  correcting_ = worst;
+  corrected_ = false;
+  correct_at_s_ = t + std::max(pl.lead_s + dead_s_ + switch_s_, valve_wait_s_ + h_hi + travel_s) + p_.handback_s;
+  if (correcting_ && !held_) pl.handback_at_s = std::max(pl.handback_at_s, correct_at_s_ + 1e-6);
+  k_fast_ = k_fast;
+  h_hi_ = h_hi;
+  raise_sign_ = raise_sign;
   rate_ = rate;
   last_target_ = x_now;
   settled_ = false;
@@ -229,13 +316,133 @@ void SectionChangeCompensator::sections_settled(double t) noexcept {
   const double finish_s = std::fabs(plan_.x_to - last_target_) / rate_;
   plan_.handback_at_s = std::max(handback_nominal_s_, std::min(plan_.handback_at_s,
                                                                t + delay_s_ + finish_s + p_.handback_s));
+  if (correcting_) {
+    // The nozzles act at once; a move still to make is seen one delay after it.
+    correct_at_s_ = std::max(correct_at_s_, t + (finish_s > 0.0 ? h_hi_ + finish_s : 0.0) + p_.handback_s);
+    plan_.handback_at_s = std::max(plan_.handback_at_s, correct_at_s_ + 1e-6);
+  }
 }
 
-CompensationStep SectionChangeCompensator::step(double t) noexcept {
+double SectionChangeCompensator::follow_target(double tau) const noexcept {
+  // The valve's own schedule: from max(0, lead + dead − delay) for the ramp's length (shorter
+  // when the lead was capped below the delay), so the sensor sees it as the nozzles ramp.
+  const double start = std::max(0.0, follow_t0_s_);
+  const double end = follow_t0_s_ + switch_s_;
+  const double x = end > start
+      ? ramp_target(switch_s_ * std::clamp((tau - start) / (end - start), 0.0, 1.0))
+      : plan_.x_to;
+  // The drive's share of the model's move; in whole steps, rounded to the safe side: ahead of
+  // the ramp when closing, behind it when opening.
+  const double total = std::fabs(plan_.x_to - plan_.x_from);
+  double d = scale_ * dir_ * (x - plan_.x_from);
+  if (quantum_ > 0.0)
+    d = quantum_ * (!safe_rounding_ ? std::round(d / quantum_)
+                                    : closing_ ? std::ceil(d / quantum_) : std::floor(d / quantum_));
+  return plan_.x_from + dir_ * std::clamp(d, 0.0, total);
+}
+
+double SectionChangeCompensator::nozzles_at(double since_command_s) const noexcept {
+  if (since_command_s < 0.0) return plan_.n_from;
+  if (n_ramps_ > 0) {
+    double n = plan_.n_from;
+    for (int i = 0; i < n_ramps_; ++i) {
+      const SectionRamp& r = ramps_[static_cast<std::size_t>(i)];
+      const double x = since_command_s - r.dead_s;
+      n += r.nozzles * (r.switch_s > 0.0 ? std::clamp(x / r.switch_s, 0.0, 1.0) : (x >= 0.0 ? 1.0 : 0.0));
+    }
+    return n;
+  }
+  const double f = switch_s_ > 0.0 ? std::clamp((since_command_s - dead_s_) / switch_s_, 0.0, 1.0)
+                                   : (since_command_s >= dead_s_ ? 1.0 : 0.0);
+  return plan_.n_from + (plan_.n_to - plan_.n_from) * f;
+}
+
+double SectionChangeCompensator::worst_ramp_pressure_bar(double k, double h, double rate) const noexcept {
+  // The estimate follows the schedule at the model's rate; the real valve moves k times as far
+  // and the sensor sees it h later, with the nozzles the plan's ramps have open by then.
+  const double xm_from = plan_.x_from - offset_;
+  const double dt = 0.005;
+  const double horizon = plan_.lead_s + dead_s_ + switch_s_ + std::fabs(plan_.x_to - plan_.x_from) / rate;
+  double est = 0.0, p_max = 0.0;
+  for (double tau = 0.0; tau <= horizon; tau += dt) {
+    const double want = dir_ * (follow_target(tau) - plan_.x_from);
+    est += std::clamp(want - est, -rate * dt, rate * dt);
+    const double n = nozzles_at(tau + h - plan_.lead_s);
+    p_max = std::max(p_max, model_->pressure_at(xm_from + dir_ * k * est, n));
+  }
+  return p_max;
+}
+
+CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar) noexcept {
   CompensationStep s{};
   if (!active_) return s;
   const double tau = t - plan_.t_request_s;
-  s.switch_sections = tau >= plan_.lead_s;
+  if (std::isnan(seen0_) && std::isfinite(p_measured_bar))
+    seen0_ = model_->position_for(std::max(p_measured_bar, 0.0), plan_.n_from);
+  s.switch_sections = switched_ || tau >= plan_.lead_s;
+  if (gated_ && !switched_ && s.switch_sections) {
+    if (!std::isfinite(p_measured_bar) || std::isnan(seen0_)) {
+      s.switch_sections = tau >= lead_worst_s_;
+    } else if (ramp_gated_) {
+      const double seen = dir_ * (model_->position_for(std::max(p_measured_bar, 0.0), plan_.n_from) - seen0_);
+      s.switch_sections = seen >= kOnsetDeg || tau >= p_.max_lead_s;
+    } else {
+      // The filtered pressure lags the true one by filter_lag_s: while the valve still moves (it
+      // stops when the estimate does, seen at least h_lo later) the true is that much further.
+      const double seen = dir_ * (model_->position_for(std::max(p_measured_bar, 0.0), plan_.n_from) - seen0_);
+      const double t_move = plan_.t_request_s + valve_wait_s_;
+      const double t_stop = t_move + std::fabs(plan_.x_to - plan_.x_from) / rate_;
+      // The move's onset in the filtered pressure bounds the delay from below: it crossed
+      // kOnsetDeg no sooner than h + kOnsetDeg/(k·rate) after the move began, and no later than
+      // the filters' lag after that.
+      if (!onset_seen_ && seen >= kOnsetDeg) {
+        onset_seen_ = true;
+        h_lo_ = std::max(h_lo_, t - t_move - kOnsetDeg / (k_slow_ * rate_) - p_.filter_lag_s);
+      }
+      // So is it by the earliest switch, d_early after the command.
+      const double ahead =
+          k_slow_ * rate_ * std::max(0.0, std::min(t + d_early_s_, t_stop + h_lo_) - (t - p_.filter_lag_s));
+      s.switch_sections = seen + ahead >= d_ceil_ + kGateMarginDeg || tau >= p_.max_lead_s;
+    }
+    if (s.switch_sections) {
+      // Switched later than planned: the rest of the plan moves with it.
+      const double late = std::max(0.0, tau - plan_.lead_s);
+      plan_.lead_s = tau;
+      plan_.handback_at_s += late;
+      handback_nominal_s_ += late;
+      correct_at_s_ += late;
+    }
+  }
+  if (s.switch_sections) switched_ = true;
+  if (correcting_ && !corrected_ && t >= correct_at_s_ && (settled_ || !held_)) {
+    corrected_ = true;
+    plan_.handback_at_s = t;  // the law resumes now unless the valve is far off
+    // The return valve's real speed: its move as the pressure shows it against the estimate's.
+    const double est_move = std::fabs(last_target_ - plan_.x_from);
+    if (std::isfinite(p_measured_bar) && std::isfinite(seen0_) && est_move >= kLearnMinDeg) {
+      const double moved = dir_ * (model_->position_for(std::max(p_measured_bar, 0.0), plan_.n_to) - seen0_);
+      const double k = moved / est_move;
+      if (std::isfinite(k) && k > 0.5 && k < 2.0) {
+        k_learnt_ = k_moves_ == 0 ? k : std::sqrt(k_learnt_ * k);  // log-scale blend of 0.5
+        ++k_moves_;
+      }
+    }
+    const double dev = p_measured_bar / plan_.p_set_bar - 1.0;
+    if (std::isfinite(dev) && std::fabs(dev) > kCorrectAboveFrac) {
+      // Model coordinates: where the measured pressure puts the valve with the new nozzles, and
+      // where it holds p_set. A move that raises the pressure is planned for the fastest valve.
+      double delta = model_->position_for(plan_.p_set_bar, plan_.n_to) -
+                     model_->position_for(std::max(p_measured_bar, 0.0), plan_.n_to);
+      const bool raises = (delta > 0.0) == (raise_sign_ > 0);
+      delta /= raises ? k_fast_ : k_learnt_;
+      if (std::isfinite(delta)) {
+        plan_.x_to = last_target_ + delta;
+        settled_ = true;  // from here on the target is x_to
+        plan_.handback_at_s = t + (raises ? p_.delay_raise_s : p_.delay_lower_s) +
+                              std::fabs(delta) / rate_ + p_.handback_s;
+      }
+    }
+  }
   if (t >= plan_.handback_at_s) {
     active_ = false;
     s.switch_sections = true;
@@ -245,13 +452,7 @@ CompensationStep SectionChangeCompensator::step(double t) noexcept {
   if (switch_s_ <= 0.0 || settled_) {
     s.position_target = tau < valve_wait_s_ && !settled_ ? plan_.x_from : plan_.x_to;
   } else {
-    // The valve's own schedule: from max(0, lead + dead − delay) for the ramp's length (shorter
-    // when the lead was capped below the delay), so the sensor sees it as the nozzles ramp.
-    const double start = std::max(0.0, plan_.lead_s + dead_s_ - delay_s_);
-    const double end = plan_.lead_s + dead_s_ - delay_s_ + switch_s_;
-    s.position_target = end > start
-        ? ramp_target(switch_s_ * std::clamp((tau - start) / (end - start), 0.0, 1.0))
-        : plan_.x_to;
+    s.position_target = follow_target(tau);
   }
   last_target_ = s.position_target;
   return s;

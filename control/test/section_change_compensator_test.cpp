@@ -4,8 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "spray/control/actuator.hpp"
 
 using namespace spray::control;
 
@@ -164,4 +169,143 @@ TEST(SectionChangeCompensator, AnUncertainSwitchKeepsBothEndsBelowTheCeiling) {
   for (double t = 0.0; t < t_late - 0.1; t += 1e-3)  // full speed toward the target
     x += std::clamp(late.step(t).position_target - x, -kRate * 1e-3, kRate * 1e-3);
   EXPECT_LE(m.pressure_at(x_from + (x - late.plan().x_from), 3), 6.4 + 0.05);
+}
+
+// The return valve at its plausible worst ([section_compensation] return_delay_margin_pct,
+// return_speed_margin_pct). A valve that is not the model (K_m, dead zone and delay at a
+// robustness corner) driven by the daemon's actuator through the plan, its pressure through the
+// map and the balance, the sensor one delay late: the highest pressure from the request until
+// 0.3 s after the law would resume (the valve held there).
+namespace {
+struct Corner {
+  double km, dz, h;
+};
+struct ChangeRun {
+  double p_max_bar = 0.0;
+  double switch_s = -1.0;  // the sections' command, after the request
+};
+// measured: the plan is given the pressure (as the sensor sees it, unfiltered) every cycle.
+ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, double p_set,
+               double section_s, const Corner& k, bool measured = false) {
+  MotorVoltageActuator act({}, ValveMotion{});
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double dt = 1e-3;
+  // Closing sections lower the pressure with the return valve: the slow (0.2 s) direction.
+  const double h = k.h * (n_to < n_from ? 0.2 : 0.1);
+  const auto lag = static_cast<std::size_t>(std::lround(h / dt));
+  std::vector<double> x(1, m.position_for(p_set, n_from));
+  ChangeRun r;
+  if (!c.begin(0.0, n_from, n_to, p_set, act.position_estimate(), act.feedforward_rate(),
+               act.pressure_sign_of_positive_voltage()))
+    return r;
+  double held_until = -1.0, p = p_set;
+  for (double t = 0.0; held_until < 0.0 || t < held_until; t += dt) {
+    const CompensationStep s = c.step(t, measured ? p : std::nan(""));
+    if (s.switch_sections && r.switch_s < 0.0) r.switch_s = t;
+    if (!s.active && held_until < 0.0) held_until = t + 0.3;
+    const ActuatorDemand d{.mode = s.active ? ActuatorMode::Feedforward : ActuatorMode::Hold,
+                           .position_target = s.position_target};
+    const double u = act.drive(d, dt).voltage_v;
+    const double f = std::fabs(u) > k.dz * 2.72 ? u - std::copysign(k.dz * 2.72, u) : 0.0;
+    x.push_back(x.back() + k.km * 1.71 * f * dt);
+    const double seen = x[x.size() > lag ? x.size() - 1 - lag : 0];
+    const double ramp = r.switch_s < 0.0 ? 0.0 : section_s > 0.0 ? std::min(1.0, (t - r.switch_s) / section_s) : 1.0;
+    p = m.pressure_at(seen, n_from + (n_to - n_from) * ramp);
+    r.p_max_bar = std::max(r.p_max_bar, p);
+  }
+  return r;
+}
+double worst_pressure_bar(const SectionCompensationParams& params, double n_from, double n_to,
+                          double p_set, double section_s, const Corner& k, bool measured = false) {
+  SectionChangeCompensator c = rig_a(params);
+  return run_change(c, n_from, n_to, p_set, section_s, k, measured).p_max_bar;
+}
+const double kChanges28[][2] = {{12, 9}, {9, 6}, {6, 3}, {3, 12}, {12, 3}, {12, 6}, {6, 12}};
+const SectionCompensationParams kWorst{.max_lead_s = 0.6, .ceiling_bar = 6.4, .handback_s = 0.1,
+                                       .delay_margin_frac = 0.25, .speed_margin_frac = 0.2};
+}  // namespace
+
+TEST(SectionChangeCompensator, PlannedForTheWorstReturnValveNoCornerExceedsTheSoftLimit) {
+  // 5.9 bar (2.8 m/s), 0.6 bar under the 6.5 bar soft limit; every change of sections-2.8.
+  const auto& changes = kChanges28;
+  const SectionCompensationParams worst = kWorst;
+  SectionCompensationParams identified = worst;
+  identified.delay_margin_frac = identified.speed_margin_frac = 0.0;
+  double identified_max = 0.0, worst_max = 0.0;
+  for (const double section_s : {0.0, 0.5}) {
+    SectionCompensationParams w = worst, id = identified;
+    w.section_switch_s = id.section_switch_s = section_s;
+    for (const auto& ch : changes) {
+      for (const double km : {0.85, 1.15})
+        for (const double dz : {0.85, 1.15})
+          for (const double hf : {0.75, 1.25}) {
+            const Corner k{km, dz, hf};
+            const double p = worst_pressure_bar(w, ch[0], ch[1], 5.9, section_s, k);
+            worst_max = std::max(worst_max, p);
+            EXPECT_LE(p, 6.5)
+                << ch[0] << " -> " << ch[1] << " nozzles, sections " << section_s << " s, K_m x" << km
+                << " dz x" << dz << " h x" << hf;
+            identified_max = std::max(identified_max, worst_pressure_bar(id, ch[0], ch[1], 5.9, section_s, k));
+          }
+      // On the model itself the plan keeps its ceiling.
+      EXPECT_LE(worst_pressure_bar(w, ch[0], ch[1], 5.9, section_s, {1.0, 1.0, 1.0}), 6.4 + 0.02);
+    }
+  }
+  // Planned on the identified valve alone, some corner goes over it.
+  std::printf("  highest pressure over the corners: %.2f bar planned for the worst, %.2f on the model alone\n",
+              worst_max, identified_max);
+  EXPECT_GT(identified_max, 6.5);
+}
+
+TEST(SectionChangeCompensator, TheWorstReturnValveCostsNothingWhereTheCeilingIsFar) {
+  // At 3 bar neither a slow nor a fast return valve brings any change near 6.4 bar: the same plan.
+  SectionChangeCompensator a = rig_a();
+  SectionChangeCompensator b = rig_a({.delay_margin_frac = 0.25, .speed_margin_frac = 0.2});
+  for (const auto& ch : {std::pair{12, 3}, std::pair{3, 12}, std::pair{12, 9}}) {
+    ASSERT_TRUE(a.begin(0.0, ch.first, ch.second, 3.0, 0.0, kRate, +1));
+    ASSERT_TRUE(b.begin(0.0, ch.first, ch.second, 3.0, 0.0, kRate, +1));
+    EXPECT_NEAR(a.plan().lead_s, b.plan().lead_s, 1e-6);
+    EXPECT_NEAR(a.plan().x_to, b.plan().x_to, 1e-9);
+  }
+}
+
+TEST(SectionChangeCompensator, TheSwitchWaitsUntilThePressureShowsTheValveFarEnough) {
+  // Closing at 5.9 bar with instant valves, the pressure given: at every corner no higher than
+  // the soft limit; on the model itself the sections switch when the identified plan says.
+  for (const auto& ch : kChanges28) {
+    if (ch[1] > ch[0]) continue;
+    SectionChangeCompensator model = rig_a(kWorst);
+    const ChangeRun on_model = run_change(model, ch[0], ch[1], 5.9, 0.0, {1.0, 1.0, 1.0}, true);
+    SectionChangeCompensator identified = rig_a({.max_lead_s = 0.6, .ceiling_bar = 6.4, .handback_s = 0.1});
+    const ChangeRun planned = run_change(identified, ch[0], ch[1], 5.9, 0.0, {1.0, 1.0, 1.0});
+    EXPECT_NEAR(on_model.switch_s, planned.switch_s, 0.004) << ch[0] << " -> " << ch[1];
+    for (const double km : {0.85, 1.15})
+      for (const double dz : {0.85, 1.15})
+        for (const double hf : {0.75, 1.25}) {
+          SectionChangeCompensator c = rig_a(kWorst);
+          const ChangeRun r = run_change(c, ch[0], ch[1], 5.9, 0.0, {km, dz, hf}, true);
+          EXPECT_LE(r.p_max_bar, 6.5) << ch[0] << " -> " << ch[1] << " K_m x" << km << " dz x" << dz << " h x" << hf;
+          // A late or slow valve is waited for; never past max_lead_s.
+          EXPECT_LE(r.switch_s, 0.6 + 1e-9);
+        }
+  }
+}
+
+TEST(SectionChangeCompensator, LearnsTheReturnValveSpeedFromAChange) {
+  // K_m +15 %: at full voltage 1.15 × (12 − 2.72) / (12 − 2.72) = 1.15 times the model.
+  SectionChangeCompensator c = rig_a(kWorst);
+  EXPECT_EQ(c.learnt_speed_moves(), 0);
+  (void)run_change(c, 12, 9, 5.9, 0.0, {1.15, 1.0, 1.0}, true);
+  EXPECT_EQ(c.learnt_speed_moves(), 1);
+  EXPECT_NEAR(c.learnt_speed_ratio(), 1.15, 0.03);
+  // The next change plans for it: the drive is the model's move over the learnt speed.
+  (void)run_change(c, 9, 12, 5.9, 0.0, {1.15, 1.0, 1.0}, true);
+  ASSERT_TRUE(c.begin(0.0, 12, 9, 5.9, 0.0, kRate, +1));
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double dx = m.position_for(5.9, 9) - m.position_for(5.9, 12);
+  EXPECT_NEAR(c.plan().x_to, dx / c.learnt_speed_ratio(), 1e-6);
+  // Moves shorter than kLearnMinDeg (12 -> 9 at 3 bar: 0.7°) are not used.
+  SectionChangeCompensator d = rig_a(kWorst);
+  (void)run_change(d, 12, 9, 3.0, 0.0, {1.15, 1.0, 1.0}, true);
+  EXPECT_EQ(d.learnt_speed_moves(), 0);
 }

@@ -799,6 +799,11 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.setpoint_play_mps", "set point's speed filter on the fused speed: play", ""},
     {"speed_fusion.setpoint_steady_q", "set point's speed filter on the fused speed: steady-model q", "-"},
     {"speed_fusion.setpoint_noise_mps", "set point's speed filter on the fused speed: frame noise", ""},
+    // section valves: the section-change plan with the return valve at its plausible worst
+    {"section_compensation.return_delay_margin_pct",
+     "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},
+    {"section_compensation.return_speed_margin_pct",
+     "the plan takes the return valve this much faster or slower than K_m (u − c0) until a change measures it (then 5 %)", ""},
 };
 }  // namespace
 

@@ -53,7 +53,18 @@ std::unique_ptr<control::SectionChangeCompensator> make_section_compensator(
                                                         c.compensation_balance);
   else
     model = std::make_unique<control::AngleMapModel>(c.compensation_angle_map, c.compensation_balance);
-  return std::make_unique<control::SectionChangeCompensator>(c.compensation, std::move(model));
+  // The filters' lag behind a ramp (low-frequency group delay): the 2nd-order Butterworth's
+  // √2/ω_c or the first order's 1/ω_c, and each notch's 1/(Q·ω_0).
+  control::SectionCompensationParams cp = c.compensation;
+  const control::PressureFilterParams& f = c.filters;
+  constexpr double kTwoPi = 6.283185307179586;
+  cp.filter_lag_s = 0.0;
+  if (f.lowpass_hz > 0.0)
+    cp.filter_lag_s += (f.lowpass_order == control::LowPassOrder::SecondButterworth ? std::sqrt(2.0) : 1.0) /
+                       (kTwoPi * f.lowpass_hz);
+  if (f.notch_hz > 0.0 && f.notch_q > 0.0)
+    for (int k = 1; k <= f.notch_harmonics; ++k) cp.filter_lag_s += 1.0 / (f.notch_q * kTwoPi * k * f.notch_hz);
+  return std::make_unique<control::SectionChangeCompensator>(cp, std::move(model));
 }
 
 namespace {
@@ -428,7 +439,7 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     if (timing_ && sections_cmd_ == sections_wanted_ &&
         ((sections_fb ^ sections_cmd_) & valid_sections_mask()) == 0u)
       compensator_->sections_settled(static_cast<double>(now) * 1e-9);
-    comp = compensator_->step(static_cast<double>(now) * 1e-9);
+    comp = compensator_->step(static_cast<double>(now) * 1e-9, pressure_ok ? p_filt : control::kNaN);
     if (comp.switch_sections) sections_cmd_ = sections_wanted_;
   }
   const bool resting = law_may_run && !comp.active && clamp_rest(sp, p_set, p_filt);

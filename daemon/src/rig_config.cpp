@@ -511,6 +511,9 @@ void read_section_compensation(const ConfigView& root, RigConfig& c) {
   cp.delay_raise_s = v.get_or<double>("delay_raise_s", cp.delay_raise_s, Range::closed(0, 5));
   cp.delay_lower_s = v.get_or<double>("delay_lower_s", cp.delay_lower_s, Range::closed(0, 5));
   cp.handback_s = v.get_or<double>("handback_s", cp.handback_s, Range::closed(0, 2));
+  // section valves: the plan takes the return valve at its plausible worst (robustness corners)
+  cp.delay_margin_frac = 0.01 * v.get_or<double>("return_delay_margin_pct", 20.0, Range::closed(0, 100));
+  cp.speed_margin_frac = 0.01 * v.get_or<double>("return_speed_margin_pct", 20.0, Range::closed(0, 90));
   l.motion.k_m_deg_per_vs = v.get_or<double>("k_m_deg_per_vs", l.motion.k_m_deg_per_vs, Range::positive());
   l.motion.c0_v = v.get_or<double>("c0_v", l.motion.c0_v, Range::non_negative());
   l.motion.feedforward_voltage_v =

@@ -18,6 +18,7 @@
 // Pure: no clock (times are passed in), no allocation after construction.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 
 #include "spray/control/static_map_feedforward.hpp"
@@ -65,6 +66,12 @@ struct SectionCompensationParams {
   double delay_raise_s = 0.1;      // identified delay, valve moving to raise the pressure
   double delay_lower_s = 0.2;      //   ... to lower it
   double handback_s = 0.03;        // after the move reached the sensor, before the law resumes
+  // The return valve at its plausible worst (a rig that is not its model): its delay up to this
+  // share longer or shorter than delay_raise_s / delay_lower_s, its full-voltage speed this share
+  // faster or slower than K_m (u − c0). 0: plan on the identified valve alone.
+  double delay_margin_frac = 0.0;
+  double speed_margin_frac = 0.0;
+  double filter_lag_s = 0.0;       // the measured pressure's filters: lag behind a ramp
 };
 
 // What a plan decided; kept for telemetry and tests.
@@ -124,7 +131,21 @@ class SectionChangeCompensator {
   // instead of one linear ramp; its ramp_dead_s / ramp_switch_s are then their envelope. At most
   // kMaxSectionRamps; n = 0 clears.
   void set_section_ramps(const SectionRamp* ramps, int n) noexcept;
-  CompensationStep step(double t_s) noexcept;
+  // p_measured_bar: the filtered pressure now. With the worst-case margins, once the sensor has
+  // seen the end of the drive, a pressure more than kCorrectAboveFrac off p_set is corrected by
+  // one more move before the law resumes (NaN: no correction).
+  CompensationStep step(double t_s, double p_measured_bar = kNaNBar) noexcept;
+  static constexpr double kNaNBar = std::numeric_limits<double>::quiet_NaN();
+  static constexpr double kCorrectAboveFrac = 0.05;
+  // Once a change has measured the return valve's speed (moves of at least kLearnMinDeg), the
+  // speed margin narrows to this; the delay margin stays.
+  static constexpr double kLearntSpeedMargin = 0.05;
+  static constexpr double kLearnMinDeg = 1.0;
+  static constexpr double kGateMarginDeg = 0.03;
+  static constexpr double kOnsetDeg = 0.2;
+  // The return valve's full-voltage speed over the model's, as measured (1 until then).
+  double learnt_speed_ratio() const noexcept { return k_learnt_; }
+  int learnt_speed_moves() const noexcept { return k_moves_; }
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
   const SectionChangePlan& plan() const noexcept { return plan_; }
@@ -134,17 +155,41 @@ class SectionChangeCompensator {
  private:
   // Position that holds p_set with the nozzle count of the section ramp at τ after the command.
   double ramp_target(double tau_s) const noexcept;
+  // Ramp-following: the valve's target at τ after the request.
+  double follow_target(double tau_s) const noexcept;
+  // The plan's section ramps: open nozzles that long after the section command.
+  double nozzles_at(double since_command_s) const noexcept;
+  // Highest pressure the ramp-following plan gives a valve k times as fast, h late.
+  double worst_ramp_pressure_bar(double k, double h, double rate) const noexcept;
 
   SectionCompensationParams p_;
   std::unique_ptr<ValvePositionModel> model_;
   SectionChangePlan plan_{};
   double delay_s_ = 0.0;      // of the move's direction
+  double follow_delay_s_ = 0.0;  // ramp-following: the valve leads the ramp by this
   double switch_s_ = 0.0;     // the section valves this plan assumes
   double dead_s_ = 0.0;
   double dead_minus_s_ = 0.0, dead_plus_s_ = 0.0;
   double valve_wait_s_ = 0.0;  // the return valve starts this long after the request
   double handback_nominal_s_ = 0.0;  // the plan's own end, before any hold for slower valves
   double rate_ = 0.0;
+  double scale_ = 1.0;        // ramp-following: the drive's share of the model's move
+  double quantum_ = 0.0;      // ramp-following: target steps (full-voltage moves), 0 = none
+  int dir_ = 0;
+  bool closing_ = false;
+  bool held_ = false;
+  bool safe_rounding_ = false;  // ramp steps rounded ahead (closing) or behind (opening)
+  bool correcting_ = false, corrected_ = false;
+  double correct_at_s_ = 0.0;
+  double k_fast_ = 1.0, h_hi_ = 0.0;
+  int raise_sign_ = 1;
+  bool gated_ = false, ramp_gated_ = false, switched_ = false, onset_seen_ = false;
+  double follow_t0_s_ = 0.0;    // ramp-following: the valve's schedule starts here (after the request)
+  double lead_worst_s_ = 0.0, d_ceil_ = 0.0, d_early_s_ = 0.0;
+  double seen0_ = 0.0;          // model position the pressure showed at the request
+  double k_slow_ = 1.0, h_lo_ = 0.0;
+  double k_learnt_ = 1.0;       // across plans: a property of the rig
+  int k_moves_ = 0;
   double last_target_ = 0.0;
   bool settled_ = false;
   std::array<SectionRamp, kMaxSectionRamps> ramps_{};
