@@ -63,12 +63,15 @@ const ValveTiming& SectionTimingEstimator::timing(int section, bool opening) con
   return timing_[static_cast<std::size_t>(2 * s + (opening ? 1 : 0))];
 }
 
-void SectionTimingEstimator::measure(int section, bool opening, double sample) noexcept {
+void SectionTimingEstimator::measure(int section, bool opening, double sample, double t) noexcept {
   ValveTiming& v = at(section, opening);
-  const double e = sample - v.total_s;
+  // Innovation against the prediction for now: the level moved on by the rate.
+  const double pred = v.switches > 0 ? v.level_s + v.rate_per_s * (t - v.last_t_s) : v.total_s;
+  const double e = sample - pred;
   ++v.switches;
   if (v.switches == 1) {
-    v.total_s = sample;
+    v.total_s = v.level_s = sample;
+    v.rate_per_s = 0.0;
     v.first_total_s = sample;
     // One sample: caution until the next ones agree, unless it agrees with the told time.
     const bool each = (opening ? p_.told_open_s : p_.told_close_s)[static_cast<std::size_t>(section)] >= 0.0;
@@ -76,18 +79,36 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample) n
     v.spread_s = told >= 0.0 ? std::min(0.1 * sample, std::fabs(sample - told)) : 0.1 * sample;
   } else {
     const double w = std::max(1.0 / v.switches, p_.blend);
-    v.total_s += w * e;
-    v.spread_s += w * (std::fabs(e) - v.spread_s);
+    // Level and rate (a two-state, Holt-type estimate in run time). A change between successive
+    // samples within the frame grid's ±1.5 periods is no evidence of wear: the rate stays put.
+    const double dt = t - v.last_t_s;
+    const double step = sample - v.last_sample_s;
+    const double rate_before = v.rate_per_s;
+    const double observed = dt > 0.0 && std::fabs(step) > 1.5 * p_.feedback_period_s ? step / dt : 0.0;
+    // A valve seen wearing is followed closer: the level leans on the newest sample.
+    v.level_s = pred + (observed != 0.0 ? std::max(w, kWearBlend) : w) * e;
+    v.rate_per_s = v.switches == 2 ? observed : v.rate_per_s + w * (observed - v.rate_per_s);
+    // At most kMaxWearPerS of the level per second either way.
+    const double cap = kMaxWearPerS * v.level_s;
+    v.rate_per_s = std::clamp(v.rate_per_s, -cap, cap);
+    v.total_s = v.level_s;
+    // The scatter is what the rate does not explain.
+    const double unexplained = sample - (pred - rate_before * dt + v.rate_per_s * dt);
+    v.spread_s += w * (std::fabs(unexplained) - v.spread_s);
   }
+  v.last_t_s = t;
   v.last_sample_s = sample;
-  // The frame grid alone scatters samples by a mean |difference| of a third of the period: only
-  // the scatter beyond it widens the range.
-  const double scatter = std::max(0.0, v.spread_s - p_.feedback_period_s / 3.0);
-  v.uncertainty_s = 0.5 * p_.feedback_period_s +
-                    std::max(p_.margin_frac * v.total_s, p_.margin_s) + 2.0 * scatter;
+  v.uncertainty_s = base_uncertainty(v);
   if (p_.told_dead_s < 0.0) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
   v.confirms_told = v.told_s >= 0.0 && std::fabs(v.total_s - v.told_s) <=
                                            0.5 * p_.feedback_period_s + std::max(p_.margin_frac * v.told_s, p_.margin_s);
+}
+
+double SectionTimingEstimator::base_uncertainty(const ValveTiming& v) const noexcept {
+  // The frame grid alone scatters samples by a mean |difference| of a third of the period: only
+  // the scatter beyond it widens the range.
+  const double scatter = std::max(0.0, v.spread_s - p_.feedback_period_s / 3.0);
+  return 0.5 * p_.feedback_period_s + std::max(p_.margin_frac * v.total_s, p_.margin_s) + 2.0 * scatter;
 }
 
 double SectionTimingEstimator::deadline_s(int section, bool opening) const noexcept {
@@ -140,7 +161,7 @@ void SectionTimingEstimator::feedback(double t, SectionBits fb) noexcept {
     if (bit(fb, i) == want_open) {
       if (pending_ & b) {
         const double sample = std::max(0.0, t - commanded_at_[k] - 0.5 * p_.feedback_period_s);
-        measure(i, want_open, sample);
+        measure(i, want_open, sample, t);
       }
       pending_ &= ~b;
       mismatch_ &= ~b;
@@ -155,6 +176,15 @@ void SectionTimingEstimator::feedback(double t, SectionBits fb) noexcept {
     const double deadline = (travelling_ & b) ? deadline_s(i, want_open) : p_.mismatch_deadline_s;
     if (t - mismatch_since_[k] >= deadline) overdue_ |= b;
   }
+  // A wearing valve's estimate moves with the run time; its range widens by a quarter of the way.
+  for (int i = 0; i < count_; ++i)
+    for (const bool opening : {false, true}) {
+      ValveTiming& v = at(i, opening);
+      if (v.switches < 2 || v.rate_per_s == 0.0) continue;
+      const double moved = v.rate_per_s * std::max(0.0, t - v.last_t_s);
+      v.total_s = std::max(0.0, v.level_s + moved);
+      v.uncertainty_s = base_uncertainty(v) + 0.25 * std::fabs(moved);
+    }
   // Warnings, from the measured valves.
   slowed_ = short_ = 0;
   for (int i = 0; i < count_; ++i) {

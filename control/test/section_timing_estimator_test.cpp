@@ -110,6 +110,32 @@ TEST(SectionTimingEstimator, AValveThatSlowsIsAMaintenanceWarning) {
   EXPECT_EQ(b.est.overdue(), 0U);  // slower, yet within its learnt range: not a fault
 }
 
+// Wear: a valve slowing with the run time is predicted where it is now, within 10 % after three
+// switches; a running mean alone lags it by more than its drift between switches.
+TEST(SectionTimingEstimator, AWearingValveIsFollowedByItsRate) {
+  Bench b{SectionTimingEstimator({}, 4)};
+  b.close_s = {0.5, 0.5, 0.5, 0.5};
+  b.open_s = {0.5, 0.5, 0.5, 0.5};
+  b.run(0.1);
+  const auto truth = [&] { return 0.5 * (1.0 + b.t / 32.0); };  // 2x over 32 s, as the drift row
+  for (int k = 0; k < 3; ++k) {
+    b.close_s[1] = truth();
+    b.command(0b1101);
+    b.run(2.0);
+    b.command(0xF);
+    b.run(5.0);
+  }
+  const ValveTiming& v = b.est.timing(1, false);
+  ASSERT_EQ(v.switches, 3);
+  EXPECT_GT(v.rate_per_s, 0.0);
+  EXPECT_NEAR(v.total_s, truth(), 0.1 * truth());
+  EXPECT_LE(v.total_s - v.uncertainty_s, truth());
+  EXPECT_GE(v.total_s + v.uncertainty_s, truth());
+  // Steady valves on the frame grid show no wear.
+  EXPECT_EQ(b.est.timing(0, false).rate_per_s, 0.0);
+  EXPECT_EQ(b.est.timing(1, true).rate_per_s, 0.0);
+}
+
 TEST(SectionTimingEstimator, ToldPerSectionStartsEachValveFromItsOwnTime) {
   SectionTimingParams p{.told_total_s = 0.0};  // the single figure, overridden per valve
   p.told_close_s[1] = 0.4;

@@ -57,6 +57,11 @@ struct ValveTiming {
   double first_total_s = 0.0;   // the first measured sample (the job's start)
   double last_sample_s = 0.0;
   double spread_s = 0.0;        // running mean |innovation|
+  // Wear: the estimate is a level at the last switch and a rate per second of run time, so a
+  // valve that keeps slowing is predicted where it is now, not where its mean was.
+  double level_s = 0.0;
+  double rate_per_s = 0.0;
+  double last_t_s = 0.0;        // run time of the last measured switch
   // The told time, within the frame grid and the margin of the estimate: planned as told.
   bool confirms_told = false;
   double told_s = -1.0;
@@ -98,8 +103,11 @@ class SectionTimingEstimator {
   const SectionTimingParams& params() const noexcept { return p_; }
 
  private:
-  void measure(int section, bool opening, double sample_s) noexcept;
+  void measure(int section, bool opening, double sample_s, double t_s) noexcept;
   double deadline_s(int section, bool opening) const noexcept;
+  double base_uncertainty(const ValveTiming& v) const noexcept;
+  static constexpr double kMaxWearPerS = 0.05;
+  static constexpr double kWearBlend = 0.7;
   ValveTiming& at(int section, bool opening) noexcept {
     return timing_[static_cast<std::size_t>(2 * section + (opening ? 1 : 0))];
   }
