@@ -73,10 +73,11 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample, d
     v.total_s = v.level_s = sample;
     v.rate_per_s = 0.0;
     v.first_total_s = sample;
-    // One sample: caution until the next ones agree, unless it agrees with the told time.
+    // One sample: caution until the next ones agree (at most two frames of scatter: a first
+    // sample is no worse than the grid), unless it agrees with the told time.
     const bool each = (opening ? p_.told_open_s : p_.told_close_s)[static_cast<std::size_t>(section)] >= 0.0;
     const double told = each ? v.told_s : p_.told_total_s;
-    v.spread_s = told >= 0.0 ? std::min(0.1 * sample, std::fabs(sample - told)) : 0.1 * sample;
+    v.spread_s = std::min(0.1 * sample, told >= 0.0 ? std::fabs(sample - told) : 2.0 * p_.feedback_period_s);
   } else {
     const double w = std::max(1.0 / v.switches, p_.blend);
     // Level and rate (a two-state, Holt-type estimate in run time). A change between successive

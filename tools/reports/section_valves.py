@@ -9,10 +9,11 @@ growing to 2x over the run). Each row runs on the nominal rig and on every robus
 robustness.py (delays +/-25 %, dead zone +/-15 %, K_m +/-15 %, noise x1.5): the table shows the
 worst over them.
 
-Per row and speed: supervisor faults (any over_pressure, a latched shutdown), the worst peak while
+Per row and speed: supervisor faults raised from the first section switch on (any over_pressure,
+a latched shutdown; those of the start-up from a closed boom in their own column), the worst peak while
 learning, and "after learning" (benchmarks.md: changes whose every section and direction switched
 twice before): worst peak with the rigs.md instant-valve floor of those changes beside it, and
-the slowest recovery. Targets: no fault from the first switch; after learning peak <= 1.3 x floor
+the slowest recovery with the floor the learnt range leaves beside it (recovery_floor). Targets: no fault from the first switch; after learning peak <= 1.3 x floor
 (T <= 0.1 s), <= 10 % (T >= 0.5 s), recovery <= 0.5 s. Then, for the nominal rig, the learnt
 time of each section and direction against the simulated one, and the maintenance warnings.
 
@@ -20,8 +21,10 @@ time of each section and direction against the simulated one, and the maintenanc
                                                    [--nominal-only] [--floor-only] [--set KEY=VALUE ...]
 """
 import argparse
+import csv
 import json
 import os
+import tempfile
 import tomllib
 
 from spray_reports import ROOT, add_rigd_argument, check_rigd, fmt, run_rigd
@@ -32,6 +35,8 @@ TIMES = [0.0, 0.1, 0.2, 0.5, 0.7, 1.0]
 SPREAD_PCT, OPEN_FACTOR, DEAD_S = 30, 1.5, 0.05
 DRIFT = (0.5, 2.0)  # mean time, factor reached at the end of the run
 NOTHING_TOLD = ["section_compensation.section_switch_s=-1"]
+# daemon/include/spray/daemon/fault_ids.hpp: the telemetry's fault bits
+FAULT_BITS = {2: "over_pressure", 3: "over_pressure_hard", 8: "section_mismatch"}
 
 
 def valve_sets(mean_s, drift=None, duration_s=32.0):
@@ -55,14 +60,40 @@ def learnt_changes(changes):
     return out
 
 
+def fault_onsets(csv_path, t_first):
+    """Faults raised (a bit's rising edge in the telemetry) from the first section change on, and
+    before it (the start-up from a closed boom, no section switched yet)."""
+    after, before, prev = {}, {}, 0
+    with open(csv_path) as f:
+        for row in csv.DictReader(f):
+            bits = int(row["faults"])
+            for b, name in FAULT_BITS.items():
+                if bits >> b & 1 and not prev >> b & 1:
+                    d = after if float(row["t_s"]) >= t_first else before
+                    d[name] = d.get(name, 0) + 1
+            prev = bits
+    return after, before
+
+
+def run(rigd, scen, sets):
+    """One run: its report and the faults from the first switch on / before it."""
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "t.csv")
+        r = run_rigd(rigd, CONFIG, scen, None, sets, csv_path=path)
+        t_first = min((c["t_s"] for c in r["control"]["sections"]), default=0.0)
+        r["faults_from_first_switch"], r["faults_before_first_switch"] = fault_onsets(path, t_first)
+    return r
+
+
 def figures(report, hyd, p_set):
     ch = report["control"]["sections"]
-    faults = other_faults(report)
+    faults = report["faults_from_first_switch"]
     learnt = learnt_changes(ch)
     floor = max((hyd.floor_pct(p_set, hyd.nozzles(ch[i]["from_mask"]), hyd.nozzles(ch[i]["to_mask"]))
                  for i in learnt), default=float("nan"))
     rec = [ch[i]["recovery_s"] for i in learnt]
-    return {"faults": faults,
+    return {"faults": faults, "startup": report["faults_before_first_switch"],
+            "all_faults": other_faults(report),
             "over_pressure": any(k.startswith("over_pressure") for k in faults),
             "latched": bool(faults.get("over_pressure_hard") or faults.get("section_mismatch")),
             "peak_all": max(c["peak_deviation_pct"] for c in ch),
@@ -72,11 +103,50 @@ def figures(report, hyd, p_set):
             "learnt_changes": len(learnt)}
 
 
+def recovery_floor(cfg, hyd, p_set, mean_s, changes):
+    """The least recovery the learnt range allows, on the simulator's balance. Once learnt, a
+    valve's range is at least +/- (half a feedback frame + max(margin_pct x T, margin_ms)); the plan
+    runs closing valves at the fast end of it and opening ones at the slow end, and takes the dead
+    time (not told: the end switches cannot see it) at 0 when closing and at dead_max_s when
+    opening, with the return valve holding p_set for the planned nozzles (ideal following). The
+    real ramp (T; opening 1.5 T; after 50 ms dead time) leaves the pressure off by the nozzles
+    between the two ramps: where that exceeds 5 %, recovery cannot come before the later of the
+    two ends (delay + that end after the request)."""
+    sv, sc = cfg["section_valves"], cfg["sim"]["rig_a"]
+    worst_s, worst_dev = 0.0, 0.0
+    for a, b in changes:
+        nf, nt = hyd.nozzles(a), hyd.nozzles(b)
+        opening = nt > nf
+        T = DEAD_S + mean_s * (OPEN_FACTOR if opening else 1.0)
+        u = 0.5e-3 * sv["feedback_period_ms"] + max(0.01 * sv["margin_pct"] * T, 1e-3 * sv["margin_ms"])
+        T_plan = T + u if opening else max(T - u, 1e-3)
+        d_plan = min(sv["dead_max_s"], T_plan) if opening else 0.0
+
+        def ramp(t, d, total):
+            return min(1.0, max(0.0, (t - d) / max(total - d, 1e-3)))
+        dev = 0.0
+        for k in range(1, 400):
+            t = k * 1.5 * max(T, T_plan) / 400
+            n_plan = nf + (nt - nf) * ramp(t, d_plan, T_plan)
+            n_real = nf + (nt - nf) * ramp(t, DEAD_S, T)
+            lo, hi = hyd.x_min, hyd.x_max
+            for _ in range(60):  # the return-valve angle that holds p_set for the planned nozzles
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if hyd.pressure(mid, n_plan) < p_set else (lo, mid)
+            dev = max(dev, abs(hyd.pressure(0.5 * (lo + hi), n_real) / p_set - 1.0))
+        delay = sc["delay_up_s"] if opening else sc["delay_down_s"]
+        worst_dev = max(worst_dev, dev)
+        if dev > 0.05:
+            worst_s = max(worst_s, delay + max(T, T_plan))
+    return worst_s, 100.0 * worst_dev
+
+
 def worst(a, b):
     if a is None:
         return b
     r = dict(a)
-    r["faults"] = {k: max(a["faults"].get(k, 0), b["faults"].get(k, 0)) for k in {**a["faults"], **b["faults"]}}
+    for key in ("faults", "startup", "all_faults"):
+        r[key] = {k: max(a[key].get(k, 0), b[key].get(k, 0)) for k in {**a[key], **b[key]}}
     for k in ("over_pressure", "latched"):
         r[k] = a[k] or b[k]
     for k in ("peak_all", "peak_learnt"):
@@ -192,23 +262,31 @@ def main():
     print(f"each section and direction within +/-{SPREAD_PCT} % of T, opening {OPEN_FACTOR}x slower, "
           f"{1e3 * DEAD_S:.0f} ms dead time; worst over {len(rig_corners)} rig corner(s)\n")
     print("| plant valves | m/s | faults | latched | peak while learning % | learnt: peak % "
-          "| floor % | target % | recovery s | meets |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| floor % | target % | recovery s | recovery floor s (range's deviation %) | meets "
+          "| before the first switch |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     reports, nominal = {}, {}
     for name, mean_s, vsets in rows:
         for mps, scen in SCENARIOS:
             p_set = hyd.set_point(mps)
             w = None
+            ch_learnt = None
             for cname, csets in rig_corners:
-                r = run_rigd(a.rigd, CONFIG, scen, None, a.set + NOTHING_TOLD + vsets + csets)
+                r = run(a.rigd, scen, a.set + NOTHING_TOLD + vsets + csets)
                 reports[f"{name}, {mps} m/s, {cname}"] = r
                 if cname == "nominal":
                     nominal[(name, mps)] = r
                 w = worst(w, figures(r, hyd, p_set))
-            faults = ", ".join(f"{k} x{v}" for k, v in w["faults"].items() if v) or "none"
+                if ch_learnt is None:
+                    ch = r["control"]["sections"]
+                    ch_learnt = [(ch[i]["from_mask"], ch[i]["to_mask"]) for i in learnt_changes(ch)]
+            rec_floor, rec_dev = recovery_floor(cfg, hyd, p_set, mean_s, ch_learnt) if mean_s > 0 else (0.0, 0.0)
+            faults = ", ".join(f"{k} x{v}" for k, v in sorted(w["faults"].items()) if v) or "none"
+            startup = ", ".join(f"{k} x{v}" for k, v in sorted(w["startup"].items()) if v) or "none"
             print(f"| {name} | {mps} | {faults} | {'yes' if w['latched'] else 'no'} | {w['peak_all']:.1f} "
                   f"| {w['peak_learnt']:.1f} | {w['floor_learnt']:.1f} | {target(mean_s, w)} "
-                  f"| {fmt(w['recovery_learnt'], '.2f')} | {'yes' if met(mean_s, w) else 'no'} |")
+                  f"| {fmt(w['recovery_learnt'], '.2f')} | {rec_floor:.2f} ({rec_dev:.1f}) "
+                  f"| {'yes' if met(mean_s, w) else 'no'} | {startup} |")
 
     print("\nLearnt (command -> end position, +/- uncertainty) against simulated, nominal rig at 2.0 m/s:")
     print("| plant valves | section | close: simulated s | learnt s | open: simulated s | learnt s "
