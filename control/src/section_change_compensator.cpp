@@ -78,7 +78,7 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
                                      double dead_minus_s, double dead_plus_s,
                                      double hold_s) noexcept {
   active_ = false;
-  gated_ = ramp_gated_ = switched_ = onset_seen_ = false;
+  gated_ = switched_ = onset_seen_ = false;
   seen0_ = std::numeric_limits<double>::quiet_NaN();
   switch_s_ = std::isfinite(ramp_switch_s) && ramp_switch_s >= 0.0 ? std::min(ramp_switch_s, 5.0)
                                                                    : p_.section_switch_s;
@@ -383,9 +383,6 @@ CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar)
   if (gated_ && !switched_ && s.switch_sections) {
     if (!std::isfinite(p_measured_bar) || std::isnan(seen0_)) {
       s.switch_sections = tau >= lead_worst_s_;
-    } else if (ramp_gated_) {
-      const double seen = dir_ * (model_->position_for(std::max(p_measured_bar, 0.0), plan_.n_from) - seen0_);
-      s.switch_sections = seen >= kOnsetDeg || tau >= p_.max_lead_s;
     } else {
       // The filtered pressure lags the true one by filter_lag_s: while the valve still moves (it
       // stops when the estimate does, seen at least h_lo later) the true is that much further.

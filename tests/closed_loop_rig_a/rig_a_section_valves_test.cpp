@@ -32,6 +32,15 @@ int count(const ClosedLoopRun& r, const char* fault) {
   return r.report.at("supervisor").at("fault_counts").at(fault).get<int>();
 }
 
+// Faults raised from the first section change on (the scenarios' first is at 4.0 s): the law's
+// start-up from a closed boom is not a section change.
+int raised_from_first_switch(const ClosedLoopRun& r, spray::daemon::FaultId fault) {
+  int n = 0;
+  for (const auto& e : r.events)
+    n += e.kind == spray::daemon::SupervisorEvent::Kind::FaultRaised && e.fault == fault && e.t_ns >= 4'000'000'000;
+  return n;
+}
+
 // The table, nominal rig: 2.8 m/s (5.9 bar, 0.6 bar under the soft limit) is the hard one.
 TEST(RigASectionValves, NothingToldNeverOverPressureFromTheFirstSwitch) {
   for (const double t : {0.0, 0.2, 0.5, 1.0}) {
@@ -40,6 +49,29 @@ TEST(RigASectionValves, NothingToldNeverOverPressureFromTheFirstSwitch) {
       EXPECT_EQ(count(r, "over_pressure"), 0) << scen << " T=" << t;
       EXPECT_EQ(count(r, "over_pressure_hard"), 0) << scen << " T=" << t;
       EXPECT_EQ(count(r, "section_mismatch"), 0) << scen << " T=" << t;
+    }
+  }
+}
+
+// The same at 2.8 m/s on a return valve that is not its model: the robustness corners where a
+// plan on the identified valve raised over_pressure (slow and late: the sections closed before
+// the valve had opened enough; fast and early: the opening pre-move overshot the ceiling). The
+// fast valve's start-up from a closed boom overshoots the soft limit once before any section
+// has switched (the law's first move, the same with the compensation off): not counted.
+TEST(RigASectionValves, NothingToldNeverOverPressureOnASlowOrFastReturnValve) {
+  const std::vector<std::vector<std::string>> corners{
+      {"sim.rig_a.delay_up_s=0.125", "sim.rig_a.delay_down_s=0.25", "sim.rig_a.c0_v=3.128",
+       "sim.rig_a.c1_v=3.45", "sim.rig_a.k_m_deg_per_vs=1.4535"},
+      {"sim.rig_a.delay_up_s=0.075", "sim.rig_a.delay_down_s=0.15", "sim.rig_a.c0_v=2.312",
+       "sim.rig_a.c1_v=2.55", "sim.rig_a.k_m_deg_per_vs=1.9665"}};
+  for (const double t : {0.0, 0.5}) {
+    for (const auto& corner : corners) {
+      std::vector<std::string> sets = valves(t);
+      sets.insert(sets.end(), corner.begin(), corner.end());
+      const ClosedLoopRun r = run_closed_loop("config/rig-a.toml", "config/scenarios/sections-2.8.toml", "", sets);
+      using spray::daemon::FaultId;
+      for (const FaultId f : {FaultId::OverPressure, FaultId::OverPressureHard, FaultId::SectionMismatch})
+        EXPECT_EQ(raised_from_first_switch(r, f), 0) << to_string(f) << " T=" << t << " " << corner.back();
     }
   }
 }

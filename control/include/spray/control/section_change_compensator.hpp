@@ -183,7 +183,7 @@ class SectionChangeCompensator {
   double correct_at_s_ = 0.0;
   double k_fast_ = 1.0, h_hi_ = 0.0;
   int raise_sign_ = 1;
-  bool gated_ = false, ramp_gated_ = false, switched_ = false, onset_seen_ = false;
+  bool gated_ = false, switched_ = false, onset_seen_ = false;
   double follow_t0_s_ = 0.0;    // ramp-following: the valve's schedule starts here (after the request)
   double lead_worst_s_ = 0.0, d_ceil_ = 0.0, d_early_s_ = 0.0;
   double seen0_ = 0.0;          // model position the pressure showed at the request
