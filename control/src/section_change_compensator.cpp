@@ -241,8 +241,14 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
       const double f_w = closing ? h_hi + 0.05 : h_lo;
       double f = f_w;
       if (excess(f_w) <= 0.0 && excess(delay_s_) > 0.0) {
-        f = bisect(excess, delay_s_, f_w);
-        while (excess(f) > 0.0 && f < f_w) f = std::min(f_w, f + 0.002);  // the safe side of the root
+        // Ten halvings (0.1 % of the window) keep this in the loop's budget; the safe end is kept.
+        double lo = delay_s_, hi = f_w;
+        for (int i = 0; i < 10; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          (excess(mid) > 0.0 ? lo : hi) = mid;
+        }
+        f = hi;
+        (void)excess(f);
       } else {
         (void)excess(f);
       }
@@ -361,7 +367,7 @@ double SectionChangeCompensator::worst_ramp_pressure_bar(double k, double h, dou
   // The estimate follows the schedule at the model's rate; the real valve moves k times as far
   // and the sensor sees it h later, with the nozzles the plan's ramps have open by then.
   const double xm_from = plan_.x_from - offset_;
-  const double dt = 0.005;
+  const double dt = 0.01;
   const double horizon = plan_.lead_s + dead_s_ + switch_s_ + std::fabs(plan_.x_to - plan_.x_from) / rate;
   double est = 0.0, p_max = 0.0;
   for (double tau = 0.0; tau <= horizon; tau += dt) {
