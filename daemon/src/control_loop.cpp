@@ -105,6 +105,7 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
   lp.full_drive_deg_per_s = config.motion.k_m_deg_per_vs *
                             std::max(0.0, config.motion.feedforward_voltage_v - config.motion.c0_v);
   config_leads_ = std::make_unique<ConfigLeadProvider>(lp, setpoint_);
+  probe_compensator_ = make_section_compensator(config);
   lead_provider_ = config_leads_.get();
   if (config.section_timing_enabled)
     timing_ = std::make_unique<control::SectionTimingEstimator>(
@@ -278,20 +279,33 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     const CommandResult r = apply(cmd);
     ch_.results.try_enqueue(r);
   }
-  // field job: time-tagged commands whose T − lead has come. A section change is released at the
-  // config's longest lead, then held until T − (the hold-back the compensation would plan now +
-  // half the valves' travel), so the valves pass half travel at T.
+  // field job: time-tagged commands whose T − lead has come. A section change is taken out at the
+  // provider's lead, then held until T − (the hold-back the section-change compensation plans for
+  // it, from the mask before it, + half the valves' travel), so the valves pass half travel at T;
+  // the plan is made again each time it comes due (the state may have moved). It waits for an
+  // earlier change still held back (a new request would re-plan and delay that one) and keeps
+  // the order of T; a change left too little time for its plan switches at T − half travel.
+  const auto half_cycle_ns = static_cast<int64_t>(dt_s_ * 0.5e9);
   for (TimedCommand t{}; timed_.pop_due(now, t);) {
-    if (t.kind == TimedCommand::Kind::Sections && !t.timed) {
-      const int64_t lead_ns = static_cast<int64_t>(
-          (probe_section_lead_s(t.mask) + half_travel_s(sections_cmd_, t.mask)) * 1e9);
-      // Never before a section command due earlier (each carries the whole boom's mask).
-      const int64_t release = std::max(t.at_ns - lead_ns, timed_.latest_release_before(t.kind, t.at_ns));
-      if (release > now + static_cast<int64_t>(dt_s_ * 0.5e9)) {
-        t.timed = true;
-        timed_.push(t, t.at_ns - release);  // there is room: it was just taken out
+    if (t.kind == TimedCommand::Kind::Sections) {
+      const SectionMask from = timed_.latest_mask_before(t.kind, t.at_ns, sections_wanted_);
+      const double half = half_travel_s(from, t.mask);
+      int64_t release = t.at_ns - static_cast<int64_t>((probe_section_lead_s(from, t.mask) + half) * 1e9);
+      t.direct = release < now - half_cycle_ns;
+      if (t.direct) release = t.at_ns - static_cast<int64_t>(half * 1e9);
+      release = std::max(release, timed_.latest_release_before(t.kind, t.at_ns));
+      int64_t wait = release > now + half_cycle_ns ? release : INT64_MIN;
+      if (wait == INT64_MIN && compensating() && sections_cmd_ != sections_wanted_)
+        wait = static_cast<int64_t>((compensator_->plan().t_request_s + compensator_->plan().lead_s) * 1e9);
+      if (wait == INT64_MIN) {
+        const int64_t first = timed_.earliest_release_before(t.kind, t.at_ns);
+        if (first != INT64_MAX) wait = first;
+      }
+      if (wait != INT64_MIN) {
+        timed_.push(t, t.at_ns - std::max(wait, now + 2 * half_cycle_ns));  // room: just taken out
         continue;
       }
+      direct_sections_ = t.direct;
     }
     OperatorCommand c{};
     c.kind = t.kind == TimedCommand::Kind::Sections ? OperatorCommand::Kind::Sections
@@ -515,19 +529,14 @@ double ControlLoop::half_travel_s(SectionMask from, SectionMask to) const noexce
   return m;
 }
 
-double ControlLoop::probe_section_lead_s(SectionMask to) noexcept {
-  // The plan schedule_sections() would make for this change now; only while no move is under
-  // way (a probe would disturb it): then the longest hold-back.
-  if (!compensator_) return 0.0;
-  if (compensating()) return cfg_.compensation.max_lead_s;
-  const SectionMask from = sections_cmd_;
+double ControlLoop::probe_section_lead_s(SectionMask from, SectionMask to) noexcept {
+  // The plan schedule_sections() would make for this change now, on a second compensator with
+  // the same arguments (so also while a move is under way, which a probe must not disturb).
+  if (!probe_compensator_) return 0.0;
   if (from == 0u || to == 0u || to == from) return 0.0;
-  const bool planned = compensator_->begin(
-      static_cast<double>(last_.t_ns) * 1e-9, open_nozzles(from, cfg_.nozzles_per_section),
-      open_nozzles(to, cfg_.nozzles_per_section), last_.p_set_bar, actuator_->position_estimate(),
-      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage());
-  const double lead = planned ? compensator_->plan().lead_s : 0.0;
-  compensator_->cancel();
+  const bool planned = begin_plan(*probe_compensator_, from, to, last_.p_set_bar, last_.t_ns);
+  const double lead = planned ? probe_compensator_->plan().lead_s : 0.0;
+  probe_compensator_->cancel();
   return lead;
 }
 
@@ -540,11 +549,30 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
     sections_cmd_ = sections_wanted_ = wanted;
     return;
   }
-  if (wanted == sections_wanted_) return;
+  if (wanted == sections_wanted_) {
+    direct_sections_ = false;
+    return;
+  }
   sections_wanted_ = wanted;
+  if (direct_sections_) {
+    // field job: a timed change with no time left for its own plan switches at once; a move
+    // under way for the change before it goes on (the law corrects the rest after it).
+    direct_sections_ = false;
+    sections_cmd_ = wanted;
+    return;
+  }
+  const bool opening = open_nozzles(wanted, cfg_.nozzles_per_section) >
+                       open_nozzles(sections_cmd_, cfg_.nozzles_per_section);
+  const bool planned = begin_plan(*compensator_, sections_cmd_, wanted, p_set, now);
+  if (!planned) sections_cmd_ = wanted;
+  else (opening ? hold_back_open_s_ : hold_back_close_s_) = compensator_->plan().lead_s;
+}
+
+bool ControlLoop::begin_plan(control::SectionChangeCompensator& comp, SectionMask from, SectionMask wanted,
+                             double p_set, int64_t now) noexcept {
   // A new request, also in the middle of a move: plan from the sections commanded now and the
   // valve's position estimate (a move under way continues from where it got to).
-  const int n_from = open_nozzles(sections_cmd_, cfg_.nozzles_per_section);
+  const int n_from = open_nozzles(from, cfg_.nozzles_per_section);
   const int n_to = open_nozzles(wanted, cfg_.nozzles_per_section);
   double dead_s = -1.0, switch_s = -1.0, minus_s = 0.0, plus_s = 0.0, hold_s = 0.0;
   const bool opening = n_to > n_from;
@@ -552,7 +580,7 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
     // Plan for the safe end of what the valves may do: closing sections as fast as they
     // plausibly close, opening ones as slow as they plausibly open. Then the valves can only
     // leave more nozzles open than planned, which lowers the pressure: never an over-pressure.
-    const SectionMask moving = (wanted ^ sections_cmd_) & (opening ? wanted : ~wanted);
+    const SectionMask moving = (wanted ^ from) & (opening ? wanted : ~wanted);
     const control::SectionRampBounds b = timing_->bounds(moving, opening);
     dead_s = opening ? b.dead_hi_s : b.dead_lo_s;
     switch_s = std::max(0.0, (opening ? b.total_hi_s : b.total_lo_s) - dead_s);
@@ -561,7 +589,7 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
     std::array<control::SectionRamp, control::kMaxSectionRamps> ramps{};
     int n_ramps = 0;
     bool any_ramp = false;
-    const SectionMask changed = wanted ^ sections_cmd_;
+    const SectionMask changed = wanted ^ from;
     const bool told_dead = timing_->params().told_dead_s >= 0.0;
     for (int i = 0; i < timing_->sections() && n_ramps < control::kMaxSectionRamps; ++i) {
       if (!((changed >> i) & 1u)) continue;
@@ -574,7 +602,7 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
       const double n_i = static_cast<double>(cfg_.nozzles_per_section[static_cast<std::size_t>(i)]);
       ramps[static_cast<std::size_t>(n_ramps++)] = {opens ? n_i : -n_i, d, T};
     }
-    compensator_->set_section_ramps(ramps.data(), any_ramp ? n_ramps : 0);
+    comp.set_section_ramps(ramps.data(), any_ramp ? n_ramps : 0);
     if (any_ramp) switch_s = std::max(switch_s, cfg_.section_instant_below_s);  // not the instant path
     if (!any_ramp) {
       // Instant valves: the switch comes somewhere in the plausible range of the total.
@@ -584,12 +612,9 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
       plus_s = b.total_hi_s - b.total_s;
     }
   }
-  const bool planned = compensator_->begin(
-      static_cast<double>(now) * 1e-9, n_from, n_to, p_set, actuator_->position_estimate(),
-      actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage(), dead_s,
-      switch_s, minus_s, plus_s, hold_s);
-  if (!planned) sections_cmd_ = wanted;
-  else (opening ? hold_back_open_s_ : hold_back_close_s_) = compensator_->plan().lead_s;
+  return comp.begin(static_cast<double>(now) * 1e-9, n_from, n_to, p_set, actuator_->position_estimate(),
+                    actuator_->feedforward_rate(), actuator_->pressure_sign_of_positive_voltage(), dead_s,
+                    switch_s, minus_s, plus_s, hold_s);
 }
 
 bool ControlLoop::clamp_rest(const control::SetpointResult& sp, double p_set,

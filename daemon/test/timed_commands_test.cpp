@@ -43,3 +43,20 @@ TEST(ConfigLeadProvider, SectionLeadAndRateLeadOnTheModel) {
   EXPECT_GT(up_big, up_small);
   EXPECT_GT(leads.rate_lead_s(250, 150, 2.0, 12), 0.2);  // lowering: 0.2 s dead time
 }
+
+// What the loop orders section changes by: the mask in force before a change (the change due
+// last before it, else the current one) and the first release among changes due before it.
+TEST(TimedCommandQueue, MaskBeforeAndEarliestReleaseBeforeFollowT) {
+  TimedCommandQueue<4> q;
+  TimedCommand a{TimedCommand::Kind::Sections, 1'000'000'000, 0, 0x3, 0, 1};
+  TimedCommand b{TimedCommand::Kind::Sections, 1'100'000'000, 0, 0x7, 0, 2};
+  TimedCommand r{TimedCommand::Kind::TargetRate, 1'050'000'000, 0, 0x1, 180.0, 3};
+  ASSERT_TRUE(q.push(b, 0));            // release 1.1 s
+  ASSERT_TRUE(q.push(a, 50'000'000));   // release 0.95 s
+  ASSERT_TRUE(q.push(r, 0));
+  EXPECT_EQ(q.latest_mask_before(TimedCommand::Kind::Sections, 1'000'000'000, 0xF), 0xFu);  // none before a
+  EXPECT_EQ(q.latest_mask_before(TimedCommand::Kind::Sections, 1'100'000'000, 0xF), 0x3u);  // a, not the rate
+  EXPECT_EQ(q.latest_mask_before(TimedCommand::Kind::Sections, 2'000'000'000, 0xF), 0x7u);
+  EXPECT_EQ(q.earliest_release_before(TimedCommand::Kind::Sections, 1'000'000'000), INT64_MAX);
+  EXPECT_EQ(q.earliest_release_before(TimedCommand::Kind::Sections, 1'100'000'000), 950'000'000);
+}

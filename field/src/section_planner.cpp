@@ -19,6 +19,7 @@ void validate(const SectionControlParams& p) {
   if (!(p.resolution_m > 0.0 && p.resolution_m <= 1.0)) bad("resolution_m", "must be in (0, 1] m");
   if (!(p.scan_step_m >= p.resolution_m && p.scan_step_m <= 2.0)) bad("scan_step_m", "must be in [resolution_m, 2] m");
   if (!(p.min_speed_mps >= 0.0)) bad("min_speed_mps", "must be >= 0");
+  if (!(p.reversal_min_m >= 0.0 && p.reversal_min_m <= 5.0)) bad("reversal_min_m", "must be in [0, 5] m");
 }
 
 SectionPlanner::SectionPlanner(const FieldMap& map, const BoomFootprint& boom, SectionControlParams params)
@@ -101,6 +102,10 @@ PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, con
       return wants_on(i, e.left, e.right, coverage);
     };
     const double t = first_change(desired, now_on, t0, t1, fix.speed_mps);
+    const double reversal_end = last_switch_t_[static_cast<std::size_t>(i)] + params_.reversal_min_m / fix.speed_mps;
+    if (std::isfinite(t) && t < reversal_end &&
+        std::isfinite(first_change(desired, !now_on, t, reversal_end, fix.speed_mps)))
+      continue;  // this fix only moves the last switch by a few cm: keep it
     if (std::isfinite(t)) events[static_cast<std::size_t>(ne++)] = {t, i, !now_on};
   }
   std::sort(events.begin(), events.begin() + ne, [](const Event& a, const Event& b) { return a.t < b.t; });

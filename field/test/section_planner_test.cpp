@@ -143,3 +143,31 @@ TEST(SectionControlParams, Validation) {
   p.coverage_threshold = 0.0;
   EXPECT_THROW(validate(p), std::invalid_argument);
 }
+
+// The next fix's noise moves a switch just planned by a few cm; undoing it and switching again a
+// moment later would send the valves a blip. A fix that really reverses it is still followed.
+TEST(SectionPlanner, NoiseThatOnlyMovesTheLastSwitchSendsNoReversal) {
+  FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 2.0, 0.0});
+  Leads leads;
+  leads.section_open_s = leads.section_close_s = 0.5;
+  CoverageMap cov;
+  // The boom (2 m behind the antenna) reaches y = 0 at T = 4.93 s, late in the first fix's window
+  // [4.8, 4.95] s and inside the next one's [4.9, 5.05] s.
+  const Fix first{4.3, {50, 2.0 - 2.5 * 0.63}, 0.0, 2.5};
+  SectionPlanner planner(map, boom, {});
+  const PlanOutput a = planner.plan(first, cov, leads, {});
+  ASSERT_EQ(a.sections.size(), 1u);
+  EXPECT_NEAR(a.sections[0].t_s, 4.93, 0.005);
+  // The next fix 5 cm back: the line comes 0.02 s after the planned switch. No blip.
+  const PlanOutput b = planner.plan({4.4, {50, 2.0 - 2.5 * 0.53 - 0.05}, 0.0, 2.5}, cov, leads, {});
+  EXPECT_TRUE(b.sections.empty()) << b.sections.size();
+  EXPECT_EQ(planner.planned_mask(), 0xFu);
+  // The next fix 0.5 m back: the line comes after the reversal distance (0.3 m): closed again.
+  SectionPlanner p2(map, boom, {});
+  p2.plan(first, cov, leads, {});
+  const PlanOutput c = p2.plan({4.4, {50, 2.0 - 2.5 * 0.53 - 0.5}, 0.0, 2.5}, cov, leads, {});
+  ASSERT_FALSE(c.sections.empty());
+  EXPECT_EQ(c.sections[0].mask, 0u);
+  EXPECT_NEAR(c.sections[0].t_s, a.sections[0].t_s, 0.001);
+}

@@ -55,6 +55,10 @@ TEST(FieldJobSim, FixtureFieldGivesItsFiguresFromTheTrueState) {
   // clamped up there (the loader warns), so more than prescribed, by less than 15 %.
   EXPECT_GT(f["volume_l"].get<double>(), f["prescribed_volume_l"].get<double>());
   EXPECT_LT(f["volume_l"].get<double>(), 1.15 * f["prescribed_volume_l"].get<double>());
+  // Each pass end: the 4 sections change within a few ms, closer than a compensation hold-back;
+  // each switches at its own T (the switch-error target at 2.8 m/s).
+  EXPECT_LE(f["switch_error_m"]["2.8"]["p95"].get<double>(), 0.25);
+  EXPECT_LE(f["switch_error_m"]["2.8"]["max"].get<double>(), 0.5);
   EXPECT_EQ(f["timed_late"].get<int>(), 0);
   EXPECT_EQ(r["loop"]["heap_allocations"].get<uint64_t>(), 0u);  // the planner is not the loop
   EXPECT_GT(f["commands"].get<int>(), 4);

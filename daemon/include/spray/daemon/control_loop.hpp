@@ -194,7 +194,10 @@ class ControlLoop {
   // field job: the hold-back the compensation would plan for a change to `to` now, s.
   // From a section command to its valves' half travel, the slowest changing section.
   double half_travel_s(SectionMask from, SectionMask to) const noexcept;
-  double probe_section_lead_s(SectionMask to) noexcept;
+  double probe_section_lead_s(SectionMask from, SectionMask to) noexcept;
+  // Plans the change from `from` to `wanted` on `comp` (the loop's or the probe's).
+  bool begin_plan(control::SectionChangeCompensator& comp, SectionMask from, SectionMask wanted,
+                  double p_set, int64_t now) noexcept;
   bool compensating() const noexcept { return compensator_ && compensator_->active(); }
 
   ControlLoopConfig cfg_;
@@ -266,6 +269,10 @@ class ControlLoop {
   TimedCommandQueue<64> timed_{};
   uint32_t timed_late_ = 0;
   double timed_rate_last_ = -1.0;  // the rate the last queued TargetRateAt moves to
+  // field job: the probe's own compensator (plans a change without touching the running move),
+  // and a timed section change released too late for its plan (switched at once).
+  std::unique_ptr<control::SectionChangeCompensator> probe_compensator_;
+  bool direct_sections_ = false;
 };
 
 }  // namespace spray::daemon

@@ -93,6 +93,7 @@ struct TimedCommand {
   double rate_lpha = 0.0;
   uint32_t sequence = 0;
   bool timed = false;      // the loop has set its exact release (ControlLoop's probe)
+  bool direct = false;     // too late for its compensation plan: switched at once on release
 };
 
 template <std::size_t N = 64>
@@ -126,6 +127,21 @@ class TimedCommandQueue {
     for (std::size_t i = 0; i < n_; ++i)
       if (q_[i].kind == kind && q_[i].at_ns < at_ns) r = std::max(r, q_[i].release_ns);
     return r;
+  }
+  // Earliest release among queued commands of `kind` due before at_ns (INT64_MAX: none): what a
+  // command whose own release came first must wait for, to keep the masks in the order of T.
+  int64_t earliest_release_before(TimedCommand::Kind kind, int64_t at_ns) const noexcept {
+    int64_t r = INT64_MAX;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (q_[i].kind == kind && q_[i].at_ns < at_ns) r = std::min(r, q_[i].release_ns);
+    return r;
+  }
+  // The mask of the queued command of `kind` due last before at_ns (`otherwise`: none).
+  SectionMask latest_mask_before(TimedCommand::Kind kind, int64_t at_ns, SectionMask otherwise) const noexcept {
+    int64_t best = INT64_MIN;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (q_[i].kind == kind && q_[i].at_ns < at_ns && q_[i].at_ns > best) best = q_[i].at_ns, otherwise = q_[i].mask;
+    return otherwise;
   }
   std::size_t size() const noexcept { return n_; }
   void clear() noexcept { n_ = 0; }

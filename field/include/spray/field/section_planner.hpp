@@ -35,6 +35,9 @@ struct SectionControlParams {
   double scan_step_m = 0.2;             // coarse scan step along the track before bisection
   double resolution_m = 0.01;           // switch time found to this distance along the track
   double min_speed_mps = 0.3;           // below: no switching is planned (sections hold)
+  // A fix that undoes a section's last planned switch and switches it back again within this
+  // distance is noise (2 cm, 0.2° at the boom's end move the line a few cm): no reversal is sent.
+  double reversal_min_m = 0.3;
 };
 // Throws std::invalid_argument("section_control.<key>: ...").
 void validate(const SectionControlParams& p);
