@@ -306,6 +306,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
         continue;
       }
       direct_sections_ = t.direct;
+    } else {
+      // A rate due earlier whose (shorter) lead released it after a later one: superseded.
+      if (t.at_ns < timed_rate_applied_at_ns_) continue;
+      timed_rate_applied_at_ns_ = t.at_ns;
     }
     OperatorCommand c{};
     c.kind = t.kind == TimedCommand::Kind::Sections ? OperatorCommand::Kind::Sections

@@ -237,7 +237,21 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
     j["zones"].push_back({{"name", z.name}, {"rate_lpha", z.rate_lpha}, {"rate_error_pct", z.rate_error_pct},
                           {"area_m2", z.area_m2}, {"transition_m", z.transition_m},
                           {"transition_floor_m", z.transition_floor_m}, {"worst_ratio", z.worst_ratio},
-                          {"transitions", z.transitions}});
+                          {"transitions", z.transitions},
+                          // one boom pressure: its own floors; crossings the whole boom makes at once
+                          {"single_pressure_floor_m", z.single_pressure_floor_m},
+                          {"rate_error_floor_pct", z.rate_error_floor_pct},
+                          {"square_transitions", z.square_transitions},
+                          {"square_transition_m", z.square_transition_m},
+                          {"square_floor_m", z.square_floor_m}});
+  j["zone_crossings"] = nlohmann::json::array();
+  for (const auto& c : f.crossings)
+    j["zone_crossings"].push_back({{"section", c.section + 1}, {"from", job_.map.zones()[static_cast<std::size_t>(c.zone_from)].name},
+                                   {"to", job_.map.zones()[static_cast<std::size_t>(c.zone_to)].name},
+                                   {"speed_mps", c.speed_mps}, {"length_m", c.length_m},
+                                   {"hydraulic_floor_m", c.hydraulic_floor_m},
+                                   {"single_pressure_floor_m", c.single_pressure_floor_m},
+                                   {"start_m", c.start_m}, {"x", c.where.x}, {"y", c.where.y}});
   j["volume_l"] = f.volume_l;
   j["prescribed_volume_l"] = f.prescribed_volume_l;
   {  // as-applied record: the true sprayed area (each cell once, inside and outside the field)

@@ -56,6 +56,7 @@ void FieldTruth::step(const TruthSample& s) {
     for (int i = 0; i < n; ++i) prev_centre_[static_cast<std::size_t>(i)] = 0.5 * (e[i] + e[i + 1]);
   }
   const double dt = first_ ? 0.0 : s.t_s - prev_.t_s;
+  const auto boom_rate = static_cast<float>(rule_.rate_for(s.antenna, s.heading_rad));
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const double f = std::clamp(s.open_fraction[k], 0.0, 1.0);
@@ -92,7 +93,7 @@ void FieldTruth::step(const TruthSample& s) {
     if (log.empty() || s_centre_[k] - log.back().s_m >= 0.05) {
       const double rate = s.speed_mps > 0.1 ? q * 1e4 / (s.speed_mps * boom_.section_width_m(i) * 60.0) : 0.0;
       log.push_back({c, static_cast<float>(rate), static_cast<float>(f), map_.zone_at(c), s_centre_[k],
-                     map_.sprayable(c), static_cast<float>(s.speed_mps)});
+                     map_.sprayable(c), static_cast<float>(s.speed_mps), boom_rate});
     }
     prev_fraction_[k] = f;
   }
@@ -171,6 +172,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
   const auto& zones = map_.zones();
   std::vector<ZoneFigures> zf(zones.size());
   std::vector<double> err_w(zones.size(), 0.0), w_sum(zones.size(), 0.0), floor_sum(zones.size(), 0.0), tr_sum(zones.size(), 0.0);
+  std::vector<double> sp_sum(zones.size(), 0.0), sp_err_w(zones.size(), 0.0), sq_len(zones.size(), 0.0), sq_floor(zones.size(), 0.0);
   for (std::size_t z = 0; z < zones.size(); ++z) {
     zf[z].name = zones[z].name;
     zf[z].rate_lpha = zones[z].rate_lpha;
@@ -201,6 +203,15 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
         }
       }
       const double len = std::isnan(first) ? 0.0 : last - first + 0.05;
+      double sp_first = NAN, sp_last = NAN;  // the same for the boom's best single rate
+      for (std::size_t m = lo; m <= hi; ++m) {
+        const double zr = zones[static_cast<std::size_t>(log[m].zone)].rate_lpha;
+        if (std::abs(log[m].boom_rate_lpha - zr) > 0.05 * zr) {
+          if (std::isnan(sp_first)) sp_first = log[m].s_m;
+          sp_last = log[m].s_m;
+        }
+      }
+      const double sp_len = std::isnan(sp_first) ? 0.0 : sp_last - sp_first + 0.05;
       if (!std::isnan(first))
         for (std::size_t m = lo; m <= hi; ++m)
           if (log[m].s_m >= first && log[m].s_m <= last) excluded[m] = true;
@@ -209,6 +220,14 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
       z.transitions++;
       tr_sum[static_cast<std::size_t>(zb)] += len;
       floor_sum[static_cast<std::size_t>(zb)] += fl;
+      sp_sum[static_cast<std::size_t>(zb)] += sp_len;
+      if (sp_len <= 0.1) {
+        z.square_transitions++;
+        sq_len[static_cast<std::size_t>(zb)] += len;
+        sq_floor[static_cast<std::size_t>(zb)] += fl;
+      }
+      out.crossings.push_back({static_cast<int>(k), za, zb, log[j].speed_mps, len, fl, sp_len,
+                               std::isnan(first) ? 0.0 : first - s0, log[j].p});
       if (fl > 0) z.worst_ratio = std::max(z.worst_ratio, len / fl);
     }
     for (std::size_t m = 0; m < log.size(); ++m) {
@@ -220,6 +239,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
       const double w = boom_.section_width_m(static_cast<int>(k)) * 0.05;
       err_w[static_cast<std::size_t>(zi)] += w * (log[m].rate_lpha - zr) / zr;
       w_sum[static_cast<std::size_t>(zi)] += w;
+      sp_err_w[static_cast<std::size_t>(zi)] += w * (log[m].boom_rate_lpha - zr) / zr;
     }
   }
   for (std::size_t z = 0; z < zones.size(); ++z) {
@@ -229,6 +249,12 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
     if (zf[z].transitions > 0) {
       zf[z].transition_m = tr_sum[z] / zf[z].transitions;
       zf[z].transition_floor_m = floor_sum[z] / zf[z].transitions;
+      zf[z].single_pressure_floor_m = sp_sum[z] / zf[z].transitions;
+    }
+    zf[z].rate_error_floor_pct = w_sum[z] > 0 ? 100.0 * sp_err_w[z] / w_sum[z] : 0.0;
+    if (zf[z].square_transitions > 0) {
+      zf[z].square_transition_m = sq_len[z] / zf[z].square_transitions;
+      zf[z].square_floor_m = sq_floor[z] / zf[z].square_transitions;
     }
     out.zones.push_back(zf[z]);
   }

@@ -273,6 +273,7 @@ class ControlLoop {
   // and a timed section change released too late for its plan (switched at once).
   std::unique_ptr<control::SectionChangeCompensator> probe_compensator_;
   bool direct_sections_ = false;
+  int64_t timed_rate_applied_at_ns_ = INT64_MIN;  // T of the last rate applied
 };
 
 }  // namespace spray::daemon

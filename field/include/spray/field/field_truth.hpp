@@ -45,6 +45,20 @@ struct ZoneFigures {
   double transition_floor_m = 0;  // mean hydraulic floor of those crossings
   double worst_ratio = 0;         // max transition / floor
   int transitions = 0;
+  // One boom pressure: where the sections are over zones of different rates, the best it can do
+  // is their width-weighted mean (what the planner asks). Its own distance outside ±5 % at each
+  // crossing, and its area-weighted rate error: floors that no valve timing removes.
+  double single_pressure_floor_m = 0;  // mean over the crossings above
+  double rate_error_floor_pct = 0;
+  // Crossings the whole boom makes at once (single-pressure floor ≤ 0.1 m): the hydraulic case.
+  int square_transitions = 0;
+  double square_transition_m = 0, square_floor_m = 0;
+};
+struct ZoneCrossing {  // one section crossing a zone line (diagnosis)
+  int section = 0, zone_from = -1, zone_to = -1;
+  double speed_mps = 0, length_m = 0, hydraulic_floor_m = 0, single_pressure_floor_m = 0;
+  double start_m = 0;  // first sample outside ±5 %, m along the track from the line (- before)
+  Vec2 where{};
 };
 struct SwitchEvent {  // one ideal switch and the valve's crossing matched to it
   int section = 0;
@@ -60,6 +74,7 @@ struct FieldFigures {
   double floor_overlap_pct = 0, floor_skip_pct = 0, floor_outside_pct = 0;
   std::vector<ZoneFigures> zones;
   double volume_l = 0, prescribed_volume_l = 0;
+  std::vector<ZoneCrossing> crossings;
 };
 
 // Seconds the valve needs between the pressures of two rates at a speed (full drive, dead time
@@ -84,6 +99,7 @@ class FieldTruth {
     double s_m;      // distance travelled by the section centre
     bool sprayable;
     float speed_mps;
+    float boom_rate_lpha;  // the one boom pressure's best here (SectionPlanner::rate_for)
   };
   const std::vector<std::vector<RateSample>>& rate_samples() const noexcept { return samples_; }
 
