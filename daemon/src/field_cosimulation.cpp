@@ -243,7 +243,10 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
                           {"rate_error_floor_pct", z.rate_error_floor_pct},
                           {"square_transitions", z.square_transitions},
                           {"square_transition_m", z.square_transition_m},
-                          {"square_floor_m", z.square_floor_m}});
+                          {"square_floor_m", z.square_floor_m},
+                          {"step_only_transitions", z.step_only_transitions},
+                          {"step_only_transition_m", z.step_only_transition_m},
+                          {"step_only_floor_m", z.step_only_floor_m}});
   j["zone_crossings"] = nlohmann::json::array();
   for (const auto& c : f.crossings)
     j["zone_crossings"].push_back({{"section", c.section + 1}, {"from", job_.map.zones()[static_cast<std::size_t>(c.zone_from)].name},
@@ -251,7 +254,8 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
                                    {"speed_mps", c.speed_mps}, {"length_m", c.length_m},
                                    {"hydraulic_floor_m", c.hydraulic_floor_m},
                                    {"single_pressure_floor_m", c.single_pressure_floor_m},
-                                   {"start_m", c.start_m}, {"x", c.where.x}, {"y", c.where.y}});
+                                   {"start_m", c.start_m}, {"section_change", c.section_change},
+                                   {"x", c.where.x}, {"y", c.where.y}});
   j["volume_l"] = f.volume_l;
   j["prescribed_volume_l"] = f.prescribed_volume_l;
   {  // as-applied record: the true sprayed area (each cell once, inside and outside the field)

@@ -57,6 +57,8 @@ void FieldTruth::step(const TruthSample& s) {
   }
   const double dt = first_ ? 0.0 : s.t_s - prev_.t_s;
   const auto boom_rate = static_cast<float>(rule_.rate_for(s.antenna, s.heading_rad));
+  int open_sections = 0;
+  for (int i = 0; i < n; ++i) open_sections += s.open_fraction[static_cast<std::size_t>(i)] >= 0.5;
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const double f = std::clamp(s.open_fraction[k], 0.0, 1.0);
@@ -93,7 +95,7 @@ void FieldTruth::step(const TruthSample& s) {
     if (log.empty() || s_centre_[k] - log.back().s_m >= 0.05) {
       const double rate = s.speed_mps > 0.1 ? q * 1e4 / (s.speed_mps * boom_.section_width_m(i) * 60.0) : 0.0;
       log.push_back({c, static_cast<float>(rate), static_cast<float>(f), map_.zone_at(c), s_centre_[k],
-                     map_.sprayable(c), static_cast<float>(s.speed_mps), boom_rate});
+                     map_.sprayable(c), static_cast<float>(s.speed_mps), boom_rate, open_sections});
     }
     prev_fraction_[k] = f;
   }
@@ -173,6 +175,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
   std::vector<ZoneFigures> zf(zones.size());
   std::vector<double> err_w(zones.size(), 0.0), w_sum(zones.size(), 0.0), floor_sum(zones.size(), 0.0), tr_sum(zones.size(), 0.0);
   std::vector<double> sp_sum(zones.size(), 0.0), sp_err_w(zones.size(), 0.0), sq_len(zones.size(), 0.0), sq_floor(zones.size(), 0.0);
+  std::vector<double> so_len(zones.size(), 0.0), so_floor(zones.size(), 0.0);
   for (std::size_t z = 0; z < zones.size(); ++z) {
     zf[z].name = zones[z].name;
     zf[z].rate_lpha = zones[z].rate_lpha;
@@ -221,13 +224,20 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
       tr_sum[static_cast<std::size_t>(zb)] += len;
       floor_sum[static_cast<std::size_t>(zb)] += fl;
       sp_sum[static_cast<std::size_t>(zb)] += sp_len;
+      bool section_change = false;
+      for (std::size_t m = lo + 1; m <= hi; ++m) section_change |= log[m].open_sections != log[m - 1].open_sections;
       if (sp_len <= 0.1) {
         z.square_transitions++;
         sq_len[static_cast<std::size_t>(zb)] += len;
         sq_floor[static_cast<std::size_t>(zb)] += fl;
+        if (!section_change) {
+          z.step_only_transitions++;
+          so_len[static_cast<std::size_t>(zb)] += len;
+          so_floor[static_cast<std::size_t>(zb)] += fl;
+        }
       }
       out.crossings.push_back({static_cast<int>(k), za, zb, log[j].speed_mps, len, fl, sp_len,
-                               std::isnan(first) ? 0.0 : first - s0, log[j].p});
+                               std::isnan(first) ? 0.0 : first - s0, log[j].p, section_change});
       if (fl > 0) z.worst_ratio = std::max(z.worst_ratio, len / fl);
     }
     for (std::size_t m = 0; m < log.size(); ++m) {
@@ -255,6 +265,10 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
     if (zf[z].square_transitions > 0) {
       zf[z].square_transition_m = sq_len[z] / zf[z].square_transitions;
       zf[z].square_floor_m = sq_floor[z] / zf[z].square_transitions;
+    }
+    if (zf[z].step_only_transitions > 0) {
+      zf[z].step_only_transition_m = so_len[z] / zf[z].step_only_transitions;
+      zf[z].step_only_floor_m = so_floor[z] / zf[z].step_only_transitions;
     }
     out.zones.push_back(zf[z]);
   }

@@ -53,12 +53,17 @@ struct ZoneFigures {
   // Crossings the whole boom makes at once (single-pressure floor ≤ 0.1 m): the hydraulic case.
   int square_transitions = 0;
   double square_transition_m = 0, square_floor_m = 0;
+  // ... of which none had a section of the boom switch within the window (no section-change
+  // move in the transition): the law's own response to the rate step.
+  int step_only_transitions = 0;
+  double step_only_transition_m = 0, step_only_floor_m = 0;
 };
 struct ZoneCrossing {  // one section crossing a zone line (diagnosis)
   int section = 0, zone_from = -1, zone_to = -1;
   double speed_mps = 0, length_m = 0, hydraulic_floor_m = 0, single_pressure_floor_m = 0;
   double start_m = 0;  // first sample outside ±5 %, m along the track from the line (- before)
   Vec2 where{};
+  bool section_change = false;  // a section of the boom switched within the window
 };
 struct SwitchEvent {  // one ideal switch and the valve's crossing matched to it
   int section = 0;
@@ -100,6 +105,7 @@ class FieldTruth {
     bool sprayable;
     float speed_mps;
     float boom_rate_lpha;  // the one boom pressure's best here (SectionPlanner::rate_for)
+    int open_sections;     // sections ≥ 50 % open then (a change is a compensation move)
   };
   const std::vector<std::vector<RateSample>>& rate_samples() const noexcept { return samples_; }
 
