@@ -41,7 +41,33 @@ TEST(FieldTruth, LateValvesGiveSwitchErrorOutsideAndSkip) {
   EXPECT_EQ(r.zones[1].transitions, 4);
   EXPECT_NEAR(r.zones[1].transition_m, 1.0, 0.1);  // applied rate off band from y = 50 to 51
   EXPECT_NEAR(r.zones[1].transition_floor_m, 0.5, 1e-9);
+  // The whole boom crosses at once with no section switch near: the law's own step.
+  EXPECT_LE(r.zones[1].single_pressure_floor_m, 0.1);
+  EXPECT_EQ(r.zones[1].step_only_transitions, 4);
+  EXPECT_NEAR(r.zones[1].step_only_transition_m, r.zones[1].transition_m, 1e-9);
   EXPECT_NEAR(r.zones[0].rate_error_pct, 0.0, 0.5);
   // Volume: Σ flow over the time the valves are open ≈ prescribed.
   EXPECT_NEAR(r.volume_l, r.prescribed_volume_l, 0.02 * r.prescribed_volume_l);
+}
+
+// One boom pressure over two zones: the best it can give is the width-weighted mean of their
+// rates (what the planner asks), so that error is the floor printed beside the figure.
+TEST(FieldTruth, OneBoomPressureOverTwoZonesIsItsOwnFloor) {
+  FieldMap map({rect(0, 0, 100, 100)}, {{rect(0, 0, 50, 100), 150.0, "west"}, {rect(50, 0, 100, 100), 250.0, "east"}}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});
+  FieldTruth truth(map, boom, {6, 6, 6, 6}, {});
+  const double v = 2.0;
+  const std::vector<double> f(4, 1.0);
+  const double q = 200.0 * v * 0.5 * 60 / 1e4;  // the mean rate under every section
+  for (int k = 0; k * 0.005 <= 40.0; ++k) {
+    const double t = k * 0.005;
+    truth.step({t, {50, 5 + v * t}, 0.0, v, v, f, q});
+  }
+  const FieldFigures r = truth.figures([](double, double, double) { return 0.25; });
+  ASSERT_EQ(r.zones.size(), 2u);
+  EXPECT_NEAR(r.zones[0].rate_error_pct, 100.0 * (200 - 150) / 150.0, 0.5);
+  EXPECT_NEAR(r.zones[0].rate_error_floor_pct, r.zones[0].rate_error_pct, 0.1);
+  EXPECT_NEAR(r.zones[1].rate_error_pct, 100.0 * (200 - 250) / 250.0, 0.5);
+  EXPECT_NEAR(r.zones[1].rate_error_floor_pct, r.zones[1].rate_error_pct, 0.1);
+  EXPECT_EQ(r.zones[1].transitions, 0);  // the boom runs along the line and crosses none
 }
