@@ -41,6 +41,13 @@ for z in r["zones"]:
     print(f"| zone {z['name']} {z['rate_lpha']:.0f} L/ha: rate error, transition | {z['rate_error_pct']:+.2f} %, "
           f"{z['transition_m']:.2f} m ({z['transitions']} crossings) | hydraulic floor {z['transition_floor_m']:.2f} m "
           f"(target ≤ 1.3 × floor) |")
+# One boom pressure: the rate error and transition it alone forces (width-weighted mean of the
+# zones under the sections), and the crossings the whole boom makes at once with no section switch
+# in the window (the pressure law's own response to the rate step) against their hydraulic floor.
+for z in r["zones"]:
+    print(f"| zone {z['name']}: one-pressure floor; step-only crossings | rate error {z['rate_error_floor_pct']:+.2f} %, "
+          f"transition {z['single_pressure_floor_m']:.2f} m; {z['step_only_transition_m']:.2f} m "
+          f"({z['step_only_transitions']} crossings) | hydraulic floor {z['step_only_floor_m']:.2f} m |")
 print(f"| volume | {r['volume_l']:.1f} L | prescribed {r['prescribed_volume_l']:.1f} L |")
 rec = json.load(open("out/field-job.json")).get("record")
 if rec:  # --record OUT.gpkg: the job record against the simulator's true figures
