@@ -106,8 +106,7 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
                             std::max(0.0, config.motion.feedforward_voltage_v - config.motion.c0_v);
   config_leads_ = std::make_unique<ConfigLeadProvider>(lp, setpoint_);
   probe_compensator_ = make_section_compensator(config);
-  loop_leads_ = std::make_unique<LoopLeadProvider>(*this);
-  lead_provider_ = loop_leads_.get();
+  lead_provider_ = config_leads_.get();
   if (config.section_timing_enabled)
     timing_ = std::make_unique<control::SectionTimingEstimator>(
         config.section_timing, static_cast<int>(std::min<std::size_t>(config.nozzles_per_section.size(),
@@ -119,23 +118,6 @@ double ControlLoop::section_lead_s(int section, bool opening) const noexcept {
   const bool planned = compensator_ != nullptr && cfg_.compensation.enabled;
   const double hold = planned ? (opening ? hold_back_open_s_ : hold_back_close_s_) : 0.0;
   return hold + timing_->half_travel_s(section, opening);
-}
-
-double ControlLoop::learnt_section_lead_s() const noexcept {
-  const double hold = !compensator_ ? 0.0 : learnt_hold_back_s_ >= 0.0 ? learnt_hold_back_s_ : cfg_.compensation.max_lead_s;
-  double half = 0.5 * std::max(0.0, cfg_.compensation.section_switch_s);
-  if (timing_)
-    for (int i = 0; i < timing_->sections(); ++i)
-      half = std::max({half, timing_->half_travel_s(i, true), timing_->half_travel_s(i, false)});
-  return hold + half;
-}
-
-double LoopLeadProvider::section_lead_s(SectionMask, SectionMask) const noexcept {
-  return loop_.learnt_section_lead_s();
-}
-
-double LoopLeadProvider::rate_lead_s(double rate_from, double rate_to, double speed_mps, double n) const noexcept {
-  return loop_.config_leads().rate_lead_s(rate_from, rate_to, speed_mps, n);
 }
 
 double ControlLoop::section_lead_max_s(bool opening) const noexcept {
@@ -559,8 +541,6 @@ double ControlLoop::probe_section_lead_s(SectionMask from, SectionMask to) noexc
   const bool planned = begin_plan(*probe_compensator_, from, to, last_.p_set_bar, last_.t_ns);
   const double lead = planned ? probe_compensator_->plan().lead_s : 0.0;
   probe_compensator_->cancel();
-  // What the compensation wants, also for the changes then switched without it (too late).
-  if (planned) learnt_hold_back_s_ = std::max(learnt_hold_back_s_, lead);
   return lead;
 }
 
@@ -589,10 +569,7 @@ void ControlLoop::schedule_sections(SectionMask wanted, bool law_may_run, double
                        open_nozzles(sections_cmd_, cfg_.nozzles_per_section);
   const bool planned = begin_plan(*compensator_, sections_cmd_, wanted, p_set, now);
   if (!planned) sections_cmd_ = wanted;
-  else {
-    (opening ? hold_back_open_s_ : hold_back_close_s_) = compensator_->plan().lead_s;
-    learnt_hold_back_s_ = std::max(learnt_hold_back_s_, compensator_->plan().lead_s);
-  }
+  else (opening ? hold_back_open_s_ : hold_back_close_s_) = compensator_->plan().lead_s;
 }
 
 bool ControlLoop::begin_plan(control::SectionChangeCompensator& comp, SectionMask from, SectionMask wanted,

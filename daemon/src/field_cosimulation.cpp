@@ -266,8 +266,7 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
   }
   const auto all = all_sections_mask(boom_.sections());
   j["leads"] = {{"section_s", loop.leads().section_lead_s(all, all)},
-                {"config_section_s", loop.config_leads().section_lead_s(all, all)},
-                {"lead_source", "the loop's own: longest hold-back planned + the valves' half travel"}};
+                {"lead_source", "config estimate: compensation max_lead_s + section_switch_s/2"}};
   j["commands"] = commands_sent_;
   j["fixes"] = fixes_;
   j["timed_late"] = loop.timed_late();

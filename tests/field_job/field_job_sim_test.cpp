@@ -59,10 +59,6 @@ TEST(FieldJobSim, FixtureFieldGivesItsFiguresFromTheTrueState) {
   // each switches at its own T (the switch-error target at 2.8 m/s).
   EXPECT_LE(f["switch_error_m"]["2.8"]["p95"].get<double>(), 0.25);
   EXPECT_LE(f["switch_error_m"]["2.8"]["max"].get<double>(), 0.5);
-  // The lead Status publishes and the planner asks ahead by is the loop's own (the longest
-  // hold-back its compensation wanted), not the configuration's longest (max_lead_s 0.6 s).
-  EXPECT_GT(f["leads"]["section_s"].get<double>(), 0.05);
-  EXPECT_LT(f["leads"]["section_s"].get<double>(), f["leads"]["config_section_s"].get<double>() - 0.1);
   EXPECT_EQ(f["timed_late"].get<int>(), 0);
   EXPECT_EQ(r["loop"]["heap_allocations"].get<uint64_t>(), 0u);  // the planner is not the loop
   EXPECT_GT(f["commands"].get<int>(), 4);

@@ -132,21 +132,6 @@ std::unique_ptr<control::Actuator> make_actuator(const ControlLoopConfig& config
 std::unique_ptr<control::SectionChangeCompensator> make_section_compensator(
     const ControlLoopConfig& config);
 
-class ControlLoop;
-// field job: the loop's own section lead, the source of both the release of time-tagged commands
-// and Status: the longest hold-back its compensation has planned so far (before the first plan,
-// the configuration's max_lead_s) + the section valves' half travel as learnt. The rate lead is
-// the configuration's (ConfigLeadProvider).
-class LoopLeadProvider final : public LeadProvider {
- public:
-  explicit LoopLeadProvider(const ControlLoop& loop) noexcept : loop_(loop) {}
-  double section_lead_s(SectionMask from, SectionMask to) const noexcept override;
-  double rate_lead_s(double rate_from, double rate_to, double speed_mps, double n) const noexcept override;
-
- private:
-  const ControlLoop& loop_;
-};
-
 class ControlLoop {
  public:
   ControlLoop(const ControlLoopConfig& config, ControllerBank& laws, Supervisor& supervisor,
@@ -191,12 +176,10 @@ class ControlLoop {
   const SpeedStatusTrace& speed_status_trace() const noexcept { return speed_status_; }
   // Simulated time only: wait (yield) instead of dropping telemetry when the queue is full.
   void set_backpressure(bool on) noexcept { backpressure_ = on; }
-  // field job: what time-tagged commands are released ahead by (null: the loop's own).
-  void set_lead_provider(const LeadProvider* p) noexcept { lead_provider_ = p ? p : loop_leads_.get(); }
+  // field job: what time-tagged commands are released ahead by (null: the config's estimate).
+  void set_lead_provider(const LeadProvider* p) noexcept { lead_provider_ = p ? p : config_leads_.get(); }
   const LeadProvider& leads() const noexcept { return *lead_provider_; }
   const ConfigLeadProvider& config_leads() const noexcept { return *config_leads_; }
-  // The lead LoopLeadProvider gives for sections, s.
-  double learnt_section_lead_s() const noexcept;
   std::size_t timed_pending() const noexcept { return timed_.size(); }
   uint32_t timed_late() const noexcept { return timed_late_; }
 
@@ -291,8 +274,6 @@ class ControlLoop {
   std::unique_ptr<control::SectionChangeCompensator> probe_compensator_;
   bool direct_sections_ = false;
   int64_t timed_rate_applied_at_ns_ = INT64_MIN;  // T of the last rate applied
-  double learnt_hold_back_s_ = -1.0;  // longest hold-back planned so far (-1: none yet)
-  std::unique_ptr<LoopLeadProvider> loop_leads_;
 };
 
 }  // namespace spray::daemon

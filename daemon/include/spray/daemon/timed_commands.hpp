@@ -19,9 +19,9 @@
 namespace spray::daemon {
 
 // How long before T the loop must act: for sections, from the request to the valves' half
-// travel; for the rate, from the request until the pressure is half-way. The loop's own
-// (LoopLeadProvider, control_loop.hpp) is the default; ConfigLeadProvider estimates both from
-// the configuration (its rate lead is the loop's too).
+// travel; for the rate, from the request until the pressure is half-way. The valves branch's
+// ControlLoop query (section_lead_open_s / section_lead_close_s) implements this for sections;
+// until then ConfigLeadProvider estimates it from the configuration.
 class LeadProvider {
  public:
   virtual ~LeadProvider() = default;
