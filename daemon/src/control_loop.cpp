@@ -291,7 +291,9 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
       const SectionMask from = timed_.latest_mask_before(t.kind, t.at_ns, sections_wanted_);
       const double half = half_travel_s(from, t.mask);
       int64_t release = t.at_ns - static_cast<int64_t>((probe_section_lead_s(from, t.mask) + half) * 1e9);
-      t.direct = release < now - half_cycle_ns;
+      // Too late for its plan: switched at T without a move of its own where the valve standing
+      // still keeps the pressure under the compensation's ceiling, else planned now (late).
+      t.direct = release < now - half_cycle_ns && direct_switch_safe(from, t.mask);
       if (t.direct) release = t.at_ns - static_cast<int64_t>(half * 1e9);
       release = std::max(release, timed_.latest_release_before(t.kind, t.at_ns));
       int64_t wait = release > now + half_cycle_ns ? release : INT64_MIN;
@@ -531,6 +533,15 @@ double ControlLoop::half_travel_s(SectionMask from, SectionMask to) const noexce
   for (int i = 0; i < timing_->sections(); ++i)
     if (((changed >> i) & 1U) != 0U) m = std::max(m, timing_->half_travel_s(i, ((to >> i) & 1U) != 0U));
   return m;
+}
+
+bool ControlLoop::direct_switch_safe(SectionMask from, SectionMask to) const noexcept {
+  if (!probe_compensator_) return true;
+  const control::ValvePositionModel& m = probe_compensator_->model();
+  const double p = std::max(last_.p_set_bar, p_raw_);
+  const double after = m.pressure_at(m.position_for(p, open_nozzles(from, cfg_.nozzles_per_section)),
+                                     open_nozzles(to, cfg_.nozzles_per_section));
+  return std::isfinite(after) && after <= probe_compensator_->params().ceiling_bar;
 }
 
 double ControlLoop::probe_section_lead_s(SectionMask from, SectionMask to) noexcept {

@@ -195,6 +195,9 @@ class ControlLoop {
   // From a section command to its valves' half travel, the slowest changing section.
   double half_travel_s(SectionMask from, SectionMask to) const noexcept;
   double probe_section_lead_s(SectionMask from, SectionMask to) noexcept;
+  // The pressure the change would give with the valve standing still stays under the
+  // compensation's ceiling (on its model): it may switch without a move of its own.
+  bool direct_switch_safe(SectionMask from, SectionMask to) const noexcept;
   // Plans the change from `from` to `wanted` on `comp` (the loop's or the probe's).
   bool begin_plan(control::SectionChangeCompensator& comp, SectionMask from, SectionMask wanted,
                   double p_set, int64_t now) noexcept;
