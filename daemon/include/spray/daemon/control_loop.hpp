@@ -194,7 +194,13 @@ class ControlLoop {
   // field job: the hold-back the compensation would plan for a change to `to` now, s.
   // From a section command to its valves' half travel, the slowest changing section.
   double half_travel_s(SectionMask from, SectionMask to) const noexcept;
-  double probe_section_lead_s(SectionMask to) noexcept;
+  double probe_section_lead_s(SectionMask from, SectionMask to) noexcept;
+  // The pressure the change would give with the valve standing still stays under the
+  // compensation's ceiling (on its model): it may switch without a move of its own.
+  bool direct_switch_safe(SectionMask from, SectionMask to) const noexcept;
+  // Plans the change from `from` to `wanted` on `comp` (the loop's or the probe's).
+  bool begin_plan(control::SectionChangeCompensator& comp, SectionMask from, SectionMask wanted,
+                  double p_set, int64_t now) noexcept;
   bool compensating() const noexcept { return compensator_ && compensator_->active(); }
 
   ControlLoopConfig cfg_;
@@ -266,6 +272,11 @@ class ControlLoop {
   TimedCommandQueue<64> timed_{};
   uint32_t timed_late_ = 0;
   double timed_rate_last_ = -1.0;  // the rate the last queued TargetRateAt moves to
+  // field job: the probe's own compensator (plans a change without touching the running move),
+  // and a timed section change released too late for its plan (switched at once).
+  std::unique_ptr<control::SectionChangeCompensator> probe_compensator_;
+  bool direct_sections_ = false;
+  int64_t timed_rate_applied_at_ns_ = INT64_MIN;  // T of the last rate applied
 };
 
 }  // namespace spray::daemon
