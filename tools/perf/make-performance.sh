@@ -78,9 +78,16 @@ echo "make-performance: simulated field pass"
   --quiet > "$p/field-pass-sim.out" 2>&1
 
 # 3. cyclictest against the daemon in the same run.
-echo "make-performance: rt_report.sh (cyclictest, then the daemon with and without PM QoS, 10 s each)"
-SPRAY_RIGD=$d bash "$root/tools/bench/rt_report.sh" --duration 10 --out "$p/rt" > "$p/rt_report.out" 2>&1 ||
-  { cat "$p/rt_report.out"; exit 1; }
+#    Three runs a minute apart (RT_RUNS): on a VM the figures move with its neighbours.
+rt_runs=${RT_RUNS:-3}
+rm -f "$p"/rt_report*.out
+for k in $(seq 1 "$rt_runs"); do
+  echo "make-performance: rt_report.sh run $k of $rt_runs (cyclictest, then the daemon with and without PM QoS, 10 s each)"
+  f=$p/rt_report.out; [ "$k" -eq 1 ] || f=$p/rt_report-$k.out
+  SPRAY_RIGD=$d bash "$root/tools/bench/rt_report.sh" --duration 10 --out "$p/rt$k" > "$f" 2>&1 ||
+    { cat "$f"; exit 1; }
+  [ "$k" -eq "$rt_runs" ] || sleep 30
+done
 
 # 4. Control step cost.
 echo "make-performance: control step benchmark"

@@ -156,15 +156,53 @@ w("`bash tools/bench/rt_report.sh --duration 10` (cyclictest -p 80 -i 1000, then
   "priority and interval with its PM QoS request on /dev/cpu_dma_latency (`loop.cpu_dma_latency_us = 0`, "
   "the default) and without it (`-1`), DDS on, one after the other, same machine, same run)")
 w("")
-try:
-    txt = open(os.path.join(P, "rt_report.out")).read()
-    m = re.search(r"wake-up latency.*?(?=\n\n)", txt, re.S)
-    w("```")
-    w(m.group(0) if m else txt.strip()[-1500:])
-    for line in re.findall(r"^spray-rigd[^:]*: \d+ cycles.*$|^cyclictest \(own CPU.*$", txt, re.M):
-        w(line)
-    w("```")
-except OSError:
+runs = []
+for k in range(1, 10):
+    f = os.path.join(P, "rt_report.out" if k == 1 else f"rt_report-{k}.out")
+    if os.path.exists(f):
+        runs.append(open(f).read())
+
+
+def rt_figures(txt):
+    """p50/p99 ratios (PM QoS), CPU with PM QoS, cyclictest's own CPU, from one rt_report.sh output."""
+    r = {}
+    for q in ("p50", "p99"):
+        m = re.search(rf"^\s*{q}\s+\S+\s+\S+\s+\S+\s+(\S+)", txt, re.M)
+        r[q] = float(m.group(1)) if m else None
+    m = re.search(r"^spray-rigd \(PM QoS\):.*?CPU ([\d.]+) %", txt, re.M)
+    r["cpu"] = float(m.group(1)) if m else None
+    m = re.search(r"^cyclictest \(own CPU.*?CPU ([\d.]+) %", txt, re.M)
+    r["cyc_cpu"] = float(m.group(1)) if m else None
+    return r
+
+
+if runs:
+    w(f"{len(runs)} run(s), about 30 s apart (`RT_RUNS` in make-performance.sh): on a VM the figures move "
+      "with its neighbours. Targets: p99 ≤ 1.0 × cyclictest, p50 ≤ 1.2 ×, CPU with DDS on ≤ 3 % of a core; "
+      "the floor of the CPU is cyclictest's own, a thread that only wakes at 1 kHz on this machine.")
+    w("")
+    w("| run | p50 × cyclictest | p99 × cyclictest | CPU, DDS on | cyclictest's own CPU | all three met |")
+    w("|---|---|---|---|---|---|")
+    for i, txt in enumerate(runs, 1):
+        f = rt_figures(txt)
+        ok = None not in f.values() and f["p50"] <= 1.2 and f["p99"] <= 1.0 and f["cpu"] <= 3.0
+        w(f"| {i} | {num(f['p50'], '{:.2f}')} | {num(f['p99'], '{:.2f}')} | {num(f['cpu'], '{:.2f} %')} | "
+          f"{num(f['cyc_cpu'], '{:.2f} %')} | {'yes' if ok else 'no'} |")
+    w("")
+    for i, txt in enumerate(runs, 1):
+        m = re.search(r"wake-up latency.*?(?=\n\n)", txt, re.S)
+        w(f"Run {i}:")
+        w("")
+        w("```")
+        w(m.group(0) if m else txt.strip()[-1500:])
+        for line in re.findall(r"^spray-rigd[^:]*: \d+ cycles.*$|^cyclictest \(own CPU.*$", txt, re.M):
+            w(line)
+        w("```")
+        w("")
+    w("What would lower the CPU: fewer wake-ups (a lower `telemetry_rate_hz`: the io thread wakes once per "
+      "Telemetry sample), or a machine whose wake-ups are cheaper than this VM's. The CPU section at the end "
+      "says where the rest goes.")
+else:
     w("(not run)")
 w("")
 
