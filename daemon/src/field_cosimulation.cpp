@@ -9,6 +9,7 @@
 
 #include "spray/alloc/heap_allocation_counter.hpp"
 #include "spray/daemon/control_loop.hpp"
+#include "spray/record/field_sample.hpp"
 #include "spray/sim/rig_a_plant.hpp"
 #include "spray/sim/rig_b_plant.hpp"
 
@@ -108,17 +109,17 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
   if (share_out_ != nullptr) share(t, std::move(painted_));
   if (record_q_ != nullptr) {
     // What was measured, never commanded: the transducer, the measured speed, the feedback.
-    record::AsAppliedSample r;
-    r.t_s = record_t0_s_ + t;
     const field::Vec2 c = boom_.boom_centre(f.antenna, f.heading_rad);
-    r.x = c.x + job_.map.frame().origin_e;
-    r.y = c.y + job_.map.frame().origin_n;
-    r.heading_rad = M_PI / 2.0 - f.heading_rad;  // clockwise from north -> CCW from +x
-    r.speed_mps = loop.last().speed_mps;
-    r.pressure_bar = loop.last().p_raw_bar;
-    r.target_rate_lpha = loop.operator_state().target_rate_lpha;
-    r.fix_quality = record_fix_quality_;
-    r.section_open = world_.plant().section_feedback();
+    record::MeasuredFix m;
+    m.t_s = record_t0_s_ + t;
+    m.boom_centre = {c.x + job_.map.frame().origin_e, c.y + job_.map.frame().origin_n};
+    m.heading_cw_rad = f.heading_rad;
+    m.speed_mps = loop.last().speed_mps;
+    m.pressure_bar = loop.last().p_raw_bar;
+    m.target_rate_lpha = loop.operator_state().target_rate_lpha;
+    m.fix_quality = record_fix_quality_;
+    m.section_feedback = world_.plant().section_feedback();
+    const record::AsAppliedSample r = record::measured_sample(m);
     if (!record_q_->try_enqueue(r)) ++record_dropped_;
   }
   last_fix_ = f;
@@ -354,47 +355,19 @@ void FieldCoSimulation::set_record_queue(RecordQueue* q, double t0_unix_s, int f
 }
 
 record::BoomGeometry FieldCoSimulation::record_boom(const control::NozzleModel& nozzle) const {
-  record::BoomGeometry b;
-  b.nozzle = nozzle;
-  const double lat = job_.boom.antenna_lateral_m;  // edges are from the antenna, + right
-  for (int i = 0; i < boom_.sections(); ++i) {
-    const double l = boom_.edge_offset_m(i), r = boom_.edge_offset_m(i + 1);
-    const int n = i < static_cast<int>(job_.nozzles_per_section.size()) ? job_.nozzles_per_section[i] : 1;
-    b.sections.push_back({-((l + r) / 2.0 - lat), r - l, n});
-  }
-  return b;
+  std::vector<double> edges;
+  for (int k = 0; k <= boom_.sections(); ++k) edges.push_back(boom_.edge_offset_m(k));
+  return record::boom_from_edges(edges, job_.boom.antenna_lateral_m, job_.nozzles_per_section, nozzle);
 }
 
 std::size_t FieldCoSimulation::paint_resumed(const std::vector<record::Polygon>& projected) {
-  // Scanline fill (even-odd over outer rings and holes) along the map's cell rows: each span is
-  // painted as one cell-high quad, so every cell centre inside the recorded area counts once.
+  // Each row's span is painted as one cell-high quad, so every cell centre inside the recorded
+  // area counts once.
   const double cell = coverage_.cell_m();
-  const double oe = job_.map.frame().origin_e, on = job_.map.frame().origin_n;
   std::size_t painted = 0;
-  std::vector<double> xs;
-  for (const auto& poly : projected) {
-    std::vector<const std::vector<record::Point>*> rings{&poly.outer};
-    for (const auto& h : poly.holes) rings.push_back(&h);
-    double y0 = 1e300, y1 = -1e300;
-    for (const auto& p : poly.outer) y0 = std::min(y0, p.y - on), y1 = std::max(y1, p.y - on);
-    for (int row = static_cast<int>(std::floor(y0 / cell - 0.5)); (row + 0.5) * cell <= y1; ++row) {
-      const double y = (row + 0.5) * cell;
-      xs.clear();
-      for (const auto* ring : rings)
-        for (std::size_t k = 0; k + 1 < ring->size(); ++k) {
-          const double ay = (*ring)[k].y - on, by = (*ring)[k + 1].y - on;
-          if ((ay <= y) == (by <= y)) continue;
-          const double ax = (*ring)[k].x - oe, bx = (*ring)[k + 1].x - oe;
-          xs.push_back(ax + (y - ay) / (by - ay) * (bx - ax));
-        }
-      std::sort(xs.begin(), xs.end());
-      for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
-        const field::Vec2 l0{xs[k], y - cell / 2}, r0{xs[k], y + cell / 2};
-        const field::Vec2 l1{xs[k + 1], y - cell / 2}, r1{xs[k + 1], y + cell / 2};
-        painted += coverage_.paint_quad(l0, r0, l1, r1);
-      }
-    }
-  }
+  for (const auto& r : record::cell_rows(projected, {job_.map.frame().origin_e, job_.map.frame().origin_n}, cell))
+    painted += coverage_.paint_quad({r.x0, r.y - cell / 2}, {r.x0, r.y + cell / 2}, {r.x1, r.y - cell / 2},
+                                    {r.x1, r.y + cell / 2});
   return painted;
 }
 
