@@ -5,6 +5,8 @@
 # read spray-task's log (states, commands, the daemon's section feedback with the odometer from
 # the daemon's ground speed): sections switch; the fix loss raises the fault and the valves are
 # shut within the job's hold distance; the float fix warns; the restored fix resumes spraying.
+# spray-task writes the as-applied record (--record): the GeoPackage is checked against the
+# daemon's report (integrity, records, job record, treated area and volume within 5 %).
 # Behaviour only: no check on how long anything took.
 #   field_live_test.sh --daemon BIN --task BIN --nmea BIN --config TOML --job TOML [--out DIR]
 #                      [--lose T:DUR] [--degrade T:DUR:QUALITY:SIGMA] [--duration S]
@@ -75,8 +77,9 @@ domain=$((230 - $$ % 20))
 gport=$(free_port)
 
 setsid "$task" --job "$job" --gpsd 127.0.0.1:$gport --domain $domain --state-hz 10 \
-  --log "$tmp/task.jsonl" >"$tmp/task.log" 2>&1 &
+  --log "$tmp/task.jsonl" --record "$tmp/record.gpkg" >"$tmp/task.log" 2>&1 &
 pids+=($!)
+task_pid=$!
 # gpsd and the daemon start together: both clocks begin with the route's standing lead-in.
 setsid gpsfake -q -1 -c 0.025 -P $gport "$tmp/route.nmea" >"$tmp/gpsfake.log" 2>&1 &
 pids+=($!)
@@ -84,7 +87,10 @@ pids+=($!)
   --duration "$duration" "${sets[@]}" --set dds.enabled=true --set dds.commands_enabled=true --set dds.domain=$domain \
   --report "$tmp/report.json" >"$tmp/daemon.log" 2>&1 || fail "spray-rigd"
 kill -- "-${pids[0]}" 2>/dev/null || true
-sleep 0.5
+# spray-task closes the record (the open interval, the job record) before it exits.
+task_rc=0
+wait "$task_pid" || task_rc=$?
+[[ $task_rc = 0 ]] || fail "spray-task exited with $task_rc"
 echo "ran ${duration} s of the route in real time"
 
 /usr/bin/python3 - "$tmp/task.jsonl" "$job" "$min_switches" "$expect_rate" <<'PY' || fail "field-job behaviour"
@@ -136,6 +142,37 @@ check(warn is not None and warn["reason"] in ("quality_degraded", "eph_high"),
       f"the RTK float fix warned ({warn['reason'] if warn else 'no warning'})")
 last = states[-1]
 check(last["area_done_ha"] > 0.05, f"area done {last['area_done_ha']:.3f} of {last['area_total_ha']:.3f} ha, {last['volume_l']:.1f} L applied")
+sys.exit(1 if problems else 0)
+PY
+
+# The record: from measured quantities only, so it is compared with the daemon's measured job
+# totals (swept area) and the simulator's true volume.
+/usr/bin/python3 - "$tmp/record.gpkg" "$tmp/report.json" <<'PY' || fail "as-applied record"
+import json, sqlite3, sys
+db = sqlite3.connect(sys.argv[1])
+rep = json.load(open(sys.argv[2]))
+problems = []
+def check(ok, what):
+    print(("ok:   " if ok else "FAIL: ") + what)
+    if not ok: problems.append(what)
+check(db.execute("PRAGMA integrity_check").fetchone()[0] == "ok", "record: PRAGMA integrity_check ok")
+n, swept_m2, vol = db.execute("SELECT count(*), total(area_m2), total(volume_l) FROM as_applied").fetchone()
+check(n > 0, f"record: {n} as-applied records")
+rows = db.execute("SELECT record_json FROM job_record").fetchall()
+check(len(rows) == 1, "record: the job record is present")
+if rows and n > 0:
+    jr = json.loads(rows[0][0])
+    area_ha, vol_l = jr["treated_area_ha"], jr["volume_l"]
+    job_ha, job_l, true_l = rep["job"]["area_ha"], rep["job"]["volume_l"], rep["control"]["applied_volume_l"]
+    def pct(a, b): return (a - b) / b * 100.0 if b else float("inf")
+    check(area_ha > 0, f"record: treated area {area_ha:.4f} ha (union), swept {swept_m2 / 1e4:.4f} ha, {vol_l:.2f} L")
+    # The records' own swept areas follow the fixes' noise (20 cm eph in the demo), so only printed.
+    print(f"info: record: swept area {pct(swept_m2 / 1e4, job_ha):+.2f} % from the daemon's {job_ha:.4f} ha")
+    check(abs(pct(area_ha, job_ha)) <= 5, f"record: treated area {pct(area_ha, job_ha):+.2f} % from the daemon's swept {job_ha:.4f} ha")
+    check(abs(pct(vol_l, true_l)) <= 5, f"record: volume {pct(vol_l, true_l):+.2f} % from the true {true_l:.2f} L (daemon measured {job_l:.2f} L)")
+    check(all(k in jr for k in ("operator", "product", "crop", "start", "end", "faults")), "record: the job record's fields")
+    codes = [f["code"] for f in jr["faults"]]
+    check("gnss_holding" in codes and "gnss_closed" in codes, f"record: the fix loss is in the job record's faults: {codes}")
 sys.exit(1 if problems else 0)
 PY
 echo "PASS"

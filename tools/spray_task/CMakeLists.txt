@@ -1,8 +1,8 @@
 # spray-task: the field job in real time beside the daemon. A non-real-time DDS participant (like
 # spray-dashboard): GNSS from gpsd, Telemetry and Status from spray-rigd, the field planner, and
 # section/rate commands sent that far ahead as the daemon's lead; publishes TaskState.
-if(NOT TARGET spray_dds OR NOT TARGET spray_field_io OR NOT TARGET spray_gnss)
-  message(STATUS "spray-task: skipped (needs spray_dds, spray_field_io and spray_gnss)")
+if(NOT TARGET spray_dds OR NOT TARGET spray_field_io OR NOT TARGET spray_gnss OR NOT TARGET spray_record)
+  message(STATUS "spray-task: skipped (needs spray_dds, spray_field_io, spray_gnss and spray_record)")
   return()
 endif()
 find_package(CLI11 REQUIRED)
@@ -12,6 +12,6 @@ spray_library(spray_task_lib DIR ${CMAKE_CURRENT_SOURCE_DIR}
   TEST_LIBS spray_field)
 add_executable(spray-task app/spray_task_main.cpp)
 spray_warnings(spray-task)
-target_link_libraries(spray-task PRIVATE spray_task_lib spray_field_io CLI11::CLI11 fmt::fmt)
+target_link_libraries(spray-task PRIVATE spray_task_lib spray_field_io spray_record CLI11::CLI11 fmt::fmt)
 include(GNUInstallDirs)
 install(TARGETS spray-task RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,7 +2,10 @@
 // Status from the daemon over DDS, the field planner (field/), section and target-rate commands
 // sent the daemon's lead ahead of the moment they must take effect, and its own state on
 // "spray_rig/TaskState" for the dashboard. Normal scheduling; no real-time priority.
-// Exit codes: 0 stopped (signal or --duration), 1 start-up failure (job, DDS), 2 bad command line.
+// --record OUT.gpkg: the as-applied record of the job from what was measured, written by a thread
+// of its own (record::Recorder) so that SQLite never delays the fixes; resumed on a restart.
+// Exit codes: 0 stopped (signal or --duration), 1 start-up failure (job, DDS, record), 2 bad
+// command line, 3 the record failed during the job.
 #include <signal.h>
 
 #pragma GCC diagnostic push
@@ -20,13 +23,22 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <thread>
+
+#include <readerwriterqueue/readerwriterqueue.h>
 
 #include "spray/daemon/coverage_conversion.hpp"
+#include "spray/daemon/fault_ids.hpp"
 #include "spray/dds/coverage_share.hpp"
 #include "spray/dds/dds_client.hpp"
 #include "spray/field/io/job_file.hpp"
 #include "spray/field/io/map_loader.hpp"
 #include "spray/gnss/gpsd_client.hpp"
+#include "spray/record/field_sample.hpp"
+#include "spray/record/geopackage.hpp"
+#include "spray/record/job_file.hpp"
+#include "spray/record/job_record.hpp"
+#include "spray/record/recorder.hpp"
 #include "spray/task/task_core.hpp"
 #include "spray/task/task_dds.hpp"
 
@@ -66,6 +78,7 @@ int main(int argc, char** argv) {
   double lead_open = 0.30, lead_close = 0.30, lead_rate = 0.50, latency = 0.0, state_hz = 5.0, duration = 0.0;
   spray::gnss::MonitorConfig mc;
   bool manual = false;
+  std::string record_path, nozzle_size = "03";
   app.add_option("--job", job_path, "the job file (TOML)")->required();
   app.add_option("--gpsd", gpsd, "gpsd HOST:PORT")->capture_default_str();
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -88,6 +101,10 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "append one JSON line per TaskState and per command sent to FILE");
   app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--record", record_path, "write the as-applied record and the job record into this GeoPackage "
+                 "(resumes the job when it already holds it)");
+  app.add_option("--nozzle", nozzle_size, "ISO nozzle size the daemon sprays with ([nozzles] iso_size), for the "
+                 "record's applied rate")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   const auto colon = gpsd.rfind(':');
@@ -151,6 +168,86 @@ int main(int argc, char** argv) {
   const auto& frame_def = job->map.frame();
   const auto epsg_colon = frame_def.crs.find(':');
   const auto epsg = static_cast<uint32_t>(epsg_colon == std::string::npos ? 0 : std::atoi(frame_def.crs.c_str() + epsg_colon + 1));
+  // --record: checked (job tables, nozzle, CRS) and resumed before anything is sprayed.
+  std::unique_ptr<spray::record::GpkgStore> record_store;
+  std::unique_ptr<spray::record::Recorder> record_writer;
+  double record_after_s = 0.0;  // samples up to the resumed record's end are not written again
+  std::string record_job_id;
+  if (!record_path.empty()) {
+    try {
+      spray::record::JobInfo rj = spray::record::load_job_file(job_path);
+      if (rj.rig_id.empty()) rj.rig_id = share_id;
+      if (epsg == 0) throw std::invalid_argument(job_path + ": the field's frame has no EPSG code (" + frame_def.crs + ")");
+      if (job->nozzles_per_section.empty())
+        throw std::invalid_argument(job_path + ": boom.nozzles_per_section: --record needs the nozzles of each section");
+      std::vector<double> edges;
+      for (int k = 0; k <= boom->sections(); ++k) edges.push_back(boom->edge_offset_m(k));
+      auto rboom = spray::record::boom_from_edges(edges, job->boom.antenna_lateral_m, job->nozzles_per_section,
+                                                  spray::control::make_nozzle_model(nozzle_size));
+      record_store = std::make_unique<spray::record::GpkgStore>(record_path, spray::record::Crs{static_cast<int>(epsg)});
+      const auto rs = spray::record::resume(*record_store, rj.id, rj.rig_id);
+      if (rs.records > 0) {
+        // The recorded ground counts as covered, so the planner keeps its sections shut over it.
+        const double cell = core->coverage().cell_m();
+        std::vector<spray::field::SwathQuad> quads;
+        for (const auto& r : spray::record::cell_rows(rs.covered.polygons(), {frame_def.origin_e, frame_def.origin_n}, cell))
+          quads.push_back({{r.x0, r.y - cell / 2}, {r.x0, r.y + cell / 2}, {r.x1, r.y - cell / 2}, {r.x1, r.y + cell / 2}});
+        core->paint_peer(quads);
+        record_after_s = rs.t_end_s;
+        fmt::print("spray-task: record: resuming job {} from {}: {} records, {:.4f} ha covered\n", rj.id, record_path,
+                   rs.records, rs.covered.area_m2() / 1e4);
+      }
+      record_job_id = rj.id;
+      record_writer = std::make_unique<spray::record::Recorder>(*record_store, std::move(rboom), rj, 1.0,
+                                                                static_cast<int>(job->gnss.required));
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "spray-task: {}\n", e.what());
+      return 1;
+    }
+  }
+  // The writer thread: SQLite commits (synchronous=FULL) never hold up the fixes.
+  moodycamel::ReaderWriterQueue<spray::record::AsAppliedSample> record_queue(1024);
+  // The faults that occurred (the daemon's supervisor, the GNSS monitor), for job_faults.
+  moodycamel::ReaderWriterQueue<spray::record::Fault> record_faults(64);
+  std::atomic<bool> record_stop{false};
+  std::string record_error;
+  std::thread record_thread;
+  if (record_writer)
+    record_thread = std::thread([&] {
+      spray::record::AsAppliedSample s;
+      try {
+        for (;;) {
+          const bool last = record_stop.load();
+          bool any = false;
+          while (record_queue.try_dequeue(s)) {
+            record_writer->consume(s);
+            any = true;
+          }
+          spray::record::Fault f;
+          while (record_faults.try_dequeue(f)) {
+            record_store->write_fault(record_job_id, f);
+            any = true;
+          }
+          if (last) break;
+          if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+      } catch (const std::exception& e) {
+        record_error = e.what();
+      }
+    });
+  struct JoinRecordWriter {  // an early exit still stops the writer
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~JoinRecordWriter() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join_record_writer{record_stop, record_thread};
+  // The latest Telemetry (measured pressure, speed, section feedback) for the record's samples.
+  spray_rig_Telemetry last_telemetry{};
+  double last_telemetry_at = -1e300;
+  uint32_t last_active_faults = 0;
+  bool gnss_usable_seen = false;
   uint64_t coverage_seq = 0, peer_quads = 0;
   double next_coverage_beat = 0.0;
   std::vector<spray_rig_Coverage> coverage_in;
@@ -190,6 +287,21 @@ int main(int argc, char** argv) {
         heading = track * std::numbers::pi / 180.0 - frame->convergence_rad(fix->lon_deg, fix->lat_deg);
       }
       core->on_fix(now, *fix, pos, heading);
+      if (record_writer && fix->has_position() && now - latency > record_after_s) {
+        // Measured only: Telemetry older than 0.5 s (a silent daemon) records the sections as shut.
+        const bool fresh = now - last_telemetry_at <= 0.5;
+        const spray::field::Vec2 c = boom->boom_centre(pos, heading);
+        spray::record::MeasuredFix m;
+        m.t_s = now - latency;
+        m.boom_centre = {c.x + frame_def.origin_e, c.y + frame_def.origin_n};
+        m.heading_cw_rad = heading;
+        m.speed_mps = fresh ? last_telemetry.speed_mps : 0.0;
+        m.pressure_bar = fresh ? last_telemetry.p_raw_bar : 0.0;
+        m.target_rate_lpha = fresh ? last_telemetry.target_rate_lpha : 0.0;
+        m.fix_quality = spray::gnss::gga_indicator(fix->quality);
+        m.section_feedback = fresh ? last_telemetry.sections_fb_mask : 0;
+        record_queue.enqueue(spray::record::measured_sample(m));  // grows rather than drop (no real-time thread here)
+      }
     }
     {
       auto quads = core->take_painted();
@@ -216,6 +328,21 @@ int main(int argc, char** argv) {
             << '\n';
       last_fb = t.sections_fb_mask;
     }
+    if (!telemetry.empty()) {
+      last_telemetry = telemetry.back();
+      last_telemetry_at = realtime_s();
+      // The supervisor's faults as they are raised and cleared (as the co-simulation records them).
+      const auto active = static_cast<uint32_t>(last_telemetry.active_faults);
+      for (std::size_t k = 0; record_writer && k < spray::daemon::kFaultCount && k < 32; ++k) {
+        const uint32_t bit = uint32_t{1} << k;
+        if (((active ^ last_active_faults) & bit) == 0) continue;
+        const std::string code(spray::daemon::to_string(static_cast<spray::daemon::FaultId>(k)));
+        const bool raised = (active & bit) != 0;
+        record_faults.enqueue({last_telemetry_at, raised ? code : code + "_cleared",
+                               raised ? "supervisor: fault raised" : "supervisor: fault cleared"});
+      }
+      last_active_faults = active;
+    }
     if (auto s = client->take_status()) {
       core->on_operator_master(s->spray_on);
       // The daemon's own lead (valve timing + compensation + DDS budget) replaces the options'.
@@ -234,6 +361,17 @@ int main(int argc, char** argv) {
                          spray::gnss::gnss_reason_name(core->snapshot().gnss_reason), core->snapshot().odometer_m,
                          core->snapshot().hold_left_m)
           << '\n';
+    if (record_writer && core->snapshot().gnss_state != last_gnss) {
+      // The GNSS monitor's faults: into holding or closed, and back out of them.
+      using GS = spray::gnss::GnssState;
+      const auto g = core->snapshot().gnss_state;
+      const bool fault = g == GS::kHolding || g == GS::kClosed;
+      const bool was_fault = last_gnss == GS::kHolding || last_gnss == GS::kClosed;
+      if (gnss_usable_seen && (fault || was_fault))  // not the start's closed -> ok
+        record_faults.enqueue({now, "gnss_" + std::string(spray::gnss::gnss_state_name(g)),
+                               "GNSS monitor: " + std::string(spray::gnss::gnss_reason_name(core->snapshot().gnss_reason))});
+      gnss_usable_seen = gnss_usable_seen || !fault;
+    }
     last_gnss = core->snapshot().gnss_state;
     for (const auto& c : cmds) {
       spray_rig_Command cmd{};
@@ -302,7 +440,21 @@ int main(int argc, char** argv) {
   }
   publish_coverage({share_id, job->id, realtime_s(), true, {}});
   cshare->wait_for_acks(1.0);
+  int rc = 0;
+  if (record_thread.joinable()) {  // the open interval, then the job record
+    record_stop = true;
+    record_thread.join();
+    try {
+      if (!record_error.empty()) throw std::runtime_error(record_error);
+      const auto jr = record_writer->finish();
+      fmt::print("spray-task: record: {} records written to {}; job record {:.4f} ha, {:.2f} L\n",
+                 record_writer->written(), record_path, jr.value("treated_area_ha", 0.0), jr.value("volume_l", 0.0));
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "spray-task: record: {}\n", e.what());
+      rc = 3;
+    }
+  }
   fmt::print("spray-task: stopped ({} commands sent, {:.3f} ha covered, {:.1f} L, {} quads of other rigs' coverage)\n",
              core->snapshot().commands_sent, core->snapshot().area_done_m2 / 1e4, core->snapshot().volume_l, peer_quads);
-  return 0;
+  return rc;
 }
