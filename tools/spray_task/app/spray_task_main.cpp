@@ -22,6 +22,7 @@
 #include <fstream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -247,6 +248,25 @@ int main(int argc, char** argv) {
   spray_rig_Telemetry last_telemetry{};
   double last_telemetry_at = -1e300;
   uint32_t last_active_faults = 0;
+  std::optional<spray::record::MeasuredFix> last_sample;
+  constexpr double kDeadReckonAfterS = 0.15;  // 1.5 periods of a 10 Hz receiver
+  // One record sample: the position and heading given, the rest from the latest Telemetry.
+  auto record_sample = [&](double t_s, spray::record::Point centre, double heading_cw, int quality) {
+    if (t_s <= record_after_s) return;
+    // Measured only: Telemetry older than 0.5 s (a silent daemon) records the sections as shut.
+    const bool fresh = realtime_s() - last_telemetry_at <= 0.5;
+    spray::record::MeasuredFix m;
+    m.t_s = t_s;
+    m.boom_centre = centre;
+    m.heading_cw_rad = heading_cw;
+    m.speed_mps = fresh ? last_telemetry.speed_mps : 0.0;
+    m.pressure_bar = fresh ? last_telemetry.p_raw_bar : 0.0;
+    m.target_rate_lpha = fresh ? last_telemetry.target_rate_lpha : 0.0;
+    m.fix_quality = quality;
+    m.section_feedback = fresh ? last_telemetry.sections_fb_mask : 0;
+    record_queue.enqueue(spray::record::measured_sample(m));  // grows rather than drop (no real-time thread here)
+    last_sample = m;
+  };
   bool gnss_usable_seen = false;
   uint64_t coverage_seq = 0, peer_quads = 0;
   double next_coverage_beat = 0.0;
@@ -288,19 +308,9 @@ int main(int argc, char** argv) {
       }
       core->on_fix(now, *fix, pos, heading);
       if (record_writer && fix->has_position() && now - latency > record_after_s) {
-        // Measured only: Telemetry older than 0.5 s (a silent daemon) records the sections as shut.
-        const bool fresh = now - last_telemetry_at <= 0.5;
         const spray::field::Vec2 c = boom->boom_centre(pos, heading);
-        spray::record::MeasuredFix m;
-        m.t_s = now - latency;
-        m.boom_centre = {c.x + frame_def.origin_e, c.y + frame_def.origin_n};
-        m.heading_cw_rad = heading;
-        m.speed_mps = fresh ? last_telemetry.speed_mps : 0.0;
-        m.pressure_bar = fresh ? last_telemetry.p_raw_bar : 0.0;
-        m.target_rate_lpha = fresh ? last_telemetry.target_rate_lpha : 0.0;
-        m.fix_quality = spray::gnss::gga_indicator(fix->quality);
-        m.section_feedback = fresh ? last_telemetry.sections_fb_mask : 0;
-        record_queue.enqueue(spray::record::measured_sample(m));  // grows rather than drop (no real-time thread here)
+        record_sample(now - latency, {c.x + frame_def.origin_e, c.y + frame_def.origin_n}, heading,
+                      spray::gnss::gga_indicator(fix->quality));
       }
     }
     {
@@ -327,6 +337,14 @@ int main(int argc, char** argv) {
                            t.sections_fb_mask, core->snapshot().odometer_m)
             << '\n';
       last_fb = t.sections_fb_mask;
+    }
+    if (record_writer && last_sample && realtime_s() - latency - last_sample->t_s > kDeadReckonAfterS) {
+      // No fix: dead-reckoned from the last sample along its heading at the measured speed, so
+      // the ground the sections still cover while the GNSS monitor holds is recorded (quality 0).
+      const double t = realtime_s() - latency;
+      const double d = last_sample->speed_mps * (t - last_sample->t_s);
+      const double h = last_sample->heading_cw_rad;
+      record_sample(t, {last_sample->boom_centre.x + d * std::sin(h), last_sample->boom_centre.y + d * std::cos(h)}, h, 0);
     }
     if (!telemetry.empty()) {
       last_telemetry = telemetry.back();
