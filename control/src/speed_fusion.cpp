@@ -45,6 +45,9 @@ SpeedFusion::SpeedFusion(const SpeedFusionParams& params) : p_(params) {
   check(p_.disagreement_bound, "disagreement_bound", true);
   check(p_.disagreement_confirm_s, "disagreement_confirm_s", false);
   check(p_.disagreement_clear_s, "disagreement_clear_s", false);
+  check(p_.wheel_noise_tau_s, "wheel_noise_tau_s", false);
+  check(p_.manoeuvre_nis, "manoeuvre_nis", false);
+  check(p_.manoeuvre_accel_mps2, "manoeuvre_accel_mps2", false);
   f_ = p_.wheel_calibration;
   pf_ = p_.initial_slip_sigma * p_.initial_slip_sigma;
   st_.wheel_factor = f_;
@@ -71,26 +74,99 @@ bool SpeedFusion::wheel_at(int64_t t_ns, double& v) const noexcept {
   return false;  // older than the history
 }
 
-void SpeedFusion::predict(double dt) noexcept {
+void SpeedFusion::predict_into(double dt, double (&x)[3], double (&P)[3][3]) const noexcept {
+  if (!(dt > 0.0)) return;
+  // F = [[1, dt, 0], [0, 1, 0], [0, 0, φ]]; white jerk q on (v, a), n Gauss–Markov (φ = e^(−dt/τ)).
   const double q = p_.jerk_psd;
-  v_ += a_ * dt;
-  p00_ += 2.0 * dt * p01_ + dt * dt * p11_ + q * dt * dt * dt / 3.0;
-  p01_ += dt * p11_ + q * dt * dt / 2.0;
-  p11_ += q * dt;
+  const double phi = p_.wheel_noise_tau_s > 0.0 ? std::exp(-dt / p_.wheel_noise_tau_s) : 0.0;
+  x[0] += x[1] * dt;
+  x[2] *= phi;
+  double F[3][3] = {{1.0, dt, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, phi}};
+  double FP[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) FP[i][j] = F[i][0] * P[0][j] + F[i][1] * P[1][j] + F[i][2] * P[2][j];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) P[i][j] = FP[i][0] * F[j][0] + FP[i][1] * F[j][1] + FP[i][2] * F[j][2];
+  P[0][0] += q * dt * dt * dt / 3.0;
+  P[0][1] += q * dt * dt / 2.0;
+  P[1][0] += q * dt * dt / 2.0;
+  P[1][1] += q * dt;
+  if (p_.wheel_noise_tau_s > 0.0) {
+    P[2][2] += p_.wheel_sigma_mps * p_.wheel_sigma_mps * (1.0 - phi * phi);
+  }
 }
 
-void SpeedFusion::correct(double y, double h1, double r) noexcept {
-  // H = [1, h1]
-  const double ph0 = p00_ + h1 * p01_, ph1 = p01_ + h1 * p11_;
-  const double s = ph0 + h1 * ph1 + r;
-  if (!(s > 0.0)) return;
-  const double k0 = ph0 / s, k1 = ph1 / s;
-  const double innov = y - (v_ + h1 * a_);
-  v_ += k0 * innov;
-  a_ += k1 * innov;
-  p00_ -= k0 * ph0;
-  p01_ -= k0 * ph1;
-  p11_ -= k1 * ph1;
+void SpeedFusion::predict(double dt) noexcept { predict_into(dt, x_, P_); }
+
+double SpeedFusion::correct_into(double y, double h1, double h2, double r, double (&x)[3],
+                                 double (&P)[3][3]) noexcept {
+  const double h[3] = {1.0, h1, h2};
+  double ph[3];
+  for (int i = 0; i < 3; ++i) ph[i] = P[i][0] * h[0] + P[i][1] * h[1] + P[i][2] * h[2];
+  const double s = h[0] * ph[0] + h[1] * ph[1] + h[2] * ph[2] + r;
+  if (!(s > 0.0)) return 0.0;
+  const double innov = y - (x[0] + h1 * x[1] + h2 * x[2]);
+  for (int i = 0; i < 3; ++i) x[i] += ph[i] / s * innov;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) P[i][j] -= ph[i] * ph[j] / s;
+  return innov * innov / s;
+}
+
+void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noexcept {
+  // A manoeuvre opens σ_a before the correction that revealed it (the same measurement then
+  // moves a by a useful amount).
+  const auto open_if_manoeuvre = [&](const double (&x)[3], double (&P)[3][3], double h1) {
+    if (!(p_.manoeuvre_nis > 0.0)) return;
+    const double s = P[0][0] + 2.0 * h1 * P[0][1] + h1 * h1 * P[1][1] + r;
+    const double nu = g.speed_mps - (x[0] + h1 * x[1]);
+    if (s > 0.0 && nu * nu / s > p_.manoeuvre_nis) {
+      P[1][1] += p_.manoeuvre_accel_mps2 * p_.manoeuvre_accel_mps2;
+      ++st_.manoeuvres;
+    }
+  };
+  const auto lat_ns = static_cast<int64_t>(std::llround(g.latency_s * 1e9));
+  const int64_t t_ref = g.timestamp_ns - lat_ns;
+  // The newest snapshot at or before t_ref (newest first).
+  std::size_t k = kHistory;  // age index: 0 = newest
+  for (std::size_t i = 0; i < snap_n_; ++i) {
+    if (snap_[(snap_head_ + kHistory - 1 - i) % kHistory].t_ns <= t_ref) {
+      k = i;
+      break;
+    }
+  }
+  if (lat_ns <= 0 || k == kHistory) {
+    // No latency, or older than the history: at the current state, v(t − L) ≈ v − a·L.
+    open_if_manoeuvre(x_, P_, -g.latency_s);
+    correct_into(g.speed_mps, -g.latency_s, 0.0, r, x_, P_);
+    return;
+  }
+  // Back to the frame before t_ref (as it was before that frame), that frame, the correction at
+  // t_ref, then the frames since (oldest first): bridging the latency with the wheel, or not.
+  const Snapshot& base = snap_[(snap_head_ + kHistory - 1 - k) % kHistory];
+  double x[3] = {base.x[0], base.x[1], base.x[2]};
+  double P[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) P[i][j] = base.P[i][j];
+  if (base.used) correct_into(base.y, 0.0, base.hn, base.r, x, P);
+  predict_into(static_cast<double>(t_ref - base.t_ns) * 1e-9, x, P);
+  open_if_manoeuvre(x, P, 0.0);
+  correct_into(g.speed_mps, 0.0, 0.0, r, x, P);
+  int64_t at = t_ref;
+  for (std::size_t i = k; i-- > 0;) {
+    Snapshot& sn = snap_[(snap_head_ + kHistory - 1 - i) % kHistory];
+    predict_into(static_cast<double>(sn.t_ns - at) * 1e-9, x, P);
+    at = sn.t_ns;
+    for (int a = 0; a < 3; ++a) sn.x[a] = x[a];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) sn.P[a][b] = P[a][b];
+    if (sn.used && p_.wheel_bridges_latency) correct_into(sn.y, 0.0, sn.hn, sn.r, x, P);
+  }
+  const int64_t newest = snap_[(snap_head_ + kHistory - 1) % kHistory].t_ns;
+  predict_into(since_snap_s_ - static_cast<double>(at - newest) * 1e-9, x, P);
+  for (int a = 0; a < 3; ++a) x_[a] = x[a];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) P_[a][b] = P[a][b];
+  ++st_.replays;
 }
 
 double SpeedFusion::ground_sigma(const GroundSpeedMeasurement& g) const noexcept {
@@ -132,16 +208,17 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   if (!initialised_) {
     if (!w_ok && !g_ok) return st_;
     initialised_ = true;
-    v_ = g_ok ? std::fabs(ground->speed_mps) : std::fabs(wheel->speed_mps) / f_;
-    a_ = 0.0;
-    p00_ = p_.wheel_sigma_mps * p_.wheel_sigma_mps;
-    p01_ = 0.0;
-    p11_ = 1.0;
+    x_[0] = g_ok ? std::fabs(ground->speed_mps) : std::fabs(wheel->speed_mps) / f_;
+    x_[1] = x_[2] = 0.0;
+    P_[0][0] = p_.wheel_sigma_mps * p_.wheel_sigma_mps;
+    P_[1][1] = 1.0;
+    P_[2][2] = p_.wheel_noise_tau_s > 0.0 ? p_.wheel_sigma_mps * p_.wheel_sigma_mps : 0.0;
     dt_s = 0.0;
   }
   predict(dt_s);
+  since_snap_s_ += dt_s;
   // f wanders with the distance travelled (stated growth: σ_f² += slip_q_per_m per metre).
-  pf_ += p_.slip_q_per_m * std::fabs(v_) * dt_s;
+  pf_ += p_.slip_q_per_m * std::fabs(x_[0]) * dt_s;
 
   if (w_ok) {
     hist_[hist_head_] = {wheel->timestamp_ns, std::fabs(wheel->speed_mps)};
@@ -175,23 +252,45 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
 
   if (g_ok) {
     const double sg = ground_sigma(*ground);
-    correct(std::fabs(ground->speed_mps), -ground->latency_s, sg * sg);
+    GroundSpeedMeasurement g = *ground;
+    g.speed_mps = std::fabs(g.speed_mps);
+    correct_ground(g, sg * sg);
+    last_latency_s_ = g.latency_s;
   }
   // The wheel is left out while it disagrees with a live ground source (the rate follows the
   // ground speed), and also while a ratio beyond the bound waits for confirmation.
   const bool wheel_suspect = ground_live && (st_.disagreement || last_ratio_out_);
-  if (w_ok && !wheel_suspect) {
+  if (w_ok) {
     const double w = std::fabs(wheel->speed_mps);
     const double y = w / f_;
     const double sf = w * std::sqrt(pf_) / (f_ * f_);
-    const double sw = p_.wheel_sigma_mps / f_;
-    correct(y, 0.0, sw * sw + sf * sf);
+    // Coloured: wheel / f̂ = v + n / f̂ (+ a small white part); white: wheel / f̂ = v + e.
+    const bool coloured = p_.wheel_noise_tau_s > 0.0;
+    const double sw = (coloured ? kWheelWhiteMps : p_.wheel_sigma_mps) / f_;
+    const double hn = coloured ? 1.0 / f_ : 0.0;
+    const double r = sw * sw + sf * sf;
+    // The state before this frame is kept (a late ground speed goes back to it). Without the
+    // wheel bridging a late source's latency, the frame waits for the ground speed that covers it.
+    Snapshot& sn = snap_[snap_head_];
+    sn.t_ns = wheel->timestamp_ns;
+    for (int i = 0; i < 3; ++i) sn.x[i] = x_[i];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) sn.P[i][j] = P_[i][j];
+    const bool wait = !p_.wheel_bridges_latency && ground_live && last_latency_s_ > 0.0;
+    if (!wheel_suspect && !wait) correct_into(y, 0.0, hn, r, x_, P_);
+    sn.y = y;
+    sn.hn = hn;
+    sn.r = r;
+    sn.used = !wheel_suspect;
+    snap_head_ = (snap_head_ + 1) % kHistory;
+    snap_n_ = std::min(snap_n_ + 1, kHistory);
+    since_snap_s_ = 0.0;
   }
-  if (v_ < 0.0) v_ = 0.0;
+  if (x_[0] < 0.0) x_[0] = 0.0;
 
-  st_.speed_mps = v_;
-  st_.accel_mps2 = a_;
-  st_.speed_sigma_mps = std::sqrt(std::max(p00_, 0.0));
+  st_.speed_mps = x_[0];
+  st_.accel_mps2 = x_[1];
+  st_.speed_sigma_mps = std::sqrt(std::max(P_[0][0], 0.0));
   st_.wheel_factor = f_;
   st_.wheel_factor_sigma = std::sqrt(pf_);
   st_.slip = f_ / p_.wheel_calibration - 1.0;

@@ -169,6 +169,71 @@ TEST(SpeedFusion, RejectsBadParameters) {
   EXPECT_THROW(SpeedFusion({.wheel_calibration = 3.0}), std::invalid_argument);
   EXPECT_THROW(SpeedFusion({.wheel_sigma_mps = -1.0}), std::invalid_argument);
   EXPECT_THROW(SpeedFusion({.disagreement_bound = std::nan("")}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.wheel_noise_tau_s = -0.2}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.manoeuvre_nis = std::nan("")}), std::invalid_argument);
+}
+
+// The field pass's soil noise: ±0.1 m/s uniform drawn every 0.2 s, linear between draws
+// (coloured), a wheel factor of 1.06, and a GNSS speed σ 0.02 m/s, 0.15 s late; 1 ms steps.
+// Returns the RMS of (fused − true) / true over the ramps and holds after 5 s.
+double coloured_drive(const SpeedFusionParams& p, SpeedFusionState* end = nullptr,
+                      double claimed_latency_s = 0.15) {
+  SpeedFusion fusion(p);
+  std::mt19937_64 rng{11};
+  std::uniform_real_distribution<double> soil{-0.1, 0.1};
+  std::normal_distribution<double> gnss{0.0, 0.02};
+  auto v_of = [](double t) {
+    if (t < 8.0) return 2.0;
+    if (t < 10.0) return 2.0 - 0.4 * (t - 8.0);  // to 1.2 m/s
+    if (t < 15.0) return 1.2;
+    if (t < 17.0) return 1.2 + 0.8 * (t - 15.0);  // to 2.8 m/s
+    return 2.8;
+  };
+  double n0 = soil(rng), n1 = soil(rng), t0 = 0.0, sq = 0.0, dist = 0.0;
+  for (int64_t t_ns = 1'000'000; t_ns <= 25'000'000'000; t_ns += 1'000'000) {
+    const double t = static_cast<double>(t_ns) * 1e-9;
+    while (t >= t0 + 0.2) {
+      t0 += 0.2;
+      n0 = n1;
+      n1 = soil(rng);
+    }
+    const bool frame = t_ns % 100'000'000 == 0;
+    WheelSpeedMeasurement w{v_of(t) * 1.06 + n0 + (n1 - n0) * (t - t0) / 0.2, t_ns, true};
+    GroundSpeedMeasurement g{v_of(t - 0.15) + gnss(rng), t_ns, claimed_latency_s, 0.02,
+                             GroundSpeedSourceKind::Gnss, true};
+    const auto& s = fusion.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
+    if (t > 5.0) {
+      const double e = (s.speed_mps - v_of(t)) / v_of(t);
+      sq += e * e * v_of(t);
+      dist += v_of(t);
+    }
+  }
+  if (end != nullptr) *end = fusion.state();
+  return std::sqrt(sq / dist);
+}
+
+TEST(SpeedFusion, TracksTheFieldPassRampsThroughColouredSoilNoiseAndALateGnss) {
+  // The defaults (coloured wheel noise, the GNSS applied at its instant, manoeuvres): ≈ 1.7 %
+  // RMS; the same frames with the GNSS taken as on time lag every ramp.
+  EXPECT_LT(coloured_drive(SpeedFusionParams{}), 0.02);
+  EXPECT_GT(coloured_drive(SpeedFusionParams{}, nullptr, 0.0), 0.021);  // ≈ 2.3 %
+}
+
+TEST(SpeedFusion, ALateGroundSpeedIsAppliedAtItsInstantAndRampsOpenTheAcceleration) {
+  SpeedFusionState st{};
+  coloured_drive(SpeedFusionParams{}, &st);
+  EXPECT_GT(st.replays, 200u);   // every GNSS frame once the wheel history covers its latency
+  EXPECT_GT(st.manoeuvres, 0u);  // the ramps' starts and ends
+  EXPECT_NEAR(st.slip, 0.06, 0.02);  // σ ≈ 0.8 % (docs/speed.md)
+  // Without the manoeuvre gate none opens; on time (a radar) no frame is replayed.
+  SpeedFusionParams off;
+  off.manoeuvre_nis = 0.0;
+  coloured_drive(off, &st);
+  EXPECT_EQ(st.manoeuvres, 0u);
+  Drive radar;
+  radar.drive(5.0, constant(2.0), constant(1.05), always(true));
+  EXPECT_EQ(radar.fusion.state().replays, 0u);
+  EXPECT_GT(radar.fusion.state().ground_updates, 40u);
 }
 
 TEST(WheelCalibrationLearner, LearnsTheFactorWithin0p3PercentOverA100mRun) {

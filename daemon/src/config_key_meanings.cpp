@@ -799,6 +799,12 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.setpoint_play_mps", "set point's speed filter on the fused speed: play", ""},
     {"speed_fusion.setpoint_steady_q", "set point's speed filter on the fused speed: steady-model q", "-"},
     {"speed_fusion.setpoint_noise_mps", "set point's speed filter on the fused speed: frame noise", ""},
+    // speed fusion: coloured wheel noise, manoeuvres
+    {"speed_fusion.wheel_noise_tau_s", "correlation time of the wheel's soil noise, a state of the fused filter; 0 = white", ""},
+    {"speed_fusion.manoeuvre_nis", "ground innovation squared over its variance above this opens the acceleration; 0 = off", "-"},
+    {"speed_fusion.manoeuvre_accel_mps2", "1-sigma added to the acceleration then", ""},
+    {"speed_fusion.wheel_bridges_latency", "wheel frames within a late ground source's latency correct the speed at once; false = they wait for it", ""},
+    {"speed_fusion.setpoint_late_noise_mps", "set point's speed filter on the fused speed, with a late ground source (GNSS): frame noise", ""},
     // section valves: the section-change plan with the return valve at its plausible worst
     {"section_compensation.return_delay_margin_pct",
      "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},

@@ -87,6 +87,7 @@ ControlLoop::ControlLoop(const ControlLoopConfig& config, ControllerBank& laws,
       speed_filter_(config.speed_filter),
       fusion_(config.speed_fusion),
       fused_filter_(config.fused_speed_filter),
+      fused_late_filter_(config.fused_late_speed_filter),
       setpoint_(config.setpoint),
       actuator_(make_actuator(config)),
       compensator_(make_section_compensator(config)),
@@ -272,6 +273,7 @@ void ControlLoop::fuse_speed(int64_t now) noexcept {
                              ? cfg_.machine_selected_sigma_mps
                              : 0.0;  // radar: speed_fusion.ground_sigma_pct of the speed
     g = {std::fabs(ground->speed_mps), ground->timestamp_ns, latency, sigma, kind, true};
+    ground_late_ = latency > 0.0;
   }
   fusion_frame_ = w_new || g_new;
   fusion_.update(dt_s_, w_new ? &w : nullptr, g_new ? &g : nullptr);
@@ -281,8 +283,10 @@ void ControlLoop::fuse_speed(int64_t now) noexcept {
   const bool wheel_then_ok =
       wheel.has_value() &&
       fusion_.wheel_at(now - static_cast<int64_t>(std::llround(latency * 1e9)), wheel_then);
+  // Its acceleration gate on the set point's filter of the fused speed (last cycle's): the
+  // fusion's own â opens on each manoeuvre and would cut the run into pieces.
   calib_.add(dt_s_, wheel_then, wheel_then_ok, ground ? ground->speed_mps : 0.0, ground.has_value(),
-             fusion_.state().accel_mps2);
+             fused_accel_mps2_);
 }
 
 void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept {
@@ -369,9 +373,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   if (fused) {
     // Direction from the selected frame; the fused magnitude.
     const double sign = speed_mps_ < 0.0 ? -1.0 : 1.0;
-    v_est = fused_filter_.update(sign * fusion_.state().speed_mps, dt_s_, control::kNaN,
-                                 fusion_frame_)
-                .speed_mps;
+    control::SpeedFilter& f = ground_late_ ? fused_late_filter_ : fused_filter_;
+    const control::SpeedEstimate e = f.update(sign * fusion_.state().speed_mps, dt_s_, control::kNaN, fusion_frame_);
+    v_est = e.speed_mps;
+    fused_accel_mps2_ = e.accel_mps2;
   } else if (have_speed_) {
     const double cal = cfg_.speed_fusion.wheel_calibration;  // 1 unless learnt: x / 1 == x
     v_est = speed_filter_.update(speed_mps_ / cal, dt_s_, control::kNaN, speed_frame).speed_mps;

@@ -787,6 +787,8 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   ff.play_mps = 0.0;
   ff.steady_q = 0.0;
   ff.measurement_noise_mps = 0.01;
+  l.fused_late_speed_filter = ff;
+  l.fused_late_speed_filter.measurement_noise_mps = 0.03;
   const auto t = root.optional_table("speed_fusion");
   if (!t) return;
   const ConfigView& v = *t;
@@ -814,9 +816,18 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   ff.steady_q = v.get_or<double>("setpoint_steady_q", ff.steady_q, {0, 100});
   ff.measurement_noise_mps =
       v.get_or<double>("setpoint_noise_mps", ff.measurement_noise_mps, {0, 10, true, false});
+  // coloured wheel noise, manoeuvres; the set point's filter for a late ground source
+  f.wheel_noise_tau_s = v.get_or<double>("wheel_noise_tau_s", f.wheel_noise_tau_s, {0, 10});
+  f.manoeuvre_nis = v.get_or<double>("manoeuvre_nis", f.manoeuvre_nis, {0, 1e3});
+  f.manoeuvre_accel_mps2 = v.get_or<double>("manoeuvre_accel_mps2", f.manoeuvre_accel_mps2, {0, 10});
+  f.wheel_bridges_latency = v.get_or<bool>("wheel_bridges_latency", f.wheel_bridges_latency);
+  l.fused_late_speed_filter = ff;  // the same, but for its frame noise
+  l.fused_late_speed_filter.measurement_noise_mps =
+      v.get_or<double>("setpoint_late_noise_mps", 0.03, {0, 10, true, false});
   checked(v, "", [&] {
     control::SpeedFusion probe(f);
     control::SpeedFilter probe2(ff);
+    control::SpeedFilter probe3(l.fused_late_speed_filter);
     return 0;
   });
 }

@@ -46,7 +46,7 @@ struct SpeedFusionParams {
   double wheel_sigma_mps = 0.06;    // σ of a wheel frame (soil noise ±0.1 m/s uniform ≈ 0.058)
   double ground_sigma_frac = 0.003; // σ of a ground frame, fraction of the speed (radar ≈ 0.2–0.5 %)
   double ground_sigma_floor_mps = 0.01;
-  double jerk_psd = 0.03;           // (v, a) filter: white-jerk density, m²/s⁵
+  double jerk_psd = 0.2;            // (v, a) filter: white-jerk density, m²/s⁵
   double slip_q_per_m = 2e-5;       // variance added to f per metre travelled (slip wanders)
   double initial_slip_sigma = 0.05; // σ of f before the first ground measurement
   double min_speed_mps = 0.5;       // below this f is not learnt (the ratio is all noise)
@@ -54,6 +54,13 @@ struct SpeedFusionParams {
   double disagreement_bound = 0.12; // |z − f̂| beyond this (or 4σ of z, if wider) is a disagreement
   double disagreement_confirm_s = 0.3;
   double disagreement_clear_s = 1.0;
+  // Coloured wheel noise and manoeuvres (tuning seeds: docs/speed.md).
+  double wheel_noise_tau_s = 0.2;     // soil noise correlation time; 0: white (σ wheel_sigma_mps)
+  double manoeuvre_nis = 5.0;         // ground innovation² / its variance above this: manoeuvre; 0: off
+  double manoeuvre_accel_mps2 = 0.6;  // σ added to a then
+  // A late ground source: the wheel frames within its latency correct the current speed (true),
+  // or wait for the ground speed that covers them, the latency bridged by the model alone.
+  bool wheel_bridges_latency = true;
 };
 
 struct SpeedFusionState {
@@ -69,6 +76,8 @@ struct SpeedFusionState {
   bool dropout_warning = false;  // ground_seen and silent for dropout_warn_s
   bool disagreement = false;     // wheel and ground disagree beyond the bound
   uint64_t ground_updates = 0, ratio_updates = 0, ratio_rejected = 0;
+  uint64_t manoeuvres = 0;       // ground innovations that opened σ_a
+  uint64_t replays = 0;          // ground corrections made at their instant, frames replayed
 };
 
 class SpeedFusion {
@@ -93,15 +102,32 @@ class SpeedFusion {
   static constexpr std::size_t kHistory = 32;  // ≥ 3 s of 100 ms wheel frames
   static constexpr double kGroundLiveS = 0.35;
   static constexpr double kGateSigmas = 4.0;  // ground older than this no longer vetoes the wheel
+  struct Snapshot {  // the filter just before a wheel frame, and that frame, to go back to
+    int64_t t_ns = 0;
+    double x[3] = {0, 0, 0};
+    double P[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    double y = 0.0, hn = 0.0, r = 0.0;  // the wheel correction made there
+    bool used = false;                  // false: the wheel was left out (suspect)
+  };
+  static constexpr double kWheelWhiteMps = 0.01;  // white part of a wheel frame besides n
   void predict(double dt_s) noexcept;
-  void correct(double y, double h1, double r) noexcept;
+  void predict_into(double dt_s, double (&x)[3], double (&P)[3][3]) const noexcept;
+  // H = [1, h1, h2]; returns the innovation's normalised square.
+  static double correct_into(double y, double h1, double h2, double r, double (&x)[3],
+                             double (&P)[3][3]) noexcept;
+  void correct_ground(const GroundSpeedMeasurement& g, double r) noexcept;
   void learn_ratio(const GroundSpeedMeasurement& g) noexcept;
   double ground_sigma(const GroundSpeedMeasurement& g) const noexcept;
 
   SpeedFusionParams p_;
   SpeedFusionState st_{};
   bool initialised_ = false;
-  double v_ = 0.0, a_ = 0.0, p00_ = 0.0, p01_ = 0.0, p11_ = 0.0;
+  double x_[3] = {0, 0, 0};  // v, a, n
+  double P_[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  std::array<Snapshot, kHistory> snap_{};
+  std::size_t snap_n_ = 0, snap_head_ = 0;
+  double since_snap_s_ = 0.0;  // predicted since the newest snapshot
+  double last_latency_s_ = 0.0;  // of the last ground measurement
   double f_ = 1.0, pf_ = 0.0;
   double disagree_s_ = 0.0, agree_s_ = 0.0;
   bool last_ratio_out_ = false;  // the last ratio was beyond the disagreement bound

@@ -77,6 +77,9 @@ struct ControlLoopConfig {
   bool speed_fusion_enabled = true;
   control::SpeedFusionParams speed_fusion{};
   control::SpeedFilterParams fused_speed_filter{};
+  // The same for a late ground source (latency > 0, a GNSS): the wheel bridges its latency with
+  // its soil noise, so more is left in the fused speed; its own frame noise.
+  control::SpeedFilterParams fused_late_speed_filter{};
   double ground_based_latency_s = 0.0;     // PGN 65097 (a radar: none to speak of)
   double machine_selected_latency_s = 0.15;  // PGN 61474 (GNSS: 0.1–0.2 s)
   double machine_selected_sigma_mps = 0.02;  // its 1σ (GNSS Doppler speed); 0: speed_fusion's
@@ -214,6 +217,9 @@ class ControlLoop {
   void fuse_speed(int64_t now) noexcept;
   control::SpeedFusion fusion_;
   control::SpeedFilter fused_filter_;
+  control::SpeedFilter fused_late_filter_;  // a late ground source's
+  bool ground_late_ = false;                // the last ground frame was late (latency > 0)
+  double fused_accel_mps2_ = 0.0;           // â of the set point's filter of the fused speed
   int64_t wheel_stamp_ns_ = -1, ground_stamp_ns_ = -1;
   bool fusion_frame_ = false;  // a wheel or ground frame was new this cycle
   control::WheelCalibrationLearner calib_{};
