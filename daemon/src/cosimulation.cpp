@@ -85,6 +85,7 @@ void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexc
   s.target_rate_lpha = op.manual ? 0.0 : op.target_rate_lpha;
   s.dropout_warning = loop.last().speed_fusion.dropout_warning;
   s.disagreement = loop.last().speed_fusion.disagreement;
+  s.fused_mps = loop.last().speed_fusion.ground_seen ? loop.last().speed_fusion.speed_mps : std::nan("");
   speed_.record(s);
 }
 

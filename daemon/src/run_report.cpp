@@ -173,6 +173,12 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
                    {"disagreement", x.disagreement},
                    {"slip_drift_pct", x.slip_drift_pct}});
     j["windows"] = w;
+    // speed estimate's error: the set point's RMS; the fusion's own, before the set point's filter
+    j["setpoint_speed_error_pct"]["rms"] = r.speed_error_rms_pct;
+    const auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+    j["fused_speed_error_pct"] = {{"mean", num(r.fused_error_mean_pct)},
+                                  {"rms", num(r.fused_error_rms_pct)},
+                                  {"p95", num(r.fused_error_p95_pct)}};
   }
   return j;
 }

@@ -15,7 +15,27 @@ SpeedFigures::SpeedFigures(std::vector<SpeedWindow> windows, std::size_t expecte
     : windows_(std::move(windows)), acc_(windows_.size()) {
   err_pct_.reserve(expected_samples);
   ds_m_.reserve(expected_samples);
+  fused_err_pct_.reserve(expected_samples);
+  fused_ds_m_.reserve(expected_samples);
 }
+
+namespace {
+// The distance-weighted 95th percentile of |e|.
+double p95_of(const std::vector<float>& e, const std::vector<float>& ds) {
+  if (e.empty()) return 0.0;
+  std::vector<std::size_t> idx(e.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return e[a] < e[b]; });
+  const double total = std::accumulate(ds.begin(), ds.end(), 0.0);
+  double run = 0.0, p = 0.0;
+  for (std::size_t k : idx) {
+    run += ds[k];
+    p = e[k];
+    if (run >= 0.95 * total) break;
+  }
+  return p;
+}
+}  // namespace
 
 void SpeedFigures::record(const SpeedSample& s) noexcept {
   if (!(s.dt_s > 0.0) || !(s.true_mps > kMinSpeedMps)) return;
@@ -30,6 +50,17 @@ void SpeedFigures::record(const SpeedSample& s) noexcept {
   if (s.spraying) {
     dist_ += ds;
     err_sum_ += e * ds;
+    err_sq_ += e * e * ds;
+    if (std::isfinite(s.fused_mps)) {
+      const double ef = 100.0 * (s.fused_mps - s.true_mps) / s.true_mps;
+      fused_dist_ += ds;
+      fused_sum_ += ef * ds;
+      fused_sq_ += ef * ef * ds;
+      if (fused_err_pct_.size() < fused_err_pct_.capacity()) {
+        fused_err_pct_.push_back(static_cast<float>(std::fabs(ef)));
+        fused_ds_m_.push_back(static_cast<float>(ds));
+      }
+    }
     if (err_pct_.size() < err_pct_.capacity()) {
       err_pct_.push_back(static_cast<float>(std::fabs(e)));
       ds_m_.push_back(static_cast<float>(ds));
@@ -83,6 +114,11 @@ SpeedFiguresReport SpeedFigures::report() const {
       if (run >= 0.95 * total) break;
     }
   }
+  r.speed_error_rms_pct = dist_ > 0.0 ? std::sqrt(err_sq_ / dist_) : 0.0;
+  const double nan = std::nan("");
+  r.fused_error_mean_pct = fused_dist_ > 0.0 ? fused_sum_ / fused_dist_ : nan;
+  r.fused_error_rms_pct = fused_dist_ > 0.0 ? std::sqrt(fused_sq_ / fused_dist_) : nan;
+  r.fused_error_p95_pct = fused_dist_ > 0.0 ? p95_of(fused_err_pct_, fused_ds_m_) : nan;
   for (std::size_t i = 0; i < windows_.size(); ++i) {
     const Acc& a = acc_[i];
     SpeedWindowReport w;

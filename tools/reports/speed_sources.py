@@ -6,8 +6,9 @@ The wheel reads true x (1 + slip) x calibration + soil noise: slip mean 6 %, sig
 Figures come from the report, from the true ground speed (benchmarks.md "Speed figures").
 
 Seeds: every scenario seed (soil noise, slip, radar, GNSS) is replaced by one number.
-  - tuning seeds 2024 (the shipped one) and 1001-1004: [speed_fusion] jerk_psd and the set-point
-    filter on the fused speed were chosen on these;
+  - tuning seeds 2024 (the shipped one) and 1001-1004: [speed_fusion] jerk_psd, wheel_noise_tau_s,
+    manoeuvre_*, the set-point filter on the fused speed (setpoint_*) were chosen on these, and
+    the estimators are compared on these only;
   - held-out seeds 6-17 (the field-pass report's held-out soil seeds): never used to choose anything.
 Printed beside the figures, on the same passes:
   - the ceiling without any speed error: the wheel and the radar both exact (no soil noise, no
@@ -66,6 +67,9 @@ def row(rep):
             "slip_pct": s["slip_pct"]["mean"], "slip_estimate_pct": s["slip_estimate_pct"],
             "speed_error_mean_pct": s["setpoint_speed_error_pct"]["mean"],
             "speed_error_p95_pct": s["setpoint_speed_error_pct"]["p95"],
+            "speed_error_rms_pct": s["setpoint_speed_error_pct"]["rms"],
+            "fused_error_rms_pct": s["fused_speed_error_pct"]["rms"] or 0.0,
+            "fused_error_p95_pct": s["fused_speed_error_pct"]["p95"] or 0.0,
             "ground_source": s["ground_source"], "windows": s.get("windows", [])}
 
 
@@ -75,7 +79,10 @@ def summary(rows):
     return {"dose_min": min(dose), "dose_max": max(dose), "dose_worst_abs": max(abs(x) for x in dose),
             "on_min": min(on), "on_mean": sum(on) / len(on),
             "speed_error_mean": sum(r["speed_error_mean_pct"] for r in rows) / len(rows),
-            "speed_error_p95_mean": sum(r["speed_error_p95_pct"] for r in rows) / len(rows)}
+            "speed_error_p95_mean": sum(r["speed_error_p95_pct"] for r in rows) / len(rows),
+            "speed_error_rms_mean": sum(r["speed_error_rms_pct"] for r in rows) / len(rows),
+            "fused_error_rms_mean": sum(r["fused_error_rms_pct"] for r in rows) / len(rows),
+            "fused_error_p95_mean": sum(r["fused_error_p95_pct"] for r in rows) / len(rows)}
 
 
 def passes(rows, dose_max=DOSE_MAX, on_min=ON_MIN, on_mean=ON_MEAN_MIN):
@@ -110,8 +117,8 @@ def main():
                   f"(targets: dose within +/-{DOSE_MAX:g} %, on-rate >= {ON_MIN:g} % every seed, "
                   f">= {ON_MEAN_MIN:g} % mean)\n")
             print("| speed | " + " | ".join(f"{s}" for s in seeds) +
-                  " | worst dose | min / mean on-rate | set-point speed error mean / p95 |")
-            print("|---|" + "---|" * (len(seeds) + 3))
+                  " | worst dose | min / mean on-rate | set-point speed error mean / p95 | fused speed error RMS / p95 |")
+            print("|---|" + "---|" * (len(seeds) + 4))
             block = {}
             for name, text, sets in variants:
                 rows = [{"seed": s, **row(r.run(text, s, sets))} for s in seeds]
@@ -120,7 +127,8 @@ def main():
                 cells = [f"{x['dose_error_pct']:+.2f} / {x['on_rate_pct']:.1f}" for x in rows]
                 print(f"| {name} | " + " | ".join(cells) +
                       f" | {sm['dose_worst_abs']:.2f} | {sm['on_min']:.1f} / {sm['on_mean']:.1f} | "
-                      f"{sm['speed_error_mean']:+.2f} / {sm['speed_error_p95_mean']:.2f} |")
+                      f"{sm['speed_error_mean']:+.2f} / {sm['speed_error_p95_mean']:.2f} | "
+                      f"{sm['fused_error_rms_mean']:.2f} / {sm['fused_error_p95_mean']:.2f} |")
             out["variants"][label] = block
             slip = [x["slip_pct"] for x in block["wheel only"]["rows"]]
             print(f"\n  wheel slip (wheel vs true, incl. calibration): {min(slip):.1f}-{max(slip):.1f} %, "
@@ -128,6 +136,39 @@ def main():
             for name in ("wheel + radar", "wheel + GNSS"):
                 print(f"  {name}: {passes(block[name]['rows'])} the targets")
             print()
+        # Which estimator (tuning seeds only: nothing is judged on the held-out ones here). Per
+        # variant the fusion's own error (before the set point's filter and lead) and the on-rate.
+        g = texts["gnss"]
+        nowheel = ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.wheel_noise_tau_s=0",
+                   "speed_fusion.manoeuvre_nis=0"]
+        exact_late = (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), nowheel + ["speed_fusion.jerk_psd=30"])
+        estimators = {
+            "GNSS alone, raw (its latency not compensated)": (
+                g, nowheel + ["speed_fusion.jerk_psd=3", "speed_fusion.machine_selected_latency_s=0"]),
+            "GNSS alone, constant-acceleration predictor over its latency": (
+                g, nowheel + ["speed_fusion.jerk_psd=3"]),
+            "fusion, white wheel noise (the previous estimator)": (
+                g, ["speed_fusion.jerk_psd=0.03", "speed_fusion.wheel_noise_tau_s=0",
+                    "speed_fusion.manoeuvre_nis=0", "speed_fusion.setpoint_late_noise_mps=0.01"]),
+            "fusion, coloured wheel noise, no manoeuvre gate": (g, ["speed_fusion.manoeuvre_nis=0"]),
+            "fusion, the wheel not bridging the latency": (g, ["speed_fusion.wheel_bridges_latency=false"]),
+            "fusion (shipped)": (g, []),
+            "floor: exact GNSS 0.15 s late, wheel unused": exact_late,
+            "floor: GNSS without latency": (g.replace("latency_s = 0.15", "latency_s = 0.0"),
+                                            ["speed_fusion.machine_selected_latency_s=0"]),
+            "floor: GNSS without noise": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), []),
+            "floor: wheel without soil noise": (g.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"), []),
+        }
+        print(f"Wheel + GNSS estimators, tuning seeds {TUNING_SEEDS[0]}, {TUNING_SEEDS[1]}-{TUNING_SEEDS[-1]}: "
+              "fused speed error RMS / p95 % (from the true speed, before the set point's filter), "
+              "on-rate min / mean %, worst dose %")
+        out["estimators_tuning"] = {}
+        for name, (text, sets) in estimators.items():
+            rows = [row(r.run(text, s, sets)) for s in TUNING_SEEDS]
+            sm = out["estimators_tuning"][name] = summary(rows)
+            print(f"  {name}: {sm['fused_error_rms_mean']:.2f} / {sm['fused_error_p95_mean']:.2f}, "
+                  f"{sm['on_min']:.1f} / {sm['on_mean']:.1f}, {sm['dose_worst_abs']:.2f}")
+        print()
         # What limits the GNSS: its latency and its noise, each removed in turn (held-out seeds).
         g = texts["gnss"]
         floors = {
@@ -138,16 +179,16 @@ def main():
             # extrapolated over the latency by its own slope (jerk_psd 30: the best of 0.03-100 on
             # the tuning seeds). The wheel could only beat this by seeing a ramp's start within
             # 0.15 s through its soil noise, whose slope reaches 1 m/s^2 between 0.2-s draws.
-            "exact ground speed 0.15 s late, wheel unused": (
-                g.replace("noise_mps = 0.02", "noise_mps = 0.0"),
-                ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.jerk_psd=30"]),
+            "exact ground speed 0.15 s late, wheel unused": exact_late,
+            "wheel without soil noise": (g.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"), []),
         }
-        print("What the GNSS speed costs (held-out seeds): on-rate min / mean, worst dose")
+        print("What the GNSS speed costs (held-out seeds): on-rate min / mean, worst dose, fused speed error RMS / p95")
         out["gnss_floor"] = {}
         for name, (text, sets) in floors.items():
             rows = [row(r.run(text, s, sets)) for s in HELD_OUT_SEEDS]
             sm = out["gnss_floor"][name] = summary(rows)
-            print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %")
+            print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %, "
+                  f"{sm['fused_error_rms_mean']:.2f} / {sm['fused_error_p95_mean']:.2f} %")
         # Events: radar dropout 5 s, wheel spin 30 % for 2 s (held-out seeds).
         print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the true wheel factor's "
               "drift from the dropout's start to its mean over the dropout, from the simulated slip: an estimator "

@@ -23,6 +23,7 @@ struct SpeedSample {
   double open_nozzles = 0.0, nozzle_spacing_m = 0.5;
   double target_rate_lpha = 0.0;
   bool dropout_warning = false, disagreement = false;
+  double fused_mps = 0.0;  // the fusion's estimate before the set point's filter; NaN: not fused
 };
 
 struct SpeedWindowReport {
@@ -43,6 +44,10 @@ struct SpeedFiguresReport {
   double speed_error_mean_pct = 0.0, speed_error_p95_pct = 0.0;       // signed mean, p95 of |e|
   double spraying_distance_m = 0.0;
   std::vector<SpeedWindowReport> windows;
+  // Over the spraying distance: the set point's speed error RMS, and the fusion's estimate's
+  // error (before the set point's filter and lead) mean, RMS, p95 of |e|; NaN when not fused.
+  double speed_error_rms_pct = 0.0;
+  double fused_error_mean_pct = 0.0, fused_error_rms_pct = 0.0, fused_error_p95_pct = 0.0;
 };
 
 class SpeedFigures {
@@ -62,6 +67,8 @@ class SpeedFigures {
   std::vector<SpeedWindow> windows_;
   std::vector<Acc> acc_;
   std::vector<float> err_pct_, ds_m_;  // per spraying sample (reserved)
+  std::vector<float> fused_err_pct_, fused_ds_m_;
+  double err_sq_ = 0.0, fused_sum_ = 0.0, fused_sq_ = 0.0, fused_dist_ = 0.0;
   double slip_sum_ = 0.0, moving_m_ = 0.0, slip_min_ = 0.0, slip_max_ = 0.0, dist_ = 0.0, err_sum_ = 0.0;
   bool any_ = false;
 };
