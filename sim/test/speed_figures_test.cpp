@@ -35,6 +35,27 @@ TEST(SpeedFiguresTest, TheDropoutFloorIsTheTrueFactorsDriftFromTheWindowsStart) 
   EXPECT_NEAR(r.windows[0].slip_drift_pct, 100.0 * (1.06 / 1.05 - 1.0), 0.02);
 }
 
+TEST(SpeedFiguresTest, TheFusedSpeedsErrorIsOverTheSprayingDistanceAndNaNWhenNotFused) {
+  EXPECT_TRUE(std::isnan(run(0.0).fused_error_rms_pct));
+  SpeedFigures f({}, 1000);
+  for (int k = 1; k <= 1000; ++k) {
+    SpeedSample s{};
+    s.t_s = k * 0.01;
+    s.dt_s = 0.01;
+    s.spraying = true;
+    s.true_mps = 2.0;
+    s.wheel_mps = 2.1;
+    s.setpoint_mps = 2.0;
+    s.fused_mps = k <= 500 ? 2.04 : 2.0;  // 2 % high over half the distance
+    f.record(s);
+  }
+  const SpeedFiguresReport r = f.report();
+  EXPECT_NEAR(r.fused_error_mean_pct, 1.0, 1e-6);
+  EXPECT_NEAR(r.fused_error_rms_pct, std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(r.fused_error_p95_pct, 2.0, 1e-5);
+  EXPECT_NEAR(r.speed_error_rms_pct, 0.0, 1e-9);
+}
+
 TEST(SpeedFiguresTest, TheDropoutFloorDoesNotSeeTheWheelsSoilNoise) {
   EXPECT_NEAR(run(0.1).windows[0].slip_drift_pct, run(0.0).windows[0].slip_drift_pct, 1e-12);
 }

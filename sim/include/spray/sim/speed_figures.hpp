@@ -4,6 +4,7 @@
 // (a ground-source dropout, a wheel spin) the dose error and the largest speed error there and
 // whether the fusion's warnings showed. record() does not allocate (storage reserved up front).
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,7 @@ struct SpeedSample {
   double open_nozzles = 0.0, nozzle_spacing_m = 0.5;
   double target_rate_lpha = 0.0;
   bool dropout_warning = false, disagreement = false;
-  double fused_mps = 0.0;  // the fusion's estimate before the set point's filter; NaN: not fused
+  double fused_mps = std::numeric_limits<double>::quiet_NaN();  // the fusion's estimate, before the set point's filter; NaN: not fused
 };
 
 struct SpeedWindowReport {
