@@ -68,8 +68,8 @@ def row(rep):
             "speed_error_mean_pct": s["setpoint_speed_error_pct"]["mean"],
             "speed_error_p95_pct": s["setpoint_speed_error_pct"]["p95"],
             "speed_error_rms_pct": s["setpoint_speed_error_pct"]["rms"],
-            "fused_error_rms_pct": s["fused_speed_error_pct"]["rms"] or 0.0,
-            "fused_error_p95_pct": s["fused_speed_error_pct"]["p95"] or 0.0,
+            "fused_error_rms_pct": s["fused_speed_error_pct"]["rms"],   # None: not fused (wheel only)
+            "fused_error_p95_pct": s["fused_speed_error_pct"]["p95"],
             "ground_source": s["ground_source"], "windows": s.get("windows", [])}
 
 
@@ -81,8 +81,16 @@ def summary(rows):
             "speed_error_mean": sum(r["speed_error_mean_pct"] for r in rows) / len(rows),
             "speed_error_p95_mean": sum(r["speed_error_p95_pct"] for r in rows) / len(rows),
             "speed_error_rms_mean": sum(r["speed_error_rms_pct"] for r in rows) / len(rows),
-            "fused_error_rms_mean": sum(r["fused_error_rms_pct"] for r in rows) / len(rows),
-            "fused_error_p95_mean": sum(r["fused_error_p95_pct"] for r in rows) / len(rows)}
+            "fused_error_rms_mean": mean_or_none([r["fused_error_rms_pct"] for r in rows]),
+            "fused_error_p95_mean": mean_or_none([r["fused_error_p95_pct"] for r in rows])}
+
+
+def mean_or_none(xs):
+    return None if any(x is None for x in xs) else sum(xs) / len(xs)
+
+
+def pair(a, b):
+    return "-" if a is None or b is None else f"{a:.2f} / {b:.2f}"
 
 
 def passes(rows, dose_max=DOSE_MAX, on_min=ON_MIN, on_mean=ON_MEAN_MIN):
@@ -128,7 +136,7 @@ def main():
                 print(f"| {name} | " + " | ".join(cells) +
                       f" | {sm['dose_worst_abs']:.2f} | {sm['on_min']:.1f} / {sm['on_mean']:.1f} | "
                       f"{sm['speed_error_mean']:+.2f} / {sm['speed_error_p95_mean']:.2f} | "
-                      f"{sm['fused_error_rms_mean']:.2f} / {sm['fused_error_p95_mean']:.2f} |")
+                      f"{pair(sm['fused_error_rms_mean'], sm['fused_error_p95_mean'])} |")
             out["variants"][label] = block
             slip = [x["slip_pct"] for x in block["wheel only"]["rows"]]
             print(f"\n  wheel slip (wheel vs true, incl. calibration): {min(slip):.1f}-{max(slip):.1f} %, "
@@ -147,7 +155,7 @@ def main():
                 g, nowheel + ["speed_fusion.jerk_psd=3", "speed_fusion.machine_selected_latency_s=0"]),
             "GNSS alone, constant-acceleration predictor over its latency": (
                 g, nowheel + ["speed_fusion.jerk_psd=3"]),
-            "fusion, white wheel noise (the previous estimator)": (
+            "fusion, white wheel noise, no manoeuvre gate, jerk_psd 0.03": (
                 g, ["speed_fusion.jerk_psd=0.03", "speed_fusion.wheel_noise_tau_s=0",
                     "speed_fusion.manoeuvre_nis=0", "speed_fusion.setpoint_late_noise_mps=0.01"]),
             "fusion, coloured wheel noise, no manoeuvre gate": (g, ["speed_fusion.manoeuvre_nis=0"]),
@@ -166,7 +174,7 @@ def main():
         for name, (text, sets) in estimators.items():
             rows = [row(r.run(text, s, sets)) for s in TUNING_SEEDS]
             sm = out["estimators_tuning"][name] = summary(rows)
-            print(f"  {name}: {sm['fused_error_rms_mean']:.2f} / {sm['fused_error_p95_mean']:.2f}, "
+            print(f"  {name}: {pair(sm['fused_error_rms_mean'], sm['fused_error_p95_mean'])}, "
                   f"{sm['on_min']:.1f} / {sm['on_mean']:.1f}, {sm['dose_worst_abs']:.2f}")
         print()
         # What limits the GNSS: its latency and its noise, each removed in turn (held-out seeds).
@@ -188,7 +196,7 @@ def main():
             rows = [row(r.run(text, s, sets)) for s in HELD_OUT_SEEDS]
             sm = out["gnss_floor"][name] = summary(rows)
             print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %, "
-                  f"{sm['fused_error_rms_mean']:.2f} / {sm['fused_error_p95_mean']:.2f} %")
+                  f"{pair(sm['fused_error_rms_mean'], sm['fused_error_p95_mean'])} %")
         # Events: radar dropout 5 s, wheel spin 30 % for 2 s (held-out seeds).
         print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the true wheel factor's "
               "drift from the dropout's start to its mean over the dropout, from the simulated slip: an estimator "
