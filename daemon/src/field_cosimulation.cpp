@@ -330,7 +330,7 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
                                    {"hydraulic_floor_m", c.hydraulic_floor_m},
                                    {"single_pressure_floor_m", c.single_pressure_floor_m},
                                    {"start_m", c.start_m}, {"section_change", c.section_change},
-                                   {"x", c.where.x}, {"y", c.where.y}});
+                                   {"x", c.where.x}, {"y", c.where.y}, {"t_s", c.t_s}});
   j["volume_l"] = f.volume_l;
   j["prescribed_volume_l"] = f.prescribed_volume_l;
   {  // as-applied record: the true sprayed area (each cell once, inside and outside the field)

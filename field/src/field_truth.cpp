@@ -95,7 +95,7 @@ void FieldTruth::step(const TruthSample& s) {
     if (log.empty() || s_centre_[k] - log.back().s_m >= 0.05) {
       const double rate = s.speed_mps > 0.1 ? q * 1e4 / (s.speed_mps * boom_.section_width_m(i) * 60.0) : 0.0;
       log.push_back({c, static_cast<float>(rate), static_cast<float>(f), map_.zone_at(c), s_centre_[k],
-                     map_.sprayable(c), static_cast<float>(s.speed_mps), boom_rate, open_sections});
+                     map_.sprayable(c), static_cast<float>(s.speed_mps), boom_rate, open_sections, s.t_s});
     }
     prev_fraction_[k] = f;
   }
@@ -237,7 +237,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
         }
       }
       out.crossings.push_back({static_cast<int>(k), za, zb, log[j].speed_mps, len, fl, sp_len,
-                               std::isnan(first) ? 0.0 : first - s0, log[j].p, section_change});
+                               std::isnan(first) ? 0.0 : first - s0, log[j].p, section_change, log[j].t_s});
       if (fl > 0) z.worst_ratio = std::max(z.worst_ratio, len / fl);
     }
     for (std::size_t m = 0; m < log.size(); ++m) {

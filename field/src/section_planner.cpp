@@ -20,6 +20,7 @@ void validate(const SectionControlParams& p) {
   if (!(p.scan_step_m >= p.resolution_m && p.scan_step_m <= 2.0)) bad("scan_step_m", "must be in [resolution_m, 2] m");
   if (!(p.min_speed_mps >= 0.0)) bad("min_speed_mps", "must be >= 0");
   if (!(p.reversal_min_m >= 0.0 && p.reversal_min_m <= 5.0)) bad("reversal_min_m", "must be in [0, 5] m");
+  if (!(p.reopen_min_m >= 0.0 && p.reopen_min_m <= 10.0)) bad("reopen_min_m", "must be in [0, 10] m");
 }
 
 SectionPlanner::SectionPlanner(const FieldMap& map, const BoomFootprint& boom, SectionControlParams params)
@@ -93,7 +94,9 @@ PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, con
     const bool allowed = op.master_on && (op.enabled & bit) != 0;
     const double lead = now_on ? leads.close(i) + params_.lookahead_off_margin_s
                                : leads.open(i) + params_.lookahead_on_margin_s;
-    const double t0 = std::max({fix.t_s + lead, t_clear, last_switch_t_[static_cast<std::size_t>(i)] + 1e-6});
+    const double last = last_switch_t_[static_cast<std::size_t>(i)];
+    const double reopen = now_on ? 0.0 : params_.reopen_min_m / fix.speed_mps;
+    const double t0 = std::max({fix.t_s + lead, t_clear, last + 1e-6, last + reopen});
     const double t1 = fix.t_s + lead + params_.horizon_s;
     if (t0 > t1) continue;
     auto desired = [&](double tau) {

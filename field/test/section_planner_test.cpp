@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -170,4 +171,30 @@ TEST(SectionPlanner, NoiseThatOnlyMovesTheLastSwitchSendsNoReversal) {
   ASSERT_FALSE(c.sections.empty());
   EXPECT_EQ(c.sections[0].mask, 0u);
   EXPECT_NEAR(c.sections[0].t_s, a.sections[0].t_s, 0.001);
+}
+
+// A section running along a covered edge flips with every fix's noise; each flip is a pressure
+// step on the whole boom. A closed section reopens no sooner than reopen_min_m after it closed:
+// over a 0.5 m covered patch it stays closed 1 m (the default), not 0.5 m.
+TEST(SectionPlanner, ClosedSectionReopensNoSoonerThanReopenMin) {
+  FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});  // edges at x = 44, 47, 50, 53, 56
+  Leads leads;
+  leads.section_open_s = leads.section_close_s = 0.3;
+  for (double reopen : {0.0, 1.0}) {
+    SectionControlParams p;
+    p.reopen_min_m = reopen;
+    SectionPlanner planner(map, boom, p);
+    CoverageMap cov;
+    cov.paint_quad({40, 40}, {50, 40}, {40, 40.5}, {50, 40.5});  // under sections 1 and 2
+    const Drive d = drive(planner, boom, cov, 50, -5, 2.0, 60, leads);
+    ASSERT_EQ(d.sections.size(), 4u) << reopen;  // on, off over the patch, on, off at the end
+    EXPECT_NEAR(d.sections[1].t_s, 45.0 / 2.0, 0.01) << reopen;
+    EXPECT_EQ(d.sections[1].mask, 0xCu);
+    EXPECT_NEAR(d.sections[2].t_s, (45.0 + std::max(0.5, reopen)) / 2.0, 0.06) << reopen;
+    EXPECT_EQ(d.sections[2].mask, 0xFu);
+  }
+  SectionControlParams p;
+  p.reopen_min_m = -1.0;
+  EXPECT_THROW(validate(p), std::invalid_argument);
 }

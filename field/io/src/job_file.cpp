@@ -164,7 +164,7 @@ Job load_job(const std::string& path, const control::SetpointParams& nozzles) {
 
   const toml::table& s = table(c, root, "section_control", false);
   only_keys(c, s, "section_control", {"coverage_threshold", "partly_out", "lookahead_on_margin_s",
-                                       "lookahead_off_margin_s", "planned_speeds_mps"});
+                                       "lookahead_off_margin_s", "planned_speeds_mps", "reopen_min_m"});
   auto& sc = job.section_control;
   sc.coverage_threshold = number(c, s, "section_control", "coverage_threshold", sc.coverage_threshold, 0.01, 1.0);
   const std::string po = string(c, s, "section_control", "partly_out", "either");
@@ -174,6 +174,7 @@ Job load_job(const std::string& path, const control::SetpointParams& nozzles) {
   sc.lookahead_on_margin_s = number(c, s, "section_control", "lookahead_on_margin_s", 0.0, 0.0, 5.0);
   sc.lookahead_off_margin_s = number(c, s, "section_control", "lookahead_off_margin_s", 0.0, 0.0, 5.0);
   job.planned_speeds_mps = numbers(c, s, "section_control", "planned_speeds_mps", 0.1, 20.0);
+  sc.reopen_min_m = number(c, s, "section_control", "reopen_min_m", sc.reopen_min_m, 0.0, 10.0);
 
   // Maps: each loader throws MapError naming file, feature and field; the job is built only
   // once all of them have loaded.

@@ -64,6 +64,7 @@ struct ZoneCrossing {  // one section crossing a zone line (diagnosis)
   double start_m = 0;  // first sample outside ±5 %, m along the track from the line (- before)
   Vec2 where{};
   bool section_change = false;  // a section of the boom switched within the window
+  double t_s = 0;               // when the section centre crossed the line (diagnosis)
 };
 struct SwitchEvent {  // one ideal switch and the valve's crossing matched to it
   int section = 0;
@@ -106,6 +107,7 @@ class FieldTruth {
     float speed_mps;
     float boom_rate_lpha;  // the one boom pressure's best here (SectionPlanner::rate_for)
     int open_sections;     // sections ≥ 50 % open then (a change is a compensation move)
+    double t_s;            // simulated time of the sample (diagnosis)
   };
   const std::vector<std::vector<RateSample>>& rate_samples() const noexcept { return samples_; }
 

@@ -38,6 +38,11 @@ struct SectionControlParams {
   // A fix that undoes a section's last planned switch and switches it back again within this
   // distance is noise (2 cm, 0.2° at the boom's end move the line a few cm): no reversal is sent.
   double reversal_min_m = 0.3;
+  // A section running along a covered edge at the threshold flips with each fix's noise, and
+  // every flip is a pressure step on the whole boom, closer than a compensation plan can follow.
+  // A closed section reopens no sooner than this far after it closed (staying closed never
+  // sprays outside; a close is never held back). 0: off.
+  double reopen_min_m = 1.0;
 };
 // Throws std::invalid_argument("section_control.<key>: ...").
 void validate(const SectionControlParams& p);
