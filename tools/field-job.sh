@@ -38,9 +38,10 @@ print(f"| overlap | {r['overlap_pct']:.2f} % | floor {f['overlap_pct']:.2f} % (t
 print(f"| skip | {r['skip_pct']:.2f} % | floor {f['skip_pct']:.2f} % (target ≤ floor + 0.3) |")
 print(f"| outside | {r['outside_pct']:.3f} % | floor {f['outside_pct']:.3f} % (target ≤ 0.05) |")
 for z in r["zones"]:
+    # The target is judged against the combined floor: the one boom pressure through the valve.
     print(f"| zone {z['name']} {z['rate_lpha']:.0f} L/ha: rate error, transition | {z['rate_error_pct']:+.2f} %, "
-          f"{z['transition_m']:.2f} m ({z['transitions']} crossings) | hydraulic floor {z['transition_floor_m']:.2f} m "
-          f"(target ≤ 1.3 × floor) |")
+          f"{z['transition_m']:.2f} m ({z['transitions']} crossings) | hydraulic floor {z['transition_floor_m']:.2f} m, "
+          f"combined floor {z['combined_floor_m']:.2f} m (target ≤ 1.3 × combined: {1.3 * z['combined_floor_m']:.2f} m) |")
 # One boom pressure: the rate error and transition it alone forces (width-weighted mean of the
 # zones under the sections), and the crossings the whole boom makes at once with no section switch
 # in the window (the pressure law's own response to the rate step) against their hydraulic floor.

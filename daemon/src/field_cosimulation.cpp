@@ -286,7 +286,8 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
   const ConfigLeadProvider& model = loop.config_leads();
   const double n = total_nozzles_;
   const field::FieldFigures f = truth_->figures(
-      [&](double ra, double rb, double v) { return model.hydraulic_floor_s(ra, rb, v, n); });
+      [&](double ra, double rb, double v) { return model.hydraulic_floor_s(ra, rb, v, n); },
+      [&](double ra, double rb, double v) { return model.rate_travel_s(ra, rb, v, n); });
   nlohmann::json j;
   j["job"] = job_.id;
   j["field_area_ha"] = f.field_area_m2 / 1e4;
@@ -321,7 +322,9 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
                           {"square_floor_m", z.square_floor_m},
                           {"step_only_transitions", z.step_only_transitions},
                           {"step_only_transition_m", z.step_only_transition_m},
-                          {"step_only_floor_m", z.step_only_floor_m}});
+                          {"step_only_floor_m", z.step_only_floor_m},
+                          // the one boom pressure through the valve: the floor the target is judged against
+                          {"combined_floor_m", z.combined_floor_m}});
   j["zone_crossings"] = nlohmann::json::array();
   for (const auto& c : f.crossings)
     j["zone_crossings"].push_back({{"section", c.section + 1}, {"from", job_.map.zones()[static_cast<std::size_t>(c.zone_from)].name},
@@ -330,7 +333,8 @@ nlohmann::json FieldCoSimulation::report(const ControlLoop& loop) const {
                                    {"hydraulic_floor_m", c.hydraulic_floor_m},
                                    {"single_pressure_floor_m", c.single_pressure_floor_m},
                                    {"start_m", c.start_m}, {"section_change", c.section_change},
-                                   {"x", c.where.x}, {"y", c.where.y}, {"t_s", c.t_s}});
+                                   {"x", c.where.x}, {"y", c.where.y}, {"t_s", c.t_s},
+                                   {"combined_floor_m", c.combined_floor_m}});
   j["volume_l"] = f.volume_l;
   j["prescribed_volume_l"] = f.prescribed_volume_l;
   {  // as-applied record: the true sprayed area (each cell once, inside and outside the field)

@@ -104,7 +104,45 @@ void FieldTruth::step(const TruthSample& s) {
   first_ = false;
 }
 
-FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
+double FieldTruth::one_pressure_through_valve(const std::vector<RateSample>& log, std::size_t lo, std::size_t hi,
+                                              double rate_ref, const HydraulicFloor& travel, double v) const {
+  // Valve position as seconds of full-drive travel from the pressure of rate_ref (monotone in the
+  // rate); the valve moves at most 1 s of it per second. The one-pressure ask is led by L and
+  // followed at that speed; the best L for this section gives its floor. Samples are 5 cm apart.
+  if (!(v > 0.1)) return 0.0;
+  auto u = [&](double r) { const double t = travel(rate_ref, r, v); return r >= rate_ref ? t : -t; };
+  const auto& zones = map_.zones();
+  const std::size_t n = hi - lo + 1;
+  std::vector<double> ask(n), band_lo(n), band_hi(n);
+  double prev = rate_ref;
+  for (std::size_t m = 0; m < n; ++m) {
+    const double r = log[lo + m].boom_rate_lpha > 0.0f ? log[lo + m].boom_rate_lpha : prev;
+    prev = r;
+    ask[m] = u(r);
+    const double zr = zones[static_cast<std::size_t>(log[lo + m].zone)].rate_lpha;
+    band_lo[m] = u(0.95 * zr);
+    band_hi[m] = u(1.05 * zr);
+  }
+  double span = 0.0;
+  for (std::size_t m = 0; m < n; ++m) span = std::max(span, std::abs(ask[m] - ask[0]));
+  double best = INFINITY;
+  for (double lead_s = 0.0; lead_s <= span + 1e-9; lead_s += 0.01) {
+    double x = ask[0], first = NAN, last = NAN;
+    for (std::size_t m = 0; m < n; ++m) {
+      const std::size_t ahead = std::min(n - 1, m + static_cast<std::size_t>(std::lround(lead_s * v / 0.05)));
+      const double step = m > 0 ? (log[lo + m].s_m - log[lo + m - 1].s_m) / v : 0.0;
+      x += std::clamp(ask[ahead] - x, -step, step);
+      if (x < band_lo[m] - 1e-12 || x > band_hi[m] + 1e-12) {
+        if (std::isnan(first)) first = log[lo + m].s_m;
+        last = log[lo + m].s_m;
+      }
+    }
+    best = std::min(best, std::isnan(first) ? 0.0 : last - first + 0.05);
+  }
+  return std::isfinite(best) ? best : 0.0;
+}
+
+FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor, const HydraulicFloor& valve_travel) const {
   FieldFigures out;
   out.field_area_m2 = map_.area_m2();
   out.volume_l = volume_l_;
@@ -175,7 +213,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
   std::vector<ZoneFigures> zf(zones.size());
   std::vector<double> err_w(zones.size(), 0.0), w_sum(zones.size(), 0.0), floor_sum(zones.size(), 0.0), tr_sum(zones.size(), 0.0);
   std::vector<double> sp_sum(zones.size(), 0.0), sp_err_w(zones.size(), 0.0), sq_len(zones.size(), 0.0), sq_floor(zones.size(), 0.0);
-  std::vector<double> so_len(zones.size(), 0.0), so_floor(zones.size(), 0.0);
+  std::vector<double> so_len(zones.size(), 0.0), so_floor(zones.size(), 0.0), comb_sum(zones.size(), 0.0);
   for (std::size_t z = 0; z < zones.size(); ++z) {
     zf[z].name = zones[z].name;
     zf[z].rate_lpha = zones[z].rate_lpha;
@@ -220,10 +258,12 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
           if (log[m].s_m >= first && log[m].s_m <= last) excluded[m] = true;
       auto& z = zf[static_cast<std::size_t>(zb)];
       const double fl = hydraulic_floor ? hydraulic_floor(ra, rb, log[j].speed_mps) * log[j].speed_mps : 0.0;
+      const double comb = std::max(fl, valve_travel && valve_travel(ra, rb, log[j].speed_mps) > 0.0 ? one_pressure_through_valve(log, lo, hi, ra, valve_travel, log[j].speed_mps) : sp_len);
       z.transitions++;
       tr_sum[static_cast<std::size_t>(zb)] += len;
       floor_sum[static_cast<std::size_t>(zb)] += fl;
       sp_sum[static_cast<std::size_t>(zb)] += sp_len;
+      comb_sum[static_cast<std::size_t>(zb)] += comb;
       bool section_change = false;
       for (std::size_t m = lo + 1; m <= hi; ++m) section_change |= log[m].open_sections != log[m - 1].open_sections;
       if (sp_len <= 0.1) {
@@ -237,7 +277,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
         }
       }
       out.crossings.push_back({static_cast<int>(k), za, zb, log[j].speed_mps, len, fl, sp_len,
-                               std::isnan(first) ? 0.0 : first - s0, log[j].p, section_change, log[j].t_s});
+                               std::isnan(first) ? 0.0 : first - s0, log[j].p, section_change, log[j].t_s, comb});
       if (fl > 0) z.worst_ratio = std::max(z.worst_ratio, len / fl);
     }
     for (std::size_t m = 0; m < log.size(); ++m) {
@@ -260,6 +300,7 @@ FieldFigures FieldTruth::figures(const HydraulicFloor& hydraulic_floor) const {
       zf[z].transition_m = tr_sum[z] / zf[z].transitions;
       zf[z].transition_floor_m = floor_sum[z] / zf[z].transitions;
       zf[z].single_pressure_floor_m = sp_sum[z] / zf[z].transitions;
+      zf[z].combined_floor_m = comb_sum[z] / zf[z].transitions;
     }
     zf[z].rate_error_floor_pct = w_sum[z] > 0 ? 100.0 * sp_err_w[z] / w_sum[z] : 0.0;
     if (zf[z].square_transitions > 0) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 using namespace spray::field;
@@ -70,4 +72,51 @@ TEST(FieldTruth, OneBoomPressureOverTwoZonesIsItsOwnFloor) {
   EXPECT_NEAR(r.zones[1].rate_error_pct, 100.0 * (200 - 250) / 250.0, 0.5);
   EXPECT_NEAR(r.zones[1].rate_error_floor_pct, r.zones[1].rate_error_pct, 0.1);
   EXPECT_EQ(r.zones[1].transitions, 0);  // the boom runs along the line and crosses none
+}
+
+// The combined floor of a zone crossing: the one boom pressure (the width-weighted mean the
+// planner asks) through a valve of finite speed. Square to the line it is the hydraulic floor;
+// across the line at an angle the sections cross one after another, and a valve that takes time
+// to follow the mean's steps gives a floor above the one-pressure floor alone.
+TEST(FieldTruth, CombinedFloorIsTheOnePressureAskThroughTheValve) {
+  FieldMap map({rect(0, 0, 100, 100)}, {{rect(0, 0, 50, 100), 150.0, "west"}, {rect(50, 0, 100, 100), 250.0, "east"}}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});
+  const double v = 2.0;
+  const std::vector<double> f(4, 1.0);
+  auto run = [&](double heading) {
+    FieldTruth truth(map, boom, {6, 6, 6, 6}, {});
+    const double q = 200.0 * v * 0.5 * 60 / 1e4;
+    const Vec2 dir{std::sin(heading), std::cos(heading)};
+    for (int k = 0; k * 0.005 <= 25.0; ++k) {
+      const double t = k * 0.005;
+      truth.step({t, Vec2{25, 40} + (v * t) * dir, heading, v, v, f, q});
+    }
+    return truth;
+  };
+  // 0.02 s of full-drive travel per L/ha (2 s for the step), 0.1 s dead time (on the hydraulic floor).
+  const auto hydraulic = [](double a, double b, double) { return 0.1 + 0.02 * std::abs(b - a); };
+  const auto travel = [](double a, double b, double) { return 0.02 * std::abs(b - a); };
+  const auto fast = [](double a, double b, double) { return 1e-5 * std::abs(b - a); };
+  for (double deg : {90.0, 60.0}) {
+    const FieldTruth truth = run(deg * M_PI / 180.0);
+    const FieldFigures none = truth.figures(hydraulic), quick = truth.figures(hydraulic, fast);
+    const FieldFigures r = truth.figures(hydraulic, travel);
+    ASSERT_EQ(r.crossings.size(), 4u) << deg;
+    for (std::size_t i = 0; i < r.crossings.size(); ++i) {
+      const ZoneCrossing& c = r.crossings[i];
+      const double larger = std::max(c.hydraulic_floor_m, c.single_pressure_floor_m);
+      EXPECT_NEAR(none.crossings[i].combined_floor_m, larger, 1e-9);  // no valve model: the larger
+      EXPECT_NEAR(quick.crossings[i].combined_floor_m, larger, 0.1);  // a valve that keeps up
+      if (deg == 90.0) {
+        EXPECT_LT(c.single_pressure_floor_m, 0.1);
+        EXPECT_NEAR(c.combined_floor_m, c.hydraulic_floor_m, 1e-9);  // square: the hydraulic floor
+      } else {
+        // The mean steps as each section crosses; a valve that takes 2 s for the whole step
+        // cannot follow them: above both floors.
+        EXPECT_GT(c.single_pressure_floor_m, 4.0);
+        EXPECT_GT(c.combined_floor_m, larger + 0.1) << i;
+      }
+    }
+    EXPECT_NEAR(r.zones[1].combined_floor_m, r.crossings[0].combined_floor_m, 1e-9);
+  }
 }

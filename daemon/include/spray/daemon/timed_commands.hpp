@@ -67,6 +67,10 @@ class ConfigLeadProvider final : public LeadProvider {
     const double p1 = setpoint_.compute(rate_to, speed).p_set_bar;
     return (p1 >= p0 ? p_.delay_raise_s : p_.delay_lower_s) + travel_s(p0, p1, n);
   }
+  // field job: the full-drive travel alone (no dead time) between the pressures of two rates.
+  double rate_travel_s(double rate_from, double rate_to, double speed, double n) const noexcept {
+    return travel_s(setpoint_.compute(rate_from, speed).p_set_bar, setpoint_.compute(rate_to, speed).p_set_bar, n);
+  }
   // Full-drive valve travel between two pressures with n nozzles open, s (0 without a map).
   double travel_s(double p0, double p1, double n) const noexcept {
     if (!p_.has_angle_map || !(p_.full_drive_deg_per_s > 0.0)) return 0.0;

@@ -57,6 +57,9 @@ struct ZoneFigures {
   // move in the transition): the law's own response to the rate step.
   int step_only_transitions = 0;
   double step_only_transition_m = 0, step_only_floor_m = 0;
+  // The one boom pressure through the valve: the floor the transition target is judged against
+  // (mean over the crossings of ZoneCrossing::combined_floor_m).
+  double combined_floor_m = 0;
 };
 struct ZoneCrossing {  // one section crossing a zone line (diagnosis)
   int section = 0, zone_from = -1, zone_to = -1;
@@ -65,6 +68,10 @@ struct ZoneCrossing {  // one section crossing a zone line (diagnosis)
   Vec2 where{};
   bool section_change = false;  // a section of the boom switched within the window
   double t_s = 0;               // when the section centre crossed the line (diagnosis)
+  // Both floors at once: the planner's one-pressure ask (the width-weighted mean) followed by a
+  // valve at its full-drive speed, led by the best constant lead for this section; its distance
+  // outside ±5 %, and at least the hydraulic floor (which also counts the dead time).
+  double combined_floor_m = 0;
 };
 struct SwitchEvent {  // one ideal switch and the valve's crossing matched to it
   int section = 0;
@@ -86,13 +93,16 @@ struct FieldFigures {
 // Seconds the valve needs between the pressures of two rates at a speed (full drive, dead time
 // and dead zone, on the model): the hydraulic floor of a transition, × speed in metres.
 using HydraulicFloor = std::function<double(double rate_from, double rate_to, double speed_mps)>;
+// Seconds of the valve's full-drive travel between the pressures of two rates at a speed (no dead
+// time), on the model: how fast one boom pressure can follow its ask.
 
 class FieldTruth {
  public:
   FieldTruth(const FieldMap& map, const BoomFootprint& boom, std::vector<int> nozzles_per_section,
              const SectionControlParams& rule, double cell_m = 0.1);
   void step(const TruthSample& s);
-  FieldFigures figures(const HydraulicFloor& floor) const;
+  // valve_travel empty: the combined floor is the larger of the hydraulic and one-pressure floors.
+  FieldFigures figures(const HydraulicFloor& floor, const HydraulicFloor& valve_travel = {}) const;
 
   const CoverageMap& coverage() const noexcept { return actual_; }
   const CoverageMap& floor_coverage() const noexcept { return floor_; }
@@ -112,6 +122,9 @@ class FieldTruth {
   const std::vector<std::vector<RateSample>>& rate_samples() const noexcept { return samples_; }
 
  private:
+  // ZoneCrossing::combined_floor_m before the hydraulic floor's max, over log[lo..hi].
+  double one_pressure_through_valve(const std::vector<RateSample>& log, std::size_t lo, std::size_t hi,
+                                    double rate_ref, const HydraulicFloor& travel, double v) const;
   struct Event {
     double t;
     bool on;
