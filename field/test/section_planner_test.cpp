@@ -175,7 +175,7 @@ TEST(SectionPlanner, NoiseThatOnlyMovesTheLastSwitchSendsNoReversal) {
 
 // A section running along a covered edge flips with every fix's noise; each flip is a pressure
 // step on the whole boom. A closed section reopens no sooner than reopen_min_m after it closed:
-// over a 0.5 m covered patch it stays closed 1 m (the default), not 0.5 m.
+// over a 0.5 m covered patch it stays closed 1 m (the demo job's value), not 0.5 m.
 TEST(SectionPlanner, ClosedSectionReopensNoSoonerThanReopenMin) {
   FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
   BoomFootprint boom(BoomGeometry{{3, 3, 3, 3}, 0.0, 0.0});  // edges at x = 44, 47, 50, 53, 56

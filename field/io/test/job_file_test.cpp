@@ -68,6 +68,16 @@ TEST(JobFile, LoadsTheFixtureJob) {
   EXPECT_NE(w.find("holds between"), std::string::npos) << w;
 }
 
+// section_control.reopen_min_m: read, 0 unless set, refused outside 0–10 m naming the key.
+TEST(JobFile, ReopenMinIsReadAndRangeChecked) {
+  EXPECT_DOUBLE_EQ(load_job(fixture("job.toml"), {}).section_control.reopen_min_m, 0.0);
+  const std::string set = variant("[section_control]\n", "[section_control]\nreopen_min_m = 1.5\n");
+  EXPECT_DOUBLE_EQ(load_job(set, {}).section_control.reopen_min_m, 1.5);
+  const std::string bad = variant("[section_control]\n", "[section_control]\nreopen_min_m = -1\n");
+  EXPECT_NE(error_of([&] { load_job(bad, {}); }).find("section_control.reopen_min_m"), std::string::npos)
+      << error_of([&] { load_job(bad, {}); });
+}
+
 TEST(JobFile, RateTheNozzlesCannotGiveWarnsAtEachSpeed) {
   const Job job = load_job(variant("\"" + fixture("prescription.geojson") + "\"", "\"" + fixture("prescription_high_rate.geojson") + "\""), {});
   int heavy = 0;

@@ -42,7 +42,7 @@ struct SectionControlParams {
   // every flip is a pressure step on the whole boom, closer than a compensation plan can follow.
   // A closed section reopens no sooner than this far after it closed (staying closed never
   // sprays outside; a close is never held back). 0: off.
-  double reopen_min_m = 1.0;
+  double reopen_min_m = 0.0;
 };
 // Throws std::invalid_argument("section_control.<key>: ...").
 void validate(const SectionControlParams& p);
