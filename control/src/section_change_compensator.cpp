@@ -259,6 +259,19 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   h_lo_ = h_lo;
   dir_ = dir;
   closing_ = closing;
+  // Re-timing from the pressure: ramps all in one direction (the sum of the nozzles is then
+  // monotonic in time). Closing: up to the slowest plausible end; opening: half the ramp.
+  est_ = est_tau_ = retime_s_ = 0.0;
+  est_slot_ = -1;
+  bool one_way = true;
+  for (int i = 0; i < n_ramps_; ++i)
+    one_way &= (ramps_[static_cast<std::size_t>(i)].nozzles < 0.0) == closing;
+  // Opening, only on ramps of at least kRetimeOpenMinS: on a shorter one the advanced return
+  // valve catches up at full voltage and, at its fast and early corner, overshoots (6.57 bar on
+  // 0.2-s valves at 2.8 m/s).
+  retiming_ = p_.retime_from_pressure && switch_s_ > 0.0 && one_way && (closing || switch_s_ >= kRetimeOpenMinS);
+  retime_cap_s_ = closing ? std::max(0.0, (std::isfinite(hold_s) ? std::min(hold_s, 10.0) : 0.0) - dead_s_ - switch_s_)
+                          : dead_s_;
   // Where the valve is as the sensor sees it (one delay late) at the switch.
   const double seen_at_switch_s = std::clamp(pl.lead_s + dead_s_ - delay_s_ - valve_wait_s_, 0.0, travel_s);
   const double xm_switch = xm_from + dir * rate * seen_at_switch_s;
@@ -379,6 +392,69 @@ double SectionChangeCompensator::worst_ramp_pressure_bar(double k, double h, dou
   return p_max;
 }
 
+void SectionChangeCompensator::track_estimate(double tau) noexcept {
+  // The actuator's estimate moves toward the last target at the feedforward rate (as in
+  // worst_ramp_pressure_bar); kept on the grid for what the sensor sees a delay later.
+  const double dt = tau - est_tau_;
+  if (dt > 0.0) {
+    const double want = dir_ * (last_target_ - plan_.x_from);
+    est_ += std::clamp(want - est_, -rate_ * dt, rate_ * dt);
+    est_tau_ = tau;
+  }
+  const int slot = static_cast<int>(std::floor(std::max(tau, 0.0) / kEstGridS));
+  for (int k = std::max(est_slot_ + 1, slot - kEstSlots + 1); k <= slot; ++k)
+    est_hist_[static_cast<std::size_t>(k % kEstSlots)] = est_;
+  est_slot_ = std::max(est_slot_, slot);
+}
+
+void SectionChangeCompensator::retime(double tau, double p) noexcept {
+  // The filtered pressure shows the true one filter_lag_s ago: its nozzles then, and the return
+  // valve where the estimate was one identified delay before that (at the measured speed).
+  const double seen_s = tau - p_.filter_lag_s;
+  const double since_cmd = seen_s - plan_.lead_s;
+  // Opening: a return valve that raises the pressure late and slowly (the plan's worst), so an
+  // early or fast one is not taken for an early ramp.
+  const double tau_v = seen_s - (closing_ ? delay_s_ : h_hi_);
+  if (since_cmd <= 0.0 || !(p > 0.0)) return;
+  const int slot = static_cast<int>(std::floor(tau_v / kEstGridS));
+  if (tau_v >= 0.0 && (slot <= est_slot_ - kEstSlots || est_slot_ < 0)) return;
+  const double e = tau_v < 0.0 ? 0.0 : slot > est_slot_ ? est_ : est_hist_[static_cast<std::size_t>(slot % kEstSlots)];
+  const double xm = plan_.x_from - offset_ + dir_ * (closing_ ? k_learnt_ : k_slow_) * e;
+  // The open nozzles that explain p there (the pressure falls as nozzles open).
+  const double n_lo = std::min(plan_.n_from, plan_.n_to), n_hi = std::max(plan_.n_from, plan_.n_to);
+  double n_obs = 0.0;
+  if (model_->pressure_at(xm, n_lo) <= p) {
+    n_obs = n_lo;
+  } else if (model_->pressure_at(xm, n_hi) >= p) {
+    n_obs = n_hi;
+  } else {
+    double a = n_lo, b = n_hi;
+    for (int i = 0; i < 30; ++i) {
+      const double m = 0.5 * (a + b);
+      (model_->pressure_at(xm, m) > p ? a : b) = m;
+    }
+    n_obs = 0.5 * (a + b);
+  }
+  // The least shift of the plan's ramps (later when closing, earlier when opening) that has as
+  // many nozzles open as the pressure shows: the real valves are at least that late (closing) or
+  // early (opening), and they move no faster (closing) or slower (opening) than the plan's ramps,
+  // so the shifted plan still leaves at least as many nozzles open as the real ones.
+  const double sign = closing_ ? 1.0 : -1.0;
+  const auto more_open = [&](double a) { return nozzles_at(since_cmd - sign * a) - n_obs; };
+  if (more_open(0.0) >= 0.0) return;
+  double a = 0.0, b = retime_cap_s_;
+  if (more_open(b) < 0.0) {
+    a = b;
+  } else {
+    for (int i = 0; i < 12; ++i) {  // ~0.1 ms of a 0.5-s cap
+      const double m = 0.5 * (a + b);
+      (more_open(m) >= 0.0 ? b : a) = m;
+    }
+  }
+  const double shift = std::max(0.0, a - kRetimeMarginS);
+  retime_s_ = sign * std::max(std::fabs(retime_s_), shift);
+}
+
 CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar) noexcept {
   CompensationStep s{};
   if (!active_) return s;
@@ -454,6 +530,13 @@ CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar)
   s.active = true;
   if (switch_s_ <= 0.0 || settled_) {
     s.position_target = tau < valve_wait_s_ && !settled_ ? plan_.x_from : plan_.x_to;
+  } else if (retiming_) {
+    track_estimate(tau);
+    if (switched_ && std::isfinite(p_measured_bar)) retime(tau, p_measured_bar);
+    plan_.retimed_s = retime_s_;
+    // Never back: a re-timed schedule waits for the ramp rather than reversing the valve.
+    s.position_target = follow_target(tau - retime_s_);
+    if (dir_ * (s.position_target - last_target_) < 0.0) s.position_target = last_target_;
   } else {
     s.position_target = follow_target(tau);
   }

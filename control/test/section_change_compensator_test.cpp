@@ -309,3 +309,57 @@ TEST(SectionChangeCompensator, LearnsTheReturnValveSpeedFromAChange) {
   (void)run_change(d, 12, 9, 3.0, 0.0, {1.15, 1.0, 1.0}, true);
   EXPECT_EQ(d.learnt_speed_moves(), 0);
 }
+
+namespace {
+// A closing ramp planned at the fast end of its learnt range (no dead time, 0.6 s) on valves that
+// start 50 ms late and take 0.65 s; the plant is the model itself, the return valve follows the
+// target at full voltage and shows in the pressure 0.2 s (delay_lower_s) later.
+struct RampRun {
+  double p_min_bar = 1e9, p_max_bar = 0.0, retimed_s = 0.0;
+};
+RampRun run_late_ramp(bool retime) {
+  SectionCompensationParams p{.max_lead_s = 0.6, .ceiling_bar = 6.4, .handback_s = 0.03};
+  p.retime_from_pressure = retime;
+  SectionChangeCompensator c = rig_a(p);
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double p_set = 5.9, x0 = m.position_for(p_set, 12);
+  const SectionRamp ramps[] = {{-3.0, 0.0, 0.6}, {-3.0, 0.0, 0.6}};
+  c.set_section_ramps(ramps, 2);
+  EXPECT_TRUE(c.begin(0.0, 12, 6, p_set, 0.0, kRate, +1, 0.0, 0.6, 0.0, 0.0, /*hold_s=*/0.8));
+  const double dt = 0.001, h = 0.2;
+  std::vector<double> est(1, 0.0);
+  double x = 0.0, p_meas = p_set;
+  RampRun r{};
+  for (int k = 1; k < 1500; ++k) {
+    const double t = k * dt;
+    const CompensationStep s = c.step(t, p_meas);
+    if (!s.active) break;
+    x += std::clamp(s.position_target - x, -kRate * dt, kRate * dt);
+    est.push_back(x);
+    const double since_cmd = t - c.plan().lead_s - 0.05;
+    const double n = 12.0 - 6.0 * std::clamp(since_cmd / 0.65, 0.0, 1.0);
+    const int lag = static_cast<int>(h / dt);
+    const double seen = k > lag ? est[static_cast<std::size_t>(k - lag)] : 0.0;
+    p_meas = m.pressure_at(x0 + seen, n);
+    // The highest from the command on; the lowest once a re-timing can show (a delay later).
+    if (since_cmd > 0.0) r.p_max_bar = std::max(r.p_max_bar, p_meas);
+    if (since_cmd > 0.3 && since_cmd < 0.65) r.p_min_bar = std::min(r.p_min_bar, p_meas);
+    r.retimed_s = c.plan().retimed_s;
+  }
+  return r;
+}
+}  // namespace
+
+TEST(SectionChangeCompensator, AClosingRampIsReTimedToTheValvesThePressureShows) {
+  const RampRun planned = run_late_ramp(false), retimed = run_late_ramp(true);
+  // Planned at the fast end the late valves leave the pressure low through the ramp...
+  EXPECT_LT(planned.p_min_bar / 5.9 - 1.0, -0.04);
+  // ... re-timed to them, once the re-timing shows (a delay later), it stays within 2.5 % of
+  // p_set, and never goes more than 1 % above it.
+  EXPECT_GT(retimed.retimed_s, 0.03);
+  EXPECT_LE(retimed.retimed_s, 0.2 + 1e-9);  // the slowest plausible end: hold 0.8 − 0.6
+  EXPECT_GT(retimed.p_min_bar / 5.9 - 1.0, -0.025);
+  EXPECT_LT(retimed.p_max_bar, 5.9 * 1.01);
+  std::printf("late ramp, p min / max bar: planned %.3f / %.3f, re-timed %.3f / %.3f (by %.3f s)\n",
+              planned.p_min_bar, planned.p_max_bar, retimed.p_min_bar, retimed.p_max_bar, retimed.retimed_s);
+}

@@ -767,6 +767,7 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"section_valves.slow_share_pct", "maintenance warning for a valve slowed by this since its first switch", ""},
     {"section_valves.slow_min_s", "... and by at least this", ""},
     {"section_valves.instant_below_s", "planned switches shorter than this are planned as instant", ""},
+    {"section_valves.retime", "re-time a followed ramp to the section valves the pressure shows (later closing, earlier opening)", ""},
     {"sim.section_valves.mean_s", "simulated section valves: mean time; -1 = sim.section_switch_s", ""},
     {"sim.section_valves.spread_pct", "each section and direction uniform within ± this of mean_s", ""},
     {"sim.section_valves.open_factor", "opening this many times slower than closing", "-"},

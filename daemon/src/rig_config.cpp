@@ -628,6 +628,8 @@ void read_section_valves(const ConfigView& root, RigConfig& c) {
   p.slow_share = v.get_or<double>("slow_share_pct", p.slow_share * 100.0, Range::closed(0, 1000)) / 100.0;
   p.slow_min_s = v.get_or<double>("slow_min_s", p.slow_min_s, Range::closed(0, 10));
   l.section_instant_below_s = v.get_or<double>("instant_below_s", l.section_instant_below_s, Range::closed(0, 1));
+  // Ramps followed on the measured valves' timing are re-timed from the pressure's response.
+  l.compensation.retime_from_pressure = l.section_timing_enabled && v.get_or<bool>("retime", true);
   // Per section, command → end position, as spray-tune measures them; [] = not told per section.
   const std::size_t n_sections = l.nozzles_per_section.size();
   for (const bool opening : {true, false}) {

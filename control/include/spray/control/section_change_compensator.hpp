@@ -72,6 +72,9 @@ struct SectionCompensationParams {
   double delay_margin_frac = 0.0;
   double speed_margin_frac = 0.0;
   double filter_lag_s = 0.0;       // the measured pressure's filters: lag behind a ramp
+  // Ramp-following: re-time the return valve's schedule to the section ramp the measured pressure
+  // shows, where that is later (closing) or earlier (opening) than the plan's safe end.
+  bool retime_from_pressure = false;
 };
 
 // What a plan decided; kept for telemetry and tests.
@@ -81,6 +84,7 @@ struct SectionChangePlan {
   double p_set_bar = 0.0;
   double x_from = 0.0, x_mid = 0.0, x_to = 0.0;
   double lead_s = 0.0;          // section command after the request
+  double retimed_s = 0.0;       // ramp-following: schedule moved by the pressure (+ later)
   double handback_at_s = 0.0;   // the law resumes
   // Pressure the model predicts at the switch on either side (instant section valves).
   double p_before_switch_bar = 0.0, p_after_switch_bar = 0.0;
@@ -143,6 +147,8 @@ class SectionChangeCompensator {
   static constexpr double kLearnMinDeg = 1.0;
   static constexpr double kGateMarginDeg = 0.03;
   static constexpr double kOnsetDeg = 0.2;
+  static constexpr double kRetimeMarginS = 0.01;  // re-timing: this much short of what the pressure shows
+  static constexpr double kRetimeOpenMinS = 0.5;  // opening ramps shorter than this are not re-timed
   // The return valve's full-voltage speed over the model's, as measured (1 until then).
   double learnt_speed_ratio() const noexcept { return k_learnt_; }
   int learnt_speed_moves() const noexcept { return k_moves_; }
@@ -161,6 +167,10 @@ class SectionChangeCompensator {
   double nozzles_at(double since_command_s) const noexcept;
   // Highest pressure the ramp-following plan gives a valve k times as fast, h late.
   double worst_ramp_pressure_bar(double k, double h, double rate) const noexcept;
+  // Ramp-following: the actuator estimate's move as the plan drives it, kept on a 2-ms grid, and
+  // the shift of the plan's ramps that matches the nozzles the measured pressure shows.
+  void track_estimate(double tau_s) noexcept;
+  void retime(double tau_s, double p_measured_bar) noexcept;
 
   SectionCompensationParams p_;
   std::unique_ptr<ValvePositionModel> model_;
@@ -196,6 +206,14 @@ class SectionChangeCompensator {
   int n_ramps_ = 0;
   double offset_ = 0.0;       // valve position − model position at the start
   bool active_ = false;
+  // Re-timing (retime()): the schedule runs retime_s_ behind (closing) or ahead (opening, < 0).
+  static constexpr double kEstGridS = 0.002;
+  static constexpr int kEstSlots = 512;
+  std::array<double, kEstSlots> est_hist_{};
+  int est_slot_ = -1;
+  double est_ = 0.0, est_tau_ = 0.0;
+  double retime_s_ = 0.0, retime_cap_s_ = 0.0;
+  bool retiming_ = false;
 };
 
 }  // namespace spray::control
