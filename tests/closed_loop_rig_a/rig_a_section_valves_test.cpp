@@ -49,6 +49,14 @@ TEST(RigASectionValves, NothingToldNeverOverPressureFromTheFirstSwitch) {
       EXPECT_EQ(count(r, "over_pressure"), 0) << scen << " T=" << t;
       EXPECT_EQ(count(r, "over_pressure_hard"), 0) << scen << " T=" << t;
       EXPECT_EQ(count(r, "section_mismatch"), 0) << scen << " T=" << t;
+      // After learning (the changes at 25.0 and 28.5 s), slow valves: back within ±5 % in 0.5 s
+      // (at 2.8 m/s 0.69 s with section_valves.retime = false).
+      if (t < 0.5) continue;
+      for (const auto& c : r.report.at("control").at("sections")) {
+        if (c.at("t_s").get<double>() < 24.9) continue;
+        ASSERT_FALSE(c.at("recovery_s").is_null()) << scen << " T=" << t;
+        EXPECT_LE(c.at("recovery_s").get<double>(), 0.5) << scen << " T=" << t << " at " << c.at("t_s");
+      }
     }
   }
 }
