@@ -210,6 +210,8 @@ CommandResult ControlLoop::apply(const OperatorCommand& cmd) noexcept {
       }
       if (!sections) timed_rate_last_ = cmd.value;
       if (cmd.at_ns - lead_ns < last_.t_ns) ++timed_late_;  // applied at once, late for its T
+      ++timed_received_;
+      timed_min_margin_s_ = std::min(timed_min_margin_s_, static_cast<double>(cmd.at_ns - lead_ns - last_.t_ns) * 1e-9);
       break;
     }
     case K::SelectController: {
@@ -753,10 +755,13 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   // field job: the lead a task controller must send ahead by (+ a DDS latency budget).
   s.timed_section_lead_s = lead_provider_->section_lead_s(op_.sections_mask, op_.sections_mask) +
                            config_leads_->params().dds_latency_s;
-  s.timed_rate_lead_s = lead_provider_->rate_lead_s(op_.target_rate_lpha, op_.target_rate_lpha * 1.25,
-                                                    last_.speed_for_setpoint_mps,
-                                                    open_nozzles(sections_cmd_, cfg_.nozzles_per_section)) +
-                        config_leads_->params().dds_latency_s;
+  // The rate's: a 25 % step either way (a lowering waits on the longer dead time).
+  {
+    const double n = open_nozzles(sections_cmd_, cfg_.nozzles_per_section), r = op_.target_rate_lpha;
+    s.timed_rate_lead_s = std::max(lead_provider_->rate_lead_s(r, r * 1.25, last_.speed_for_setpoint_mps, n),
+                                   lead_provider_->rate_lead_s(r, r / 1.25, last_.speed_for_setpoint_mps, n)) +
+                          config_leads_->params().dds_latency_s;
+  }
   s.timed_pending = static_cast<uint32_t>(timed_.size());
   s.timed_late = timed_late_;
   s.setpoint_status = static_cast<uint8_t>(last_.setpoint_status);

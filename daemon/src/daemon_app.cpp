@@ -594,6 +594,14 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
       w.flush();
     }
   }
+  // field job: the time-tagged commands the loop queued (a task controller's SECTIONS_AT /
+  // TARGET_RATE_AT over DDS or the co-simulation's), how many came too late for their T and the
+  // least time they had to spare (release − receipt).
+  if (loop.timed_received() > 0)
+    report["timed_commands"] = {{"received", loop.timed_received()},
+                                {"late", loop.timed_late()},
+                                {"pending", loop.timed_pending()},
+                                {"min_margin_s", loop.timed_min_margin_s()}};
   if (!o.report.empty()) write_json_file(o.report, report);
   if (!o.wheel_calibration_out.empty()) {
     // Speed fusion: the "drive 100 m" calibration without the measured 100 m.

@@ -4,6 +4,7 @@
 // run the active law, shape the output, command the valve and sections, hand telemetry on.
 // Called from the loop thread only. No allocation, no locks, no I/O, no DDS, no logging.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -182,6 +183,10 @@ class ControlLoop {
   const ConfigLeadProvider& config_leads() const noexcept { return *config_leads_; }
   std::size_t timed_pending() const noexcept { return timed_.size(); }
   uint32_t timed_late() const noexcept { return timed_late_; }
+  // field job: time-tagged commands queued, and the least time to spare at receipt (release − now,
+  // s; negative: late; +inf before the first).
+  uint32_t timed_received() const noexcept { return timed_received_; }
+  double timed_min_margin_s() const noexcept { return timed_min_margin_s_; }
 
  private:
   void push_telemetry() noexcept;
@@ -271,6 +276,8 @@ class ControlLoop {
   const LeadProvider* lead_provider_ = nullptr;
   TimedCommandQueue<64> timed_{};
   uint32_t timed_late_ = 0;
+  uint32_t timed_received_ = 0;
+  double timed_min_margin_s_ = std::numeric_limits<double>::infinity();
   double timed_rate_last_ = -1.0;  // the rate the last queued TargetRateAt moves to
   // field job: the probe's own compensator (plans a change without touching the running move),
   // and a timed section change released too late for its plan (switched at once).
