@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
   std::string iface;
   double lead_open = 0.30, lead_close = 0.30, lead_rate = 0.50, latency = 0.0, state_hz = 5.0, duration = 0.0;
   spray::gnss::MonitorConfig mc;
-  bool manual = false;
+  bool manual = false, plain_commands = false;
+  double dds_allowance = 0.05;
   std::string record_path, nozzle_size = "03";
   app.add_option("--job", job_path, "the job file (TOML)")->required();
   app.add_option("--gpsd", gpsd, "gpsd HOST:PORT")->capture_default_str();
@@ -97,6 +98,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 10.0))->capture_default_str();
   app.add_option("--warn-eph", mc.warn_eph_m, "m of eph above which a usable fix warns")
       ->check(CLI::Range(0.001, 100.0))->capture_default_str();
+  app.add_flag("--plain-commands", plain_commands, "fallback: plain SECTIONS / TARGET_RATE sent at T − lead "
+               "instead of SECTIONS_AT / TARGET_RATE_AT for T (a daemon without time-tagged commands)");
+  app.add_option("--dds-allowance", dds_allowance, "s sent ahead of the daemon's Status lead, for the DDS latency "
+                 "and this loop's poll (time-tagged commands)")->check(CLI::Range(0.0, 2.0))->capture_default_str();
   app.add_flag("--manual", manual, "start in manual mode: only the operator switches sections");
   app.add_option("--state-hz", state_hz, "TaskState publication rate")->check(CLI::Range(0.5, 20.0))->capture_default_str();
   app.add_option("--log", log_path, "append one JSON line per TaskState and per command sent to FILE");
@@ -131,6 +136,8 @@ int main(int argc, char** argv) {
   tc.leads.section_close_s = lead_close;
   tc.leads.rate_s = lead_rate;
   tc.gnss_latency_s = latency;
+  tc.timed = !plain_commands;
+  tc.dds_allowance_s = dds_allowance;
   std::unique_ptr<spray::field::BoomFootprint> boom;
   std::unique_ptr<spray::task::TaskCore> core;
   std::unique_ptr<spray::field::io::FrameTransform> frame;
@@ -160,8 +167,9 @@ int main(int argc, char** argv) {
   if (!log_path.empty()) log.open(log_path, std::ios::app);
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
-  fmt::print("spray-task: job {} ({} sections, {:.2f} ha sprayable), gpsd {}, DDS domain {}, rig '{}'\n", job->id,
-             boom->sections(), core->snapshot().area_total_m2 / 1e4, gpsd, domain, rig);
+  fmt::print("spray-task: job {} ({} sections, {:.2f} ha sprayable), gpsd {}, DDS domain {}, rig '{}', {}\n", job->id,
+             boom->sections(), core->snapshot().area_total_m2 / 1e4, gpsd, domain, rig,
+             plain_commands ? "plain commands at T - lead" : fmt::format("time-tagged commands, {:.3f} s allowance", dds_allowance));
   std::fflush(stdout);
 
   // Two sprayers, one field: this rig's painted coverage out, the other rigs' of this job in.
@@ -284,6 +292,9 @@ int main(int argc, char** argv) {
   double next_state = start;
   uint32_t sequence = 0;
   bool warned_gpsd = false;
+  // The daemon's own count of time-tagged commands it got too late for their T (Status).
+  uint32_t daemon_timed_late = 0, daemon_timed_pending = 0;
+  double daemon_section_lead = NAN;
   std::vector<spray_rig_Telemetry> telemetry;
   uint64_t last_fb = ~uint64_t{0};
   auto last_gnss = core->snapshot().gnss_state;
@@ -362,6 +373,9 @@ int main(int argc, char** argv) {
       last_active_faults = active;
     }
     if (auto s = client->take_status()) {
+      daemon_timed_late = s->timed_late;
+      daemon_timed_pending = s->timed_pending;
+      daemon_section_lead = s->timed_section_lead_s;
       core->on_operator_master(s->spray_on);
       // The daemon's own lead (valve timing + compensation + DDS budget) replaces the options'.
       auto lead = [](double v) { return std::isfinite(v) && v > 0.0 ? v : -1.0; };
@@ -396,18 +410,21 @@ int main(int argc, char** argv) {
       copy_name(cmd.rig_id, sizeof cmd.rig_id, rig);
       copy_name(cmd.controller, sizeof cmd.controller, "spray-task");
       cmd.sequence_no = ++sequence;
-      if (c.kind == spray::task::TaskCommand::Kind::Sections) {
-        cmd.kind = spray_rig_SECTIONS;
+      const bool sections = c.kind == spray::task::TaskCommand::Kind::Sections;
+      if (sections) {
+        cmd.kind = c.timed ? spray_rig_SECTIONS_AT : spray_rig_SECTIONS;
         cmd.sections_mask = c.mask;
       } else {
-        cmd.kind = spray_rig_TARGET_RATE;
+        cmd.kind = c.timed ? spray_rig_TARGET_RATE_AT : spray_rig_TARGET_RATE;
         cmd.value = c.rate_lpha;
       }
+      if (c.timed) cmd.at_ns = spray::task::realtime_ns(c.at_t_s);  // T, CLOCK_REALTIME
       client->send_command(cmd);
+      // late_s: after its release time; ahead_s: how long before T it went out.
       if (log.is_open())
-        log << fmt::format(R"({{"event":"command","t":{:.3f},"kind":"{}","mask":{},"rate_lpha":{:.1f},"at":{:.3f},"late_s":{:.3f},"odometer_m":{:.3f}}})",
-                           now, c.kind == spray::task::TaskCommand::Kind::Sections ? "sections" : "rate", c.mask,
-                           c.rate_lpha, c.at_t_s, now - c.send_t_s, core->snapshot().odometer_m)
+        log << fmt::format(R"({{"event":"command","t":{:.3f},"kind":"{}","timed":{},"mask":{},"rate_lpha":{:.1f},"at":{:.3f},"late_s":{:.3f},"ahead_s":{:.3f},"odometer_m":{:.3f}}})",
+                           now, sections ? "sections" : "rate", c.timed, c.mask, c.rate_lpha, c.at_t_s,
+                           now - c.send_t_s, c.at_t_s - now, core->snapshot().odometer_m)
             << '\n';
     }
     if (now >= next_state) {
@@ -447,12 +464,15 @@ int main(int argc, char** argv) {
         log << fmt::format(
                    R"({{"event":"state","t":{:.3f},"mode":"{}","gnss":"{}","reason":"{}","quality":"{}","faults":{},)"
                    R"("eph_m":{:.3f},"hold_left_m":{:.3f},"odometer_m":{:.3f},"x":{:.3f},"y":{:.3f},"cmd_mask":{},"fb_mask":{},)"
-                   R"("operator_off":{},"rate_lpha":{:.1f},"area_done_ha":{:.4f},"area_total_ha":{:.4f},"volume_l":{:.3f},"commands":{}}})",
+                   R"("operator_off":{},"rate_lpha":{:.1f},"area_done_ha":{:.4f},"area_total_ha":{:.4f},"volume_l":{:.3f},"commands":{},)"
+                   R"("commands_timed":{},"daemon_timed_late":{},"daemon_timed_pending":{},"daemon_section_lead_s":{:.4f}}})",
                    now, s.mode == spray::field::SectionMode::Auto ? "auto" : "manual",
                    spray::gnss::gnss_state_name(s.gnss_state), spray::gnss::gnss_reason_name(s.gnss_reason),
                    spray::gnss::fix_quality_name(s.quality), s.gnss_faults, std::isfinite(s.eph_m) ? s.eph_m : -1.0,
                    s.hold_left_m, s.odometer_m, s.antenna.x, s.antenna.y, s.cmd_mask, s.fb_mask, s.operator_off,
-                   s.target_rate_lpha, st.area_done_ha, st.area_total_ha, s.volume_l, s.commands_sent)
+                   s.target_rate_lpha, st.area_done_ha, st.area_total_ha, s.volume_l, s.commands_sent,
+                   s.commands_timed, daemon_timed_late, daemon_timed_pending,
+                   std::isfinite(daemon_section_lead) ? daemon_section_lead : -1.0)
             << std::endl;
     }
   }
@@ -472,7 +492,8 @@ int main(int argc, char** argv) {
       rc = 3;
     }
   }
-  fmt::print("spray-task: stopped ({} commands sent, {:.3f} ha covered, {:.1f} L, {} quads of other rigs' coverage)\n",
-             core->snapshot().commands_sent, core->snapshot().area_done_m2 / 1e4, core->snapshot().volume_l, peer_quads);
+  fmt::print("spray-task: stopped ({} commands sent, {} time-tagged, {} late at the daemon; {:.3f} ha covered, {:.1f} L, "
+             "{} quads of other rigs' coverage)\n",
+             core->snapshot().commands_sent, core->snapshot().commands_timed, daemon_timed_late, core->snapshot().area_done_m2 / 1e4, core->snapshot().volume_l, peer_quads);
   return rc;
 }

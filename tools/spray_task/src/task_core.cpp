@@ -24,6 +24,24 @@ TaskCore::TaskCore(const field::FieldMap& map, const field::BoomFootprint& boom,
   snap_.area_total_m2 = sprayable;
 }
 
+int64_t realtime_ns(double t_s) noexcept {
+  if (!std::isfinite(t_s) || t_s <= 0.0 || t_s >= 9.2e9) return 0;
+  // Whole seconds and the fraction apart: t_s × 1e9 in one product would round to 256 ns.
+  const double whole = std::floor(t_s);
+  return static_cast<int64_t>(whole) * 1'000'000'000 + std::llround((t_s - whole) * 1e9);
+}
+
+field::Leads TaskCore::plan_leads() const {
+  field::Leads l = config_.leads;
+  const double a = allowance();
+  for (double& v : l.open_s) v += a;
+  for (double& v : l.close_s) v += a;
+  l.section_open_s += a;
+  l.section_close_s += a;
+  l.rate_s += a;
+  return l;
+}
+
 uint64_t TaskCore::all_mask() const {
   const int n = boom_.sections();
   return n >= 64 ? ~uint64_t{0} : (uint64_t{1} << n) - 1;
@@ -88,7 +106,7 @@ void TaskCore::on_fix(double t_s, const gnss::GnssFix& fix, field::Vec2 pos, dou
   last_heading_ = heading_rad;
   closed_sent_ = false;
   const field::Fix f{t_s - config_.gnss_latency_s, pos, heading_rad, snap_.speed_mps};
-  enqueue(planner_->plan(f, coverage_, config_.leads, op_));
+  enqueue(planner_->plan(f, coverage_, plan_leads(), op_));
 }
 
 void TaskCore::enqueue(const field::PlanOutput& plan) {
@@ -107,13 +125,15 @@ void TaskCore::enqueue(const field::PlanOutput& plan) {
                                       return c.kind == TaskCommand::Kind::Sections && std::fabs(c.at_t_s - s.t_s) < 1e-3;
                                     }),
                      pending_.end());
-      pending_.push_back({TaskCommand::Kind::Sections, s.t_s - lead, s.t_s, s.mask, 0.0});
+      pending_.push_back({TaskCommand::Kind::Sections, release_time_s(s.t_s, lead, allowance()), s.t_s, s.mask, 0.0,
+                          config_.timed});
     }
     prev = s.mask;
   }
   for (const auto& r : plan.rates)
     if (op_.mode == field::SectionMode::Auto)
-      pending_.push_back({TaskCommand::Kind::TargetRate, r.t_s - config_.leads.rate_s, r.t_s, prev, r.rate_lpha});
+      pending_.push_back({TaskCommand::Kind::TargetRate, release_time_s(r.t_s, config_.leads.rate_s, allowance()),
+                          r.t_s, prev, r.rate_lpha, config_.timed});
   std::stable_sort(pending_.begin(), pending_.end(),
                    [](const TaskCommand& a, const TaskCommand& b) { return a.send_t_s < b.send_t_s; });
 }
@@ -122,7 +142,9 @@ void TaskCore::close_all(double t_s) {
   pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
                                 [](const TaskCommand& c) { return c.kind == TaskCommand::Kind::Sections; }),
                  pending_.end());
-  pending_.push_front({TaskCommand::Kind::Sections, t_s, t_s, 0, 0.0});
+  // Timed: "all off at now + the close's send lead", the moment the hold distance is used up.
+  const double at = config_.timed ? t_s + config_.leads.section_close_s + allowance() : t_s;
+  pending_.push_front({TaskCommand::Kind::Sections, t_s, at, 0, 0.0, config_.timed});
   closed_sent_ = true;
 }
 
@@ -153,32 +175,43 @@ std::vector<TaskCommand> TaskCore::due(double t_s) {
                    pending_.end());
   }
   // Close early enough that the valves are shut when the hold distance is used up: the close
-  // lead at the present speed before it (docs/field-job-live.md, the fix-loss rule).
+  // lead at the present speed before it (docs/field-job-live.md, the fix-loss rule). Timed, the
+  // close lands at now + lead + allowance; it is sent one more allowance early, so that a late
+  // loop or Telemetry still has the valves shut within the hold.
   const bool hold_used = monitor_.state() == gnss::GnssState::kClosed ||
                          (monitor_.state() == gnss::GnssState::kHolding &&
-                          monitor_.hold_left_m() <= snap_.speed_mps * config_.leads.section_close_s);
+                          monitor_.hold_left_m() <= snap_.speed_mps * (config_.leads.section_close_s + 2 * allowance()));
   if (hold_used && !closed_sent_ && snap_.cmd_mask != 0) close_all(t_s);
-  // Everything due now collapses to one sections command and one rate command (the newest):
-  // two masks in the same instant would only make the valves flap.
+  // Plain commands: everything due now collapses to one sections command and one rate command
+  // (the newest): two masks in the same instant would only make the valves flap. Time-tagged
+  // ones each keep their T (the daemon queues them in the order of T).
+  std::vector<TaskCommand> out;
+  auto emit_sections = [&](TaskCommand c) {
+    // The operator wins at send time too: a section switched off by hand meanwhile stays off.
+    if (op_.mode == field::SectionMode::Auto) c.mask &= op_.master_on ? op_.enabled : 0;
+    if (c.mask == snap_.cmd_mask) return;
+    snap_.cmd_mask = c.mask;
+    out.push_back(c);
+  };
+  auto emit_rate = [&](const TaskCommand& c) {
+    if (c.rate_lpha == snap_.target_rate_lpha) return;
+    snap_.target_rate_lpha = c.rate_lpha;
+    out.push_back(c);
+  };
   std::optional<TaskCommand> sections, rate;
   while (!pending_.empty() && pending_.front().send_t_s <= t_s) {
-    (pending_.front().kind == TaskCommand::Kind::Sections ? sections : rate) = pending_.front();
+    const TaskCommand c = pending_.front();
     pending_.pop_front();
+    const bool s = c.kind == TaskCommand::Kind::Sections;
+    if (c.timed)
+      s ? emit_sections(c) : emit_rate(c);
+    else
+      (s ? sections : rate) = c;
   }
-  std::vector<TaskCommand> out;
-  if (sections) {
-    // The operator wins at send time too: a section switched off by hand meanwhile stays off.
-    if (op_.mode == field::SectionMode::Auto) sections->mask &= op_.master_on ? op_.enabled : 0;
-    if (sections->mask != snap_.cmd_mask) {
-      snap_.cmd_mask = sections->mask;
-      out.push_back(*sections);
-    }
-  }
-  if (rate && rate->rate_lpha != snap_.target_rate_lpha) {
-    snap_.target_rate_lpha = rate->rate_lpha;
-    out.push_back(*rate);
-  }
+  if (sections) emit_sections(*sections);
+  if (rate) emit_rate(*rate);
   snap_.commands_sent += static_cast<uint32_t>(out.size());
+  for (const auto& c : out) snap_.commands_timed += c.timed ? 1u : 0u;
   if (t_s - last_area_t_ >= config_.area_every_s) {
     recount_area();
     last_area_t_ = t_s;

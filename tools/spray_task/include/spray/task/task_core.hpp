@@ -7,8 +7,10 @@
 //    a usable fix; while holding, nothing changes; once closed, every section is commanded off;
 //  - coverage is painted from the sections' ACTUAL state (Telemetry's feedback mask) between
 //    successive usable fixes;
-//  - the planner's time-tagged switches ("mask at T") are released at T − lead, the daemon's
-//    lead from a request to the valves' half travel, so that they land at T;
+//  - the planner's switches ("mask at T", "rate from T") go out as the daemon's time-tagged
+//    commands (SECTIONS_AT / TARGET_RATE_AT, T on CLOCK_REALTIME), released at T − (the daemon's
+//    lead + a DDS allowance) so that they arrive before the daemon must act on them; the daemon
+//    then switches the valves at T. The fallback (timed = false) sends plain commands at T − lead;
 //  - the operator always wins: a section or the master turned off by hand stays off.
 #include <cstdint>
 #include <deque>
@@ -28,18 +30,31 @@ struct TaskConfig {
   gnss::MonitorConfig gnss;
   field::Leads leads;               // fallback until the daemon's Status gives one
   double gnss_latency_s = 0.0;      // fix time = arrival − this
+  bool timed = true;                // SECTIONS_AT / TARGET_RATE_AT; false: plain at T − lead
+  double dds_allowance_s = 0.05;    // timed: sent this much before the daemon's lead (DDS + our poll)
   double coverage_cell_m = 0.1;
   double area_every_s = 1.0;        // how often the covered area is recounted
 };
 
-// A command for the daemon: SECTIONS mask or TARGET_RATE, to be sent at send_t_s.
+// A command for the daemon: sections mask or target rate, to be sent at send_t_s.
 struct TaskCommand {
   enum class Kind : uint8_t { Sections, TargetRate } kind = Kind::Sections;
   double send_t_s = 0.0;
   double at_t_s = 0.0;      // when it should take effect (T)
   uint64_t mask = 0;
   double rate_lpha = 0.0;
+  bool timed = false;       // SECTIONS_AT / TARGET_RATE_AT with at_ns = realtime_ns(at_t_s)
 };
+
+// T → the Command's at_ns. spray-task's time base is CLOCK_REALTIME in seconds (Unix time, UTC
+// without leap seconds: the time base of gpsd's fix times too), so this is a unit change, rounded
+// to the ns; a time that is not finite or not after 1970 maps to 0 (the daemon applies it at once).
+int64_t realtime_ns(double t_s) noexcept;
+// The time a command must be sent by so that the daemon has `lead_s` (its Status lead) plus
+// `allowance_s` (the DDS latency and spray-task's own loop) before T.
+inline double release_time_s(double at_t_s, double lead_s, double allowance_s) noexcept {
+  return at_t_s - lead_s - allowance_s;
+}
 
 struct TaskSnapshot {
   field::SectionMode mode = field::SectionMode::Auto;
@@ -57,6 +72,7 @@ struct TaskSnapshot {
   double target_rate_lpha = 0.0;
   double area_total_m2 = 0.0, area_done_m2 = 0.0, volume_l = 0.0, odometer_m = 0.0;
   uint32_t commands_sent = 0;
+  uint32_t commands_timed = 0;  // of them, SECTIONS_AT / TARGET_RATE_AT
 };
 
 class TaskCore {
@@ -91,6 +107,8 @@ class TaskCore {
   void recount_area();
   void sync_gnss();
   uint64_t all_mask() const;
+  double allowance() const { return config_.timed ? config_.dds_allowance_s : 0.0; }
+  field::Leads plan_leads() const;  // what the planner must look ahead by: the send lead
 
   const field::FieldMap& map_;
   const field::BoomFootprint& boom_;
