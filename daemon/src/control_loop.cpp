@@ -294,6 +294,9 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
   // Commands handed over by the io thread (already range-checked there, checked again here).
   OperatorCommand cmd{};
   while (ch_.commands.try_dequeue(cmd)) {
+    // field job: a section turned off by hand stays off over time-tagged masks already queued.
+    if (cmd.kind == OperatorCommand::Kind::Sections && (cmd.sections_mask & ~valid_sections_mask()) == 0u)
+      timed_.switch_off_sections(op_.sections_mask & ~cmd.sections_mask);
     const CommandResult r = apply(cmd);
     ch_.results.try_enqueue(r);
   }

@@ -20,6 +20,21 @@ TEST(TimedCommandQueue, ReleasesEachAtTMinusLeadInOrder) {
   EXPECT_EQ(q.size(), 0u);
 }
 
+TEST(TimedCommandQueue, SectionsSwitchedOffByHandStayOffInQueuedMasks) {
+  TimedCommandQueue<4> q;
+  ASSERT_TRUE(q.push({TimedCommand::Kind::Sections, 1'000'000'000, 0, 0xF, 0, 1}, 0));
+  ASSERT_TRUE(q.push({TimedCommand::Kind::TargetRate, 1'100'000'000, 0, 0xF, 180.0, 2}, 0));
+  ASSERT_TRUE(q.push({TimedCommand::Kind::Sections, 1'200'000'000, 0, 0x6, 0, 3}, 0));
+  q.switch_off_sections(0x4);  // section 3 off by hand
+  TimedCommand out{};
+  ASSERT_TRUE(q.pop_due(2'000'000'000, out));
+  EXPECT_EQ(out.mask, 0xBu);
+  ASSERT_TRUE(q.pop_due(2'000'000'000, out));
+  EXPECT_EQ(out.mask, 0xFu);  // a rate's mask is not a section command
+  ASSERT_TRUE(q.pop_due(2'000'000'000, out));
+  EXPECT_EQ(out.mask, 0x2u);
+}
+
 TEST(TimedCommandQueue, FullQueueRefuses) {
   TimedCommandQueue<2> q;
   EXPECT_TRUE(q.push({}, 0));

@@ -143,6 +143,12 @@ class TimedCommandQueue {
       if (q_[i].kind == kind && q_[i].at_ns < at_ns && q_[i].at_ns > best) best = q_[i].at_ns, otherwise = q_[i].mask;
     return otherwise;
   }
+  // The operator wins: sections switched off by a plain command stay off in the queued section
+  // masks (a task controller's next command knows it; these were sent before it did).
+  void switch_off_sections(SectionMask off) noexcept {
+    for (std::size_t i = 0; i < n_; ++i)
+      if (q_[i].kind == TimedCommand::Kind::Sections) q_[i].mask &= ~off;
+  }
   std::size_t size() const noexcept { return n_; }
   void clear() noexcept { n_ = 0; }
 
