@@ -10,7 +10,8 @@
 # Behaviour only: no check on how long anything took.
 #   field_live_test.sh --daemon BIN --task BIN --nmea BIN --config TOML --job TOML [--out DIR]
 #                      [--lose T:DUR] [--degrade T:DUR:QUALITY:SIGMA] [--duration S]
-#                      [--expect-rate L/HA] [--min-switches N]
+#                      [--expect-rate L/HA] [--min-switches N] [--task-arg ARG]...
+# (--task-arg --plain-commands: the fallback, for its figures; the time-tagged checks are skipped)
 # The daemon's boom is the job's (nozzles per section, the pump grown with the nozzles as
 # tools/bench/scaling.sh does).
 set -euo pipefail
@@ -20,6 +21,7 @@ degrade=67:3:rtk_float:0.15
 duration=""
 expect_rate=""
 min_switches=3
+task_args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --lose) lose=$2; shift 2 ;;
@@ -27,6 +29,7 @@ while [[ $# -gt 0 ]]; do
     --duration) duration=$2; shift 2 ;;
     --expect-rate) expect_rate=$2; shift 2 ;;
     --min-switches) min_switches=$2; shift 2 ;;
+    --task-arg) task_args+=("$2"); shift 2 ;;
     --daemon) daemon=$2; shift 2 ;;
     --task) task=$2; shift 2 ;;
     --nmea) nmea=$2; shift 2 ;;
@@ -77,7 +80,7 @@ domain=$((230 - $$ % 20))
 gport=$(free_port)
 
 setsid "$task" --job "$job" --gpsd 127.0.0.1:$gport --domain $domain --state-hz 10 \
-  --log "$tmp/task.jsonl" --record "$tmp/record.gpkg" >"$tmp/task.log" 2>&1 &
+  --log "$tmp/task.jsonl" --record "$tmp/record.gpkg" "${task_args[@]}" >"$tmp/task.log" 2>&1 &
 pids+=($!)
 task_pid=$!
 # gpsd and the daemon start together: both clocks begin with the route's standing lead-in.
@@ -93,12 +96,15 @@ wait "$task_pid" || task_rc=$?
 [[ $task_rc = 0 ]] || fail "spray-task exited with $task_rc"
 echo "ran ${duration} s of the route in real time"
 
-/usr/bin/python3 - "$tmp/task.jsonl" "$job" "$min_switches" "$expect_rate" <<'PY' || fail "field-job behaviour"
+plain=0
+[[ " ${task_args[*]} " == *" --plain-commands "* ]] && plain=1
+/usr/bin/python3 - "$tmp/task.jsonl" "$job" "$min_switches" "$expect_rate" "$plain" <<'PY' || fail "field-job behaviour"
 import json, sys, tomllib
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 job = tomllib.load(open(sys.argv[2], "rb"))
 min_switches = int(sys.argv[3])
 expect_rate = float(sys.argv[4]) if sys.argv[4] else None
+plain = sys.argv[5] == "1"
 hold = job["gnss"]["hold_distance_m"]
 states = [r for r in rows if r["event"] == "state"]
 fb = [r for r in rows if r["event"] == "feedback"]
@@ -140,6 +146,47 @@ if loss:
 warn = next((g for g in gnss if g["gnss"] == "warning"), None)
 check(warn is not None and warn["reason"] in ("quality_degraded", "eph_high"),
       f"the RTK float fix warned ({warn['reason'] if warn else 'no warning'})")
+# Time-tagged commands: spray-task sends SECTIONS_AT / TARGET_RATE_AT for T, the daemon's lead
+# (Status) + the allowance before it; the daemon counts those that came too late for their T.
+timed = [c for c in cmds if c.get("timed")]
+check(bool(cmds) and len(timed) == (0 if plain else len(cmds)), f"{len(timed)} of {len(cmds)} commands sent time-tagged")
+if plain: timed = cmds  # the fallback: the same figure against T
+lead = max((s["daemon_section_lead_s"] for s in states if s.get("daemon_section_lead_s", -1) > 0), default=None)
+check(lead is not None, f"the daemon's section lead from Status: {lead} s")
+ahead = sorted(c["ahead_s"] for c in timed if c["kind"] == "sections")
+if ahead:
+    print(f"info: section commands sent {ahead[0]:.3f} .. {ahead[-1]:.3f} s before their T")
+# Where the valves switched against T, from what spray-task saw: each section a time-tagged
+# command changes, the first Telemetry feedback in the new state after it was sent; the travel
+# (the daemon's odometer) between T and that feedback. Telemetry comes at 100 Hz (0.03 m at
+# 2.8 m/s); the end-position feedback flips half the valves' travel after half travel (rig-a's
+# simulated valves are instant). Not the position against the line: the live run has no truth.
+def odo_at(t):
+    for a, b in zip(states, states[1:]):
+        if a["t"] <= t <= b["t"]:
+            return a["odometer_m"] + (b["odometer_m"] - a["odometer_m"]) * (t - a["t"]) / (b["t"] - a["t"])
+    return None
+changes, prev = [], 0
+for c in (c for c in timed if c["kind"] == "sections"):
+    changes += [(c["at"], i, (c["mask"] >> i) & 1) for i in range(64) if ((c["mask"] ^ prev) >> i) & 1]
+    prev = c["mask"]
+# A section the planner switched again within 1 s (a boundary under the fixes' noise) cannot be
+# told apart on the feedback: left out and counted.
+offs, ambiguous = [], 0
+for T, i, on in changes:
+    if any(j == i and 0 < abs(U - T) < 1.0 for U, j, _ in changes):
+        ambiguous += 1
+        continue
+    f = next((b for a, b in zip(fb, fb[1:]) if b["t"] > T - 1.0 and ((a["fb_mask"] >> i) & 1) != on
+              and ((b["fb_mask"] >> i) & 1) == on), None)
+    o = odo_at(T)
+    if f is not None and o is not None: offs.append(f["odometer_m"] - o)
+if offs:
+    a = sorted(abs(x) for x in offs)
+    q = lambda p: a[min(len(a) - 1, int(p * len(a)))]
+    print(f"info: valve feedback against T (travel, m): {len(a)} switches ({ambiguous} left out: switched again "
+          f"within 1 s), |offset| p50 {q(0.5):.3f}, p95 {q(0.95):.3f}, max {a[-1]:.3f}; signed mean "
+          f"{sum(offs) / len(offs):+.3f} (+: after T)")
 last = states[-1]
 check(last["area_done_ha"] > 0.05, f"area done {last['area_done_ha']:.3f} of {last['area_total_ha']:.3f} ha, {last['volume_l']:.1f} L applied")
 sys.exit(1 if problems else 0)
@@ -173,6 +220,28 @@ if rows and n > 0:
     check(all(k in jr for k in ("operator", "product", "crop", "start", "end", "faults")), "record: the job record's fields")
     codes = [f["code"] for f in jr["faults"]]
     check("gnss_holding" in codes and "gnss_closed" in codes, f"record: the fix loss is in the job record's faults: {codes}")
+sys.exit(1 if problems else 0)
+PY
+
+# The daemon's side: the time-tagged commands it queued and how many came too late for their T.
+[[ $plain = 1 ]] || /usr/bin/python3 - "$tmp/report.json" "$tmp/task.jsonl" <<'PY' || fail "time-tagged commands at the daemon"
+import json, sys
+rep = json.load(open(sys.argv[1]))
+rows = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
+sent = sum(1 for r in rows if r["event"] == "command" and r.get("timed"))
+tc = rep.get("timed_commands", {})
+problems = []
+def check(ok, what):
+    print(("ok:   " if ok else "FAIL: ") + what)
+    if not ok: problems.append(what)
+check(tc.get("received", 0) == sent, f"the daemon queued {tc.get('received', 0)} time-tagged commands of the {sent} sent")
+# The fix loss's close is sent with its whole lead; a late one would be one the allowance missed.
+# How many came too late depends on the DDS latency and the host's load: printed, and checked
+# only to be the count Status published to spray-task.
+late = tc.get("late", -1)
+seen = max((r.get("daemon_timed_late", -1) for r in rows if r["event"] == "state"), default=-1)
+check(late == seen, f"{late} came too late for their T, as Status told spray-task ({seen}); least time to spare "
+      f"at receipt {tc.get('min_margin_s', float('nan')) * 1e3:.1f} ms")
 sys.exit(1 if problems else 0)
 PY
 echo "PASS"
