@@ -300,6 +300,21 @@ try {
     await page.screenshot({ path: path.join(out, 'dashboard-field-map.png') });
     ok(`field map updates: ${b.n - a.n} TaskState updates, vehicle ${a.lat.toFixed(6)},${a.lon.toFixed(6)} -> ` +
        `${b.lat.toFixed(6)},${b.lon.toFixed(6)}, ${b.zones} zones, 4 boom sections, mode ${mode}`);
+    // The operator takes section 1 (off by hand, as the section buttons send it): the map shows
+    // MANUAL, and spray-task, which still switches the other sections, keeps section 1 off.
+    const post = (mask) => page.evaluate(async ([m, tok]) => (await fetch('api/command', {
+      method: 'POST', headers: { 'Content-Type': 'application/json', Authorization: 'Bearer ' + tok },
+      body: JSON.stringify({ sections_mask: m }) })).status, [mask, token]);
+    const code = await post('0xe');
+    if (code !== 200) await fail(`section 1 off by hand: HTTP ${code}`);
+    await until('MANUAL shown with section 1 off by hand', async () => (await page.textContent('#field-mode')) === 'MANUAL', 5000);
+    const n0 = (await view()).n;
+    await until('TaskState updates after the hand switch', async () => (await view()).n > n0 + 5, 10000);
+    const ts = await (await fetch(url + 'api/task')).json();
+    if (ts.mode !== 'manual' || ts.sections[0].cmd) await fail(`after section 1 off by hand: ${JSON.stringify(ts.sections)}, mode ${ts.mode}`);
+    if (await post('0xf') !== 200) await fail('sections given back: not accepted');
+    await until('AUTO shown with every section given back', async () => (await page.textContent('#field-mode')) === 'AUTO', 5000);
+    ok('section 1 off by hand: MANUAL shown, spray-task keeps it off; given back: AUTO');
     killGpsfake();
   }
 

@@ -434,7 +434,7 @@ int main(int argc, char** argv) {
       copy_name(st.rig_id, sizeof st.rig_id, rig);
       st.t_ns = static_cast<int64_t>(now * 1e9);
       copy_name(st.job_id, sizeof st.job_id, job->id);
-      st.mode = static_cast<uint8_t>(s.mode);
+      st.mode = s.shown_manual() ? 1 : 0;  // the dashboard's AUTO / MANUAL
       st.gnss_state = static_cast<uint8_t>(s.gnss_state);
       copy_name(st.gnss_reason, sizeof st.gnss_reason, std::string(spray::gnss::gnss_reason_name(s.gnss_reason)));
       st.fix_quality = static_cast<uint8_t>(s.quality);
@@ -466,7 +466,7 @@ int main(int argc, char** argv) {
                    R"("eph_m":{:.3f},"hold_left_m":{:.3f},"odometer_m":{:.3f},"x":{:.3f},"y":{:.3f},"cmd_mask":{},"fb_mask":{},)"
                    R"("operator_off":{},"rate_lpha":{:.1f},"area_done_ha":{:.4f},"area_total_ha":{:.4f},"volume_l":{:.3f},"commands":{},)"
                    R"("commands_timed":{},"daemon_timed_late":{},"daemon_timed_pending":{},"daemon_section_lead_s":{:.4f}}})",
-                   now, s.mode == spray::field::SectionMode::Auto ? "auto" : "manual",
+                   now, s.shown_manual() ? "manual" : "auto",
                    spray::gnss::gnss_state_name(s.gnss_state), spray::gnss::gnss_reason_name(s.gnss_reason),
                    spray::gnss::fix_quality_name(s.quality), s.gnss_faults, std::isfinite(s.eph_m) ? s.eph_m : -1.0,
                    s.hold_left_m, s.odometer_m, s.antenna.x, s.antenna.y, s.cmd_mask, s.fb_mask, s.operator_off,

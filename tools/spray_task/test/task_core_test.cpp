@@ -121,10 +121,12 @@ TEST(TaskCore, SectionSwitchedOffByHandStaysOff) {
   Rig r;
   task::TaskCore core(r.map, r.boom, field::SectionControlParams{}, r.config());
   Drive d(core);
+  EXPECT_FALSE(core.snapshot().shown_manual());
   core.on_operator_sections(0b1011);  // the operator switched section 3 off
   d.run(100);
   EXPECT_EQ(d.valves, 0b1011u);
   EXPECT_EQ(core.snapshot().operator_off, 0b0100u);
+  EXPECT_TRUE(core.snapshot().shown_manual());  // the dashboard shows MANUAL
   core.on_operator_master(false);  // master off by hand: nothing opens
   d.run(30);
   EXPECT_EQ(d.valves, 0u);
@@ -132,6 +134,7 @@ TEST(TaskCore, SectionSwitchedOffByHandStaysOff) {
   core.on_operator_sections(0b1111);
   d.run(30);
   EXPECT_EQ(d.valves, 0b1111u);
+  EXPECT_FALSE(core.snapshot().shown_manual());  // every section given back: AUTO
 }
 
 TEST(TaskCore, ManualModeSendsNoSectionCommands) {

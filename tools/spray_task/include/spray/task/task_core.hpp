@@ -73,6 +73,9 @@ struct TaskSnapshot {
   double area_total_m2 = 0.0, area_done_m2 = 0.0, volume_l = 0.0, odometer_m = 0.0;
   uint32_t commands_sent = 0;
   uint32_t commands_timed = 0;  // of them, SECTIONS_AT / TARGET_RATE_AT
+  // What TaskState shows as the mode: manual once the operator has taken a section (switched it
+  // off by hand) or with --manual; the planner still switches the sections left to it.
+  bool shown_manual() const { return mode == field::SectionMode::Manual || operator_off != 0; }
 };
 
 class TaskCore {
