@@ -25,8 +25,8 @@ sets=(--set "nozzles.per_section=$nozzles" --set 'nozzles.iso_size="04"'
 "$BUILD/daemon/spray-rigd" --config config/rig-a.toml --sim --job "$JOB" "${sets[@]}" -q \
   --report out/field-job.json --field-map out/field-job-map.json "$@"
 /usr/bin/python3 tools/fields/plot_field_job.py out/field-job-map.json out/field-job.json out/field-job.png
-/usr/bin/python3 - <<'PY'
-import json
+JOB="$JOB" /usr/bin/python3 - <<'PY'
+import json, math, os, sys, tomllib
 r = json.load(open("out/field-job.json"))["field"]
 f = r["floor"]
 print(f"\nfield job {r['job']} ({r['field_area_ha']:.2f} ha), figures from the simulator's true pose and valve states")
@@ -34,6 +34,17 @@ print("| figure | value | floor / target |\n|---|---|---|")
 for v, s in sorted(r["switch_error_m"].items()):
     print(f"| switch error at {v} m/s p50 / p95 / max | {s['p50']:.2f} / {s['p95']:.2f} / {s['max']:.2f} m "
           f"(n {s['n']}, mean {s['mean_signed']:+.2f} m, unmatched {s['unmatched']}) | target p95 ≤ 0.25, max ≤ 0.5 m at 2.8 |")
+# The worst 2.8 m/s switch beside the floor its line's angle to the track sets (lateral fix noise x cot).
+sys.path.insert(0, "tools/reports")
+from field_switch_tail import grazing
+ev = [w for w in r["worst_switches"] if abs(w["speed_mps"] - 2.8) < 0.05]
+if ev:
+    e, widths = ev[0], tomllib.load(open(os.environ["JOB"], "rb"))["boom"]["section_widths_m"]
+    cot = grazing(ev, e, widths)
+    where = f"section {e['section']} {'on' if e['on'] else 'off'} at ({e['x']:.1f}, {e['y']:.1f}) m, t {e['t_s']:.0f} s"
+    fl = (f"its line meets the track at {math.degrees(math.atan(1 / cot)):.1f}°: floor {r['gnss']['noise_m'] * cot:.2f} m 1σ "
+          f"(lateral fix noise {r['gnss']['noise_m']:.2f} m × cot)") if cot else "no adjacent section switches on the same line"
+    print(f"| worst switch at 2.8 m/s | {e['error_m']:+.2f} m, {where} | {fl} |")
 print(f"| overlap | {r['overlap_pct']:.2f} % | floor {f['overlap_pct']:.2f} % (target ≤ floor + 0.3) |")
 print(f"| skip | {r['skip_pct']:.2f} % | floor {f['skip_pct']:.2f} % (target ≤ floor + 0.3) |")
 print(f"| outside | {r['outside_pct']:.3f} % | floor {f['outside_pct']:.3f} % (target ≤ 0.05) |")
