@@ -198,3 +198,46 @@ TEST(SectionPlanner, ClosedSectionReopensNoSoonerThanReopenMin) {
   p.reopen_min_m = -1.0;
   EXPECT_THROW(validate(p), std::invalid_argument);
 }
+
+// A covered edge that meets the track at a shallow angle θ: the section reopens where the edge
+// has uncovered half its width, so a lateral error e moves that point by e·cot θ along the track
+// (the field job's 2.8 m/s tail: the north headland edge at 5.6°, cot θ = 10.2). On 10 cm
+// coverage cells the edge is a staircase whose treads are cell·cot θ = 1.02 m long, and the
+// covered fraction changes a cell at a time: the reopening lands on a tread, within one tread of
+// the geometric point, and a lateral shift of 1 cm can move it by a whole tread. A fix's lateral
+// noise that crosses such a step moves the switch by a metre; no planner rule on this map avoids it.
+TEST(SectionPlanner, GrazingCoveredEdgeReopensOnTheCellStaircase) {
+  FieldMap map({rect(0, 0, 100, 100)}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3}, 0.0, 0.0});
+  Leads leads;
+  leads.section_open_s = leads.section_close_s = 0.3;
+  const double tan_theta = 3.0 / 30.7, cot = 1.0 / tan_theta;  // the demo's north headland edge
+  const double v = 2.8, cell = 0.1, tread = cell * cot;
+  std::vector<double> ys;
+  for (int mm = 0; mm <= 90; mm += 10) {
+    const double dx = mm / 1000.0;
+    SectionPlanner planner(map, boom, {});
+    CoverageMap cov(cell);
+    cov.paint_quad({40, 0}, {50, 0}, {40, 60}, {50 - 60 * tan_theta, 60});  // edge x = 50 − y·tan θ
+    const double x0 = 48.5 + dx;  // the section spans x0 ± 1.5: half uncovered at y = (1.5 − dx)·cot θ
+    const Drive d = drive(planner, boom, cov, x0, -5, v, 12, leads);
+    double y_on = NAN;
+    SectionMask before = 0;  // the boom starts closed; it stays closed over the covered part
+    for (const TimedSections& s : d.sections) {
+      if (s.mask == 1u && before == 0u && std::isnan(y_on)) y_on = -5 + v * s.t_s;
+      before = s.mask;
+    }
+    EXPECT_NEAR(y_on, (1.5 - dx) * cot, tread) << dx;
+    ys.push_back(y_on);
+  }
+  // Two treads over 9 cm of shift, one tread apart, the step between two shifts 1 cm apart.
+  std::vector<double> levels = ys;
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end(), [](double a, double b) { return std::abs(a - b) < 0.05; }),
+               levels.end());
+  ASSERT_EQ(levels.size(), 2u);
+  EXPECT_NEAR(levels[1] - levels[0], tread, 0.1);
+  int steps = 0;
+  for (std::size_t k = 1; k < ys.size(); ++k) steps += std::abs(ys[k] - ys[k - 1]) > 0.05;
+  EXPECT_EQ(steps, 1);
+}
