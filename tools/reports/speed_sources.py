@@ -99,6 +99,23 @@ def passes(rows, dose_max=DOSE_MAX, on_min=ON_MIN, on_mean=ON_MEAN_MIN):
     return "meets" if ok else "does NOT meet"
 
 
+def each_cause_removed(gnss_text):
+    """The GNSS scenario with one cause of speed error removed at a time: the floors' rows."""
+    g = gnss_text
+    return {
+        "GNSS without latency": (g.replace("latency_s = 0.15", "latency_s = 0.0"),
+                                 ["speed_fusion.machine_selected_latency_s=0"]),
+        "GNSS without noise": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), []),
+        "wheel without soil noise": (g.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"), []),
+    }
+
+
+def each_summary(runner, variants, seeds):
+    """(name, summary over the seeds) per variant, one at a time so that each prints as it ends."""
+    for name, (text, sets) in variants.items():
+        yield name, summary([row(runner.run(text, s, sets)) for s in seeds])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     add_rigd_argument(ap)
@@ -162,39 +179,34 @@ def main():
             "fusion, the wheel not bridging the latency": (g, ["speed_fusion.wheel_bridges_latency=false"]),
             "fusion (shipped)": (g, []),
             "floor: exact GNSS 0.15 s late, wheel unused": exact_late,
-            "floor: GNSS without latency": (g.replace("latency_s = 0.15", "latency_s = 0.0"),
-                                            ["speed_fusion.machine_selected_latency_s=0"]),
-            "floor: GNSS without noise": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), []),
-            "floor: wheel without soil noise": (g.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"), []),
+            **{"floor: " + k: v for k, v in each_cause_removed(g).items()},
         }
         print(f"Wheel + GNSS estimators, tuning seeds {TUNING_SEEDS[0]}, {TUNING_SEEDS[1]}-{TUNING_SEEDS[-1]}: "
               "fused speed error RMS / p95 % (from the true speed, before the set point's filter), "
               "on-rate min / mean %, worst dose %")
         out["estimators_tuning"] = {}
-        for name, (text, sets) in estimators.items():
-            rows = [row(r.run(text, s, sets)) for s in TUNING_SEEDS]
-            sm = out["estimators_tuning"][name] = summary(rows)
+        for name, sm in each_summary(r, estimators, TUNING_SEEDS):
+            out["estimators_tuning"][name] = sm
             print(f"  {name}: {pair(sm['fused_error_rms_mean'], sm['fused_error_p95_mean'])}, "
                   f"{sm['on_min']:.1f} / {sm['on_mean']:.1f}, {sm['dose_worst_abs']:.2f}")
         print()
         # What limits the GNSS: its latency and its noise, each removed in turn (held-out seeds).
         g = texts["gnss"]
+        causes = each_cause_removed(g)
         floors = {
-            "GNSS without latency": (g.replace("latency_s = 0.15", "latency_s = 0.0"),
-                                     ["speed_fusion.machine_selected_latency_s=0"]),
-            "GNSS without noise": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), []),
+            "GNSS without latency": causes["GNSS without latency"],
+            "GNSS without noise": causes["GNSS without noise"],
             # The latency's own cost: the ground speed exact but 0.15 s late, the wheel not used,
             # extrapolated over the latency by its own slope (jerk_psd 30: the best of 0.03-100 on
             # the tuning seeds). The wheel could only beat this by seeing a ramp's start within
             # 0.15 s through its soil noise, whose slope reaches 1 m/s^2 between 0.2-s draws.
             "exact ground speed 0.15 s late, wheel unused": exact_late,
-            "wheel without soil noise": (g.replace("soil_noise_mps = 0.1", "soil_noise_mps = 0.0"), []),
+            "wheel without soil noise": causes["wheel without soil noise"],
         }
         print("What the GNSS speed costs (held-out seeds): on-rate min / mean, worst dose, fused speed error RMS / p95")
         out["gnss_floor"] = {}
-        for name, (text, sets) in floors.items():
-            rows = [row(r.run(text, s, sets)) for s in HELD_OUT_SEEDS]
-            sm = out["gnss_floor"][name] = summary(rows)
+        for name, sm in each_summary(r, floors, HELD_OUT_SEEDS):
+            out["gnss_floor"][name] = sm
             print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %, "
                   f"{pair(sm['fused_error_rms_mean'], sm['fused_error_p95_mean'])} %")
         # Events: radar dropout 5 s, wheel spin 30 % for 2 s (held-out seeds).
