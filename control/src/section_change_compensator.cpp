@@ -12,11 +12,11 @@ namespace {
 // Root of f on [a, b] by bisection (f continuous, signs differ at the ends); 48 halvings resolve
 // any valve position to far below a millidegree. Falls back to the end nearer a root.
 template <typename F>
-double bisect(F f, double a, double b) noexcept {
+double bisect(F f, double a, double b, int halvings = 48) noexcept {
   double fa = f(a);
   const double fb = f(b);
   if (!(fa * fb <= 0.0)) return std::fabs(fa) <= std::fabs(fb) ? a : b;
-  for (int i = 0; i < 48; ++i) {
+  for (int i = 0; i < halvings; ++i) {
     const double m = 0.5 * (a + b);
     const double fm = f(m);
     if ((fm <= 0.0) == (fa <= 0.0)) {
@@ -420,21 +420,10 @@ void SectionChangeCompensator::retime(double tau, double p) noexcept {
   if (tau_v >= 0.0 && (slot <= est_slot_ - kEstSlots || est_slot_ < 0)) return;
   const double e = tau_v < 0.0 ? 0.0 : slot > est_slot_ ? est_ : est_hist_[static_cast<std::size_t>(slot % kEstSlots)];
   const double xm = plan_.x_from - offset_ + dir_ * (closing_ ? k_learnt_ : k_slow_) * e;
-  // The open nozzles that explain p there (the pressure falls as nozzles open).
+  // The open nozzles that explain p there (the pressure falls as nozzles open; outside the
+  // range, the nearer end). 30 halvings: far below a nozzle, and cheap enough for every cycle.
   const double n_lo = std::min(plan_.n_from, plan_.n_to), n_hi = std::max(plan_.n_from, plan_.n_to);
-  double n_obs = 0.0;
-  if (model_->pressure_at(xm, n_lo) <= p) {
-    n_obs = n_lo;
-  } else if (model_->pressure_at(xm, n_hi) >= p) {
-    n_obs = n_hi;
-  } else {
-    double a = n_lo, b = n_hi;
-    for (int i = 0; i < 30; ++i) {
-      const double m = 0.5 * (a + b);
-      (model_->pressure_at(xm, m) > p ? a : b) = m;
-    }
-    n_obs = 0.5 * (a + b);
-  }
+  const double n_obs = bisect([&](double n) { return model_->pressure_at(xm, n) - p; }, n_lo, n_hi, 30);
   // The least shift of the plan's ramps (later when closing, earlier when opening) that has as
   // many nozzles open as the pressure shows: the real valves are at least that late (closing) or
   // early (opening), and they move no faster (closing) or slower (opening) than the plan's ramps,
