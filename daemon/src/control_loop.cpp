@@ -210,9 +210,10 @@ CommandResult ControlLoop::apply(const OperatorCommand& cmd) noexcept {
         break;
       }
       if (!sections) timed_rate_last_ = cmd.value;
-      if (cmd.at_ns - lead_ns < last_.t_ns) ++timed_late_;  // applied at once, late for its T
+      const int64_t margin_ns = cmd.at_ns - lead_ns - last_.t_ns;  // time to spare at receipt
+      if (margin_ns < 0) ++timed_late_;  // applied at once, late for its T
       ++timed_received_;
-      timed_min_margin_s_ = std::min(timed_min_margin_s_, static_cast<double>(cmd.at_ns - lead_ns - last_.t_ns) * 1e-9);
+      timed_min_margin_s_ = std::min(timed_min_margin_s_, static_cast<double>(margin_ns) * 1e-9);
       break;
     }
     case K::SelectController: {

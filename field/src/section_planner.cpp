@@ -95,7 +95,8 @@ PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, con
     const double lead = now_on ? leads.close(i) + params_.lookahead_off_margin_s
                                : leads.open(i) + params_.lookahead_on_margin_s;
     const double last = last_switch_t_[static_cast<std::size_t>(i)];
-    const double reopen = now_on ? 0.0 : params_.reopen_min_m / fix.speed_mps;
+    // Without the rule, no division: 0 / a standing vehicle's 0 speed would be NaN.
+    const double reopen = now_on || params_.reopen_min_m <= 0.0 ? 0.0 : params_.reopen_min_m / fix.speed_mps;
     const double t0 = std::max({fix.t_s + lead, t_clear, last + 1e-6, last + reopen});
     const double t1 = fix.t_s + lead + params_.horizon_s;
     if (t0 > t1) continue;
