@@ -270,6 +270,8 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   // valve catches up at full voltage and, at its fast and early corner, overshoots (6.57 bar on
   // 0.2-s valves at 2.8 m/s).
   retiming_ = p_.retime_from_pressure && switch_s_ > 0.0 && one_way && (closing || switch_s_ >= kRetimeOpenMinS);
+  observing_ = switch_s_ > 0.0 && one_way;
+  onset_ = OnsetSample{};
   retime_cap_s_ = closing ? std::max(0.0, (std::isfinite(hold_s) ? std::min(hold_s, 10.0) : 0.0) - dead_s_ - switch_s_)
                           : dead_s_;
   // Where the valve is as the sensor sees it (one delay late) at the switch.
@@ -444,8 +446,21 @@ void SectionChangeCompensator::retime(double tau, double p) noexcept {
   retime_s_ = sign * std::max(std::fabs(retime_s_), shift);
 }
 
+double SectionChangeCompensator::observed_share(double seen_s, double p, double h) const noexcept {
+  // As in retime(): the return valve where the estimate was h before, at the measured speed.
+  const double tau_v = seen_s - h;
+  const int slot = static_cast<int>(std::floor(tau_v / kEstGridS));
+  if (tau_v >= 0.0 && (slot <= est_slot_ - kEstSlots || est_slot_ < 0)) return kNaNBar;
+  const double e = tau_v < 0.0 ? 0.0 : slot > est_slot_ ? est_ : est_hist_[static_cast<std::size_t>(slot % kEstSlots)];
+  const double xm = plan_.x_from - offset_ + dir_ * k_learnt_ * e;
+  const double n_lo = std::min(plan_.n_from, plan_.n_to), n_hi = std::max(plan_.n_from, plan_.n_to);
+  const double n_obs = bisect([&](double n) { return model_->pressure_at(xm, n) - p; }, n_lo, n_hi, 30);
+  return (n_obs - plan_.n_from) / (plan_.n_to - plan_.n_from);
+}
+
 CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar) noexcept {
   CompensationStep s{};
+  onset_.valid = false;
   if (!active_) return s;
   const double tau = t - plan_.t_request_s;
   if (std::isnan(seen0_) && std::isfinite(p_measured_bar))
@@ -527,7 +542,16 @@ CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar)
     s.position_target = follow_target(tau - retime_s_);
     if (dir_ * (s.position_target - last_target_) < 0.0) s.position_target = last_target_;
   } else {
+    if (observing_) track_estimate(tau);
     s.position_target = follow_target(tau);
+  }
+  if (observing_ && switch_s_ > 0.0 && !settled_ && switched_ && std::isfinite(p_measured_bar) &&
+      p_measured_bar > 0.0) {
+    // The ramp's onset in the pressure: an early return valve explains less of the pressure's
+    // change, so the nozzles seem to move earlier; a late one, later. The two bound the onset.
+    const double seen_s = tau - p_.filter_lag_s;
+    onset_ = {true, seen_s - plan_.lead_s, observed_share(seen_s, p_measured_bar, h_lo_),
+              observed_share(seen_s, p_measured_bar, h_hi_)};
   }
   last_target_ = s.position_target;
   return s;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace spray::control {
 namespace {
@@ -100,7 +101,7 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample, d
   v.last_t_s = t;
   v.last_sample_s = sample;
   v.uncertainty_s = base_uncertainty(v);
-  if (p_.told_dead_s < 0.0) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
+  if (p_.told_dead_s < 0.0 && (v.dead_early_n == 0 || v.dead_late_n == 0)) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
   v.confirms_told = v.told_s >= 0.0 && std::fabs(v.total_s - v.told_s) <=
                                            0.5 * p_.feedback_period_s + std::max(p_.margin_frac * v.told_s, p_.margin_s);
 }
@@ -133,6 +134,19 @@ void SectionTimingEstimator::command(double t, SectionBits cmd, SectionBits fb) 
   }
   const SectionBits edges = cmd ^ last_cmd_;
   last_cmd_ = cmd;
+  if (edges != 0) {
+    // A new change: fit its onset if it moves every changed valve one way from its end.
+    const bool opening = (edges & cmd) == edges;
+    const bool one_way = opening || (edges & cmd) == 0;
+    const bool from_end = ((fb ^ cmd) & edges) == edges;
+    onset_mask_ = one_way && from_end ? edges : 0;
+    onset_opening_ = opening;
+    fit_early_ = fit_late_ = LineFit{};
+    onset_min_total_s_ = p_.prior_max_s;
+    for (int i = 0; i < count_; ++i)
+      if (bit(onset_mask_, i) && timing(i, opening).switches > 0)
+        onset_min_total_s_ = std::min(onset_min_total_s_, timing(i, opening).total_s);
+  }
   for (int i = 0; i < count_; ++i) {
     const SectionBits b = SectionBits{1} << i;
     if (!(edges & b)) continue;
@@ -203,6 +217,108 @@ void SectionTimingEstimator::feedback(double t, SectionBits fb) noexcept {
   }
 }
 
+void SectionTimingEstimator::LineFit::add(double x, double y) noexcept {
+  ++n;
+  s += x;
+  f += y;
+  ss += x * x;
+  sf += x * y;
+  ff += y * y;
+}
+
+bool SectionTimingEstimator::LineFit::onset(double& at_s) const noexcept {
+  if (n < kOnsetMinPoints) return false;
+  const double nd = static_cast<double>(n);
+  const double den = nd * ss - s * s;
+  if (!(den > 0.0)) return false;
+  const double b = (nd * sf - s * f) / den;  // share per second
+  const double a = (f - b * s) / nd;
+  if (!(b > 0.0)) return false;
+  // Mean squared residual of the line, from the sums.
+  const double sse = ff - 2.0 * a * f - 2.0 * b * sf + nd * a * a + 2.0 * a * b * s + b * b * ss;
+  if (!(std::sqrt(std::max(0.0, sse) / nd) <= kOnsetMaxRms)) return false;
+  at_s = -a / b;
+  return std::isfinite(at_s);
+}
+
+void SectionTimingEstimator::pressure_onset(double since, double frac_early, double frac_late) noexcept {
+  if (onset_mask_ == 0 || !(since > 0.0) || !std::isfinite(frac_early) || !std::isfinite(frac_late)) return;
+  // No onset by the fastest valve's end (and some): nothing to learn from this change.
+  if (since > onset_min_total_s_ + 0.5) {
+    onset_mask_ = 0;
+    return;
+  }
+  const auto feed = [&](LineFit& fit, double y) {
+    if (fit.done) return;
+    if (y < kOnsetLo) {
+      fit = LineFit{};  // back below the window (noise crossed it): start over
+    } else if (y <= kOnsetHi) {
+      fit.add(since, y);
+      fit.above = 0;
+    } else if (++fit.above >= kOnsetConfirm) {
+      fit.done = true;
+    }
+  };
+  feed(fit_early_, frac_early);
+  feed(fit_late_, frac_late);
+  if (!fit_early_.done || !fit_late_.done) return;
+  // Each end on its own: the early fit bounds the onset from below, the late one from above. An
+  // onset well before the command or after the fastest valve reached its end is not one.
+  double early = 0.0, late = 0.0;
+  const bool early_ok = fit_early_.onset(early) && early > -0.05 && early <= onset_min_total_s_;
+  const bool late_ok = fit_late_.onset(late) && late > -0.05 && late <= onset_min_total_s_;
+  learn_dead(early_ok, std::max(0.0, early), late_ok, std::max(0.0, late));
+  onset_mask_ = 0;
+}
+
+void SectionTimingEstimator::learn_dead(bool early_ok, double early, bool late_ok, double late) noexcept {
+  if (!early_ok && !late_ok) return;
+  int moved = 0;
+  for (int i = 0; i < count_; ++i) moved += bit(onset_mask_, i) ? 1 : 0;
+  const auto blend = [&](int& n, double& x, double sample) {
+    ++n;
+    const double w = std::max(1.0 / n, p_.blend);
+    const double e = n == 1 ? 0.0 : sample - x;
+    x = n == 1 ? sample : x + w * e;
+    return std::pair{w, std::fabs(e)};
+  };
+  for (int i = 0; i < count_; ++i) {
+    if (!bit(onset_mask_, i)) continue;
+    ValveTiming& v = at(i, onset_opening_);
+    ++v.dead_switches;
+    v.dead_solo = v.dead_solo && moved == 1;
+    if (early_ok) {
+      const auto [w, e] = blend(v.dead_early_n, v.dead_early_s, early);
+      v.dead_spread_s += w * (e - v.dead_spread_s);
+    }
+    if (late_ok) {
+      const auto [w, e] = blend(v.dead_late_n, v.dead_late_s, late);
+      v.dead_spread_s += w * (e - v.dead_spread_s);
+    }
+    const bool both = v.dead_early_n > 0 && v.dead_late_n > 0;
+    v.dead_unc_s = both ? 0.5 * std::fabs(v.dead_late_s - v.dead_early_s) + p_.margin_s + 2.0 * v.dead_spread_s : 0.0;
+    if (p_.told_dead_s < 0.0 && both)
+      v.dead_s = std::min(0.5 * (v.dead_early_s + v.dead_late_s), v.total_s);
+  }
+}
+
+double SectionTimingEstimator::dead_lo_s(int section, bool opening) const noexcept {
+  const ValveTiming& v = timing(section, opening);
+  if (p_.told_dead_s >= 0.0) return v.dead_s;
+  if (v.dead_early_n < kDeadLearnAfter) return 0.0;
+  const double lo = v.dead_early_s - p_.margin_s - 2.0 * v.dead_spread_s;
+  return std::clamp(lo, 0.0, v.lo());
+}
+
+double SectionTimingEstimator::dead_hi_s(int section, bool opening) const noexcept {
+  const ValveTiming& v = timing(section, opening);
+  if (p_.told_dead_s >= 0.0) return v.dead_s;
+  double hi = std::min(p_.dead_max_s, v.hi());
+  if (v.dead_late_n >= kDeadLearnAfter && v.dead_solo)
+    hi = std::min(v.hi(), v.dead_late_s + p_.margin_s + 2.0 * v.dead_spread_s);
+  return std::max(hi, dead_lo_s(section, opening));
+}
+
 SectionRampBounds SectionTimingEstimator::bounds(SectionBits changed, bool opening) const noexcept {
   SectionRampBounds r{};
   bool any = false;
@@ -213,9 +329,8 @@ SectionRampBounds SectionTimingEstimator::bounds(SectionBits changed, bool openi
     const ValveTiming& v = timing(i, opening);
     sum += v.confirms_told ? v.told_s : v.total_s;
     ++n;
-    const bool told_dead = p_.told_dead_s >= 0.0;
-    const double d_lo = told_dead ? v.dead_s : 0.0;
-    const double d_hi = told_dead ? v.dead_s : std::min(p_.dead_max_s, v.hi());
+    const double d_lo = dead_lo_s(i, opening);
+    const double d_hi = dead_hi_s(i, opening);
     if (!any) {
       r = {v.lo(), v.hi(), 0.0, d_lo, d_hi};
       any = true;

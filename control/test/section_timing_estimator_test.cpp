@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace spray::control {
 namespace {
@@ -165,6 +166,100 @@ TEST(SectionTimingEstimator, RejectsBadParameters) {
   EXPECT_THROW(SectionTimingEstimator({.prior_max_s = 0.0}, 4), std::invalid_argument);
   EXPECT_THROW(SectionTimingEstimator({.blend = 0.0}, 4), std::invalid_argument);
   EXPECT_THROW(SectionTimingEstimator({}, 0), std::invalid_argument);
+}
+
+// A change's ramp as the pressure shows it: the share of its nozzles moved, `dead` after the
+// command over `T`, with noise; the return valve's delay uncertainty moves the early / late views
+// `bias` either way.
+struct OnsetBench {
+  SectionTimingEstimator est{SectionTimingParams{.dead_max_s = 0.1, .margin_s = 0.01}, 4};
+  double t = 0.0;
+  SectionBits cmd = 0xF;
+  std::mt19937 rng{7};
+  void change(SectionBits to, double dead, double T, double noise, double bias = 0.0, bool ramp = true) {
+    const SectionBits from = cmd;
+    cmd = to;
+    std::normal_distribution<double> n(0.0, noise);
+    const auto share = [&](double s) { return ramp ? std::clamp((s - dead) / T, 0.0, 1.0) : 0.0; };
+    for (int k = 0; k < 1500; ++k) {
+      const double since = k * kDt;
+      // The end-position feedback at the end of the ramp (20-ms frames are not the point here).
+      est.observe(t + since, cmd, since >= dead + T ? to : from);
+      if (k > 0 && since < dead + T) {
+        const double e = n(rng);
+        est.pressure_onset(since, share(since + bias) + e, share(since - bias) + e);
+      }
+    }
+    t += 1.5;
+  }
+};
+
+TEST(SectionTimingEstimator, LearnsTheDeadTimeFromThePressuresOnset) {
+  OnsetBench b;
+  b.est.observe(0.0, b.cmd, b.cmd);
+  // Unlearnt: the plan's window is [0, dead_max_s].
+  EXPECT_DOUBLE_EQ(b.est.dead_lo_s(1, false), 0.0);
+  EXPECT_DOUBLE_EQ(b.est.dead_hi_s(1, false), 0.1);
+  for (int k = 0; k < 3; ++k) {
+    b.change(0b1101, 0.05, 0.5, 0.01);  // section 2 closes alone
+    b.change(0b1111, 0.05, 0.75, 0.01);
+  }
+  for (const bool opening : {false, true}) {
+    const ValveTiming& v = b.est.timing(1, opening);
+    EXPECT_EQ(v.dead_switches, 3);
+    EXPECT_NEAR(v.dead_s, 0.05, 0.01) << opening;
+    // Narrowed to the estimate ± its uncertainty, still around the truth.
+    EXPECT_LE(b.est.dead_lo_s(1, opening), 0.05);
+    EXPECT_GE(b.est.dead_hi_s(1, opening), 0.05);
+    EXPECT_GT(b.est.dead_lo_s(1, opening), 0.025);
+    EXPECT_LT(b.est.dead_hi_s(1, opening), 0.075);
+  }
+  EXPECT_NEAR(b.est.half_travel_s(1, false), 0.05 + 0.5 * (b.est.timing(1, false).total_s - 0.05), 0.011);
+  // The plans' bounds take it: a closing change no longer assumes no dead time.
+  EXPECT_GT(b.est.bounds(0b0010, false).dead_lo_s, 0.025);
+  // The other sections never moved: unlearnt.
+  EXPECT_DOUBLE_EQ(b.est.dead_lo_s(0, false), 0.0);
+}
+
+TEST(SectionTimingEstimator, TheReturnValvesDelayUncertaintyWidensTheDeadTimeWindow) {
+  OnsetBench b;
+  b.est.observe(0.0, b.cmd, b.cmd);
+  for (int k = 0; k < 3; ++k) {
+    b.change(0b1101, 0.05, 0.5, 0.005, 0.03);
+    b.change(0b1111, 0.05, 0.75, 0.005, 0.03);
+  }
+  EXPECT_NEAR(b.est.timing(1, false).dead_s, 0.05, 0.01);
+  EXPECT_NEAR(b.est.dead_lo_s(1, false), 0.05 - 0.03 - 0.01, 0.01);
+  EXPECT_NEAR(b.est.dead_hi_s(1, false), 0.05 + 0.03 + 0.01, 0.01);
+}
+
+TEST(SectionTimingEstimator, NoOnsetOrNoiseAloneGivesNoDeadTime) {
+  OnsetBench b;
+  b.est.observe(0.0, b.cmd, b.cmd);
+  // The pressure shows nothing moving (a held return valve and no ramp in it), or only noise.
+  for (int k = 0; k < 3; ++k) {
+    b.change(0b1101, 0.05, 0.5, 0.0, 0.0, false);
+    b.change(0b1111, 0.05, 0.5, 0.05, 0.0, false);
+  }
+  // A ramp buried in noise: the fit's residual drops it.
+  for (int k = 0; k < 3; ++k) b.change(k % 2 == 0 ? 0b1101 : 0b1111, 0.05, 0.5, 0.2);
+  for (const bool opening : {false, true}) {
+    EXPECT_EQ(b.est.timing(1, opening).dead_switches, 0);
+    EXPECT_DOUBLE_EQ(b.est.dead_lo_s(1, opening), 0.0);
+  }
+}
+
+TEST(SectionTimingEstimator, SeveralValvesInOneChangeKeepTheDeadTimesUpperEnd) {
+  // The pressure shows the earliest of several valves: a lower bound for each, not an upper one.
+  OnsetBench b;
+  b.est.observe(0.0, b.cmd, b.cmd);
+  for (int k = 0; k < 3; ++k) {
+    b.change(0b1001, 0.05, 0.5, 0.01);
+    b.change(0b1111, 0.05, 0.75, 0.01);
+  }
+  EXPECT_EQ(b.est.timing(2, false).dead_switches, 3);
+  EXPECT_GT(b.est.dead_lo_s(2, false), 0.025);
+  EXPECT_DOUBLE_EQ(b.est.dead_hi_s(2, true), 0.1);
 }
 
 }  // namespace

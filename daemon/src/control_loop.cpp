@@ -480,6 +480,9 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
         ((sections_fb ^ sections_cmd_) & valid_sections_mask()) == 0u)
       compensator_->sections_settled(static_cast<double>(now) * 1e-9);
     comp = compensator_->step(static_cast<double>(now) * 1e-9, pressure_ok ? p_filt : control::kNaN);
+    // The section ramp's onset in the pressure: the valves' dead time (section_timing_estimator).
+    if (const auto& o = compensator_->onset_sample(); timing_on && o.valid)
+      timing_->pressure_onset(o.since_command_s, o.frac_early, o.frac_late);
     if (comp.switch_sections) sections_cmd_ = sections_wanted_;
   }
   const bool resting = law_may_run && !comp.active && clamp_rest(sp, p_set, p_filt);
@@ -636,12 +639,12 @@ bool ControlLoop::begin_plan(control::SectionChangeCompensator& comp, SectionMas
     int n_ramps = 0;
     bool any_ramp = false;
     const SectionMask changed = wanted ^ from;
-    const bool told_dead = timing_->params().told_dead_s >= 0.0;
     for (int i = 0; i < timing_->sections() && n_ramps < control::kMaxSectionRamps; ++i) {
       if (!((changed >> i) & 1u)) continue;
       const bool opens = (wanted >> i) & 1u;
       const control::ValveTiming& v = timing_->timing(i, opens);
-      const double d = told_dead ? v.dead_s : opens ? std::min(timing_->params().dead_max_s, v.hi()) : 0.0;
+      // The dead time's safe end: the latest for opening valves, the earliest for closing ones.
+      const double d = opens ? timing_->dead_hi_s(i, true) : timing_->dead_lo_s(i, false);
       double T = std::max(0.0, (opens ? v.hi() : v.lo()) - d);
       if (T < cfg_.section_instant_below_s) T = 0.0;
       else any_ramp = true;

@@ -548,7 +548,10 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
         one[opening ? "open" : "close"] = {
             {"switches", v.switches}, {"total_s", v.total_s}, {"uncertainty_s", v.uncertainty_s},
             {"dead_s", v.dead_s}, {"switch_s", v.switch_s()}, {"first_total_s", v.first_total_s},
-            {"last_sample_s", v.last_sample_s}, {"lead_s", loop.section_lead_s(i, opening)}};
+            {"last_sample_s", v.last_sample_s}, {"lead_s", loop.section_lead_s(i, opening)},
+            // dead time from the pressure's onset: onsets fitted, the window the plans take
+            {"dead_onsets", v.dead_switches}, {"dead_lo_s", st->dead_lo_s(i, opening)},
+            {"dead_hi_s", st->dead_hi_s(i, opening)}, {"dead_unc_s", v.dead_unc_s}};
       }
       secs.push_back(one);
     }

@@ -47,6 +47,14 @@ def valve_sets(mean_s, drift=None, duration_s=32.0):
     return sets
 
 
+def dead_window(v):
+    """The dead-time window a plan takes for one valve, and the onsets it was learnt from."""
+    if "dead_lo_s" not in v:
+        return "-"
+    est = f"{v['dead_s']:.3f} +/- {v['dead_unc_s']:.3f}, " if v.get("dead_unc_s", 0.0) > 0.0 else ""
+    return f"{est}{v['dead_lo_s']:.3f}-{v['dead_hi_s']:.3f} ({v['dead_onsets']})"
+
+
 def learnt_changes(changes):
     """Indices of the changes whose every changed section and direction had two switches before."""
     seen, out = {}, []
@@ -290,8 +298,8 @@ def main():
 
     print("\nLearnt (command -> end position, +/- uncertainty) against simulated, nominal rig at 2.0 m/s:")
     print("| plant valves | section | close: simulated s | learnt s | open: simulated s | learnt s "
-          "| switches c/o | warnings |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| switches c/o | warnings | dead: simulated s | learnt close / open: estimate, window planned s (onsets) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name, mean_s, _ in rows:
         r = nominal[(name, 2.0)]
         sv = r.get("section_valves")
@@ -312,7 +320,7 @@ def main():
                                                                       s["deadline_short"])) if on) or "-"
             print(f"| {name} | {s['section']} | {sim_c:.3f}{d} | {c['total_s']:.3f} +/- {c['uncertainty_s']:.3f} "
                   f"| {sim_o:.3f}{do} | {o['total_s']:.3f} +/- {o['uncertainty_s']:.3f} "
-                  f"| {c['switches']}/{o['switches']} | {warn} |")
+                  f"| {c['switches']}/{o['switches']} | {warn} | {dead:.3f} | {dead_window(c)} / {dead_window(o)} |")
     print("\nTargets (issue): no over_pressure fault and no latched shutdown in any row from the first switch;"
           "\nafter learning peak <= 1.3 x floor for T <= 0.1 s, <= 10 % for T >= 0.5 s, recovery <= 0.5 s."
           "\nThe floor is the rigs.md instant-valve floor of the learnt changes (ideal pre-positioning).")

@@ -152,6 +152,15 @@ class SectionChangeCompensator {
   // The return valve's full-voltage speed over the model's, as measured (1 until then).
   double learnt_speed_ratio() const noexcept { return k_learnt_; }
   int learnt_speed_moves() const noexcept { return k_moves_; }
+  // Ramp-following, one-way changes: this cycle's view of the section ramp in the pressure, for
+  // SectionTimingEstimator::pressure_onset() (valid = false: none this cycle). The share of the
+  // change's nozzles the filtered pressure shows moved, since_command_s after the section command
+  // (the filters' lag taken off), with the return valve at its earliest and latest plausible delay.
+  struct OnsetSample {
+    bool valid = false;
+    double since_command_s = 0.0, frac_early = 0.0, frac_late = 0.0;
+  };
+  const OnsetSample& onset_sample() const noexcept { return onset_; }
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
   const SectionChangePlan& plan() const noexcept { return plan_; }
@@ -171,6 +180,9 @@ class SectionChangeCompensator {
   // the shift of the plan's ramps that matches the nozzles the measured pressure shows.
   void track_estimate(double tau_s) noexcept;
   void retime(double tau_s, double p_measured_bar) noexcept;
+  // Share of the change's nozzles the pressure p shows moved at seen_s after the request, with the
+  // return valve's effect h after the estimate's move (NaN: out of the estimate's history).
+  double observed_share(double seen_s, double p_measured_bar, double h_s) const noexcept;
 
   SectionCompensationParams p_;
   std::unique_ptr<ValvePositionModel> model_;
@@ -214,6 +226,9 @@ class SectionChangeCompensator {
   double est_ = 0.0, est_tau_ = 0.0;
   double retime_s_ = 0.0, retime_cap_s_ = 0.0;
   bool retiming_ = false;
+  // The pressure's onset of the ramp (onset_sample()).
+  bool observing_ = false;
+  OnsetSample onset_{};
 };
 
 }  // namespace spray::control

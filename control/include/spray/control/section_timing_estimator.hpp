@@ -7,7 +7,9 @@
 // (overdue()), and the task controller's lead is computed from (half_travel_s()).
 // The feedback is read on its frame period: a sample is the edge seen less half a period, its
 // uncertainty half a period. The dead time before the ramp cannot be told apart from the travel
-// by the end-position switches: it is the told one, or taken within [0, dead_max_s].
+// by the end-position switches: it is the told one, or taken within [0, dead_max_s] until the
+// pressure's onset has shown it (pressure_onset(): the ramp's start in the nozzles the pressure
+// shows, extrapolated back from a line fit; then the window narrows to what the onsets bound).
 // Pure: times are passed in; fixed-size state, no allocation after construction.
 #include <array>
 #include <cstdint>
@@ -71,6 +73,14 @@ struct ValveTiming {
   }
   double hi() const noexcept { return confirms_told ? told_s : total_s + uncertainty_s; }
   double switch_s() const noexcept { return total_s > dead_s ? total_s - dead_s : 0.0; }
+  // Dead time from the pressure's onset (pressure_onset()): the earliest and latest it can be
+  // (the return valve at its earliest / latest plausible delay), blended over the changes.
+  int dead_switches = 0;           // changes with an onset fitted
+  int dead_early_n = 0, dead_late_n = 0;
+  bool dead_solo = true;           // every onset came from a change of this valve alone
+  double dead_early_s = 0.0, dead_late_s = 0.0;
+  double dead_spread_s = 0.0;      // running mean |innovation| of the onsets
+  double dead_unc_s = 0.0;         // half-width of the learnt window
 };
 
 // What a change can expect of its valves: the fastest and the slowest plausible.
@@ -96,6 +106,23 @@ class SectionTimingEstimator {
   SectionRampBounds bounds(SectionBits changed, bool opening) const noexcept;
   // Expected time from the command to half travel: dead time + half the switching time.
   double half_travel_s(int section, bool opening) const noexcept;
+  // The dead-time window a plan takes for this valve: told, or [0, min(dead_max_s, hi())], or
+  // once learnt from the pressure (kDeadLearnAfter onsets) what those onsets bound. The upper end
+  // narrows only where every onset came from a change of this valve alone (the pressure shows the
+  // earliest of several valves).
+  double dead_lo_s(int section, bool opening) const noexcept;
+  double dead_hi_s(int section, bool opening) const noexcept;
+  // During a one-way change, every cycle: since_command_s after the section command (what the
+  // filtered pressure shows, its lag taken off), the share of the change's nozzles the pressure
+  // shows moved with the return valve at its earliest (frac_early) and latest (frac_late)
+  // plausible delay. The line through the shares in [kOnsetLo, kOnsetHi], extrapolated to 0, is
+  // the ramp's onset. The fit ends once the share stays above kOnsetHi; a new command edge, a
+  // poor fit or too few points drop it (no update).
+  void pressure_onset(double since_command_s, double frac_early, double frac_late) noexcept;
+  static constexpr double kOnsetLo = 0.1, kOnsetHi = 0.5;
+  static constexpr int kOnsetMinPoints = 20, kOnsetConfirm = 10;
+  static constexpr double kOnsetMaxRms = 0.05;  // fraction of the change: a noise-fooled fit is dropped
+  static constexpr int kDeadLearnAfter = 1;
   SectionBits overdue() const noexcept { return overdue_; }
   SectionBits slowed() const noexcept { return slowed_; }           // maintenance warning
   SectionBits deadline_short() const noexcept { return short_; }    // configured deadline < measured
@@ -123,6 +150,20 @@ class SectionTimingEstimator {
   SectionBits last_cmd_ = 0;
   bool started_ = false;
   SectionBits overdue_ = 0, slowed_ = 0, short_ = 0;
+  // Dead time from the pressure's onset: one least-squares line per return-valve end.
+  struct LineFit {
+    int n = 0, above = 0;
+    double s = 0, f = 0, ss = 0, sf = 0, ff = 0;
+    bool done = false;
+    double onset_s = 0.0;
+    void add(double x, double y) noexcept;
+    bool onset(double& at_s) const noexcept;
+  };
+  void learn_dead(bool early_ok, double early_s, bool late_ok, double late_s) noexcept;
+  SectionBits onset_mask_ = 0;     // the change being fitted (0: none)
+  bool onset_opening_ = false;
+  double onset_min_total_s_ = 0.0; // an onset after the fastest valve's end is not one
+  LineFit fit_early_{}, fit_late_{};
 };
 
 }  // namespace spray::control
