@@ -1,4 +1,5 @@
 #include "spray/control/section_change_compensator.hpp"
+#include "spray/control/section_timing_estimator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -316,6 +317,7 @@ namespace {
 // target at full voltage and shows in the pressure 0.2 s (delay_lower_s) later.
 struct RampRun {
   double p_min_bar = 1e9, p_max_bar = 0.0, retimed_s = 0.0;
+  ValveTiming learnt{};  // a closing valve's dead time from the pressure's onset (onset_sample())
 };
 RampRun run_late_ramp(bool retime) {
   SectionCompensationParams p{.max_lead_s = 0.6, .ceiling_bar = 6.4, .handback_s = 0.03};
@@ -330,10 +332,16 @@ RampRun run_late_ramp(bool retime) {
   std::vector<double> est(1, 0.0);
   double x = 0.0, p_meas = p_set;
   RampRun r{};
+  SectionTimingEstimator timing({}, 4);
+  timing.observe(0.0, 0b1111, 0b1111);
+  bool commanded = false;
   for (int k = 1; k < 1500; ++k) {
     const double t = k * dt;
     const CompensationStep s = c.step(t, p_meas);
     if (!s.active) break;
+    if (s.switch_sections && !commanded) timing.observe(t, 0b0011, 0b1111);  // two sections close
+    commanded = commanded || s.switch_sections;
+    if (const auto& o = c.onset_sample(); o.valid) timing.pressure_onset(o.since_command_s, o.frac_early, o.frac_late);
     x += std::clamp(s.position_target - x, -kRate * dt, kRate * dt);
     est.push_back(x);
     const double since_cmd = t - c.plan().lead_s - 0.05;
@@ -346,6 +354,7 @@ RampRun run_late_ramp(bool retime) {
     if (since_cmd > 0.3 && since_cmd < 0.65) r.p_min_bar = std::min(r.p_min_bar, p_meas);
     r.retimed_s = c.plan().retimed_s;
   }
+  r.learnt = timing.timing(3, false);
   return r;
 }
 }  // namespace
@@ -360,6 +369,13 @@ TEST(SectionChangeCompensator, AClosingRampIsReTimedToTheValvesThePressureShows)
   EXPECT_LE(retimed.retimed_s, 0.2 + 1e-9);  // the slowest plausible end: hold 0.8 − 0.6
   EXPECT_GT(retimed.p_min_bar / 5.9 - 1.0, -0.025);
   EXPECT_LT(retimed.p_max_bar, 5.9 * 1.01);
+  // The ramp's onset in the pressure is the valves' 50-ms dead time, re-timed or not (the return
+  // valve's delay known exactly here: both bounds are the same).
+  for (const RampRun* r : {&planned, &retimed}) {
+    EXPECT_EQ(r->learnt.dead_switches, 1);
+    EXPECT_NEAR(r->learnt.dead_early_s, 0.05, 0.01);
+    EXPECT_NEAR(r->learnt.dead_late_s, 0.05, 0.01);
+  }
   std::printf("late ramp, p min / max bar: planned %.3f / %.3f, re-timed %.3f / %.3f (by %.3f s)\n",
               planned.p_min_bar, planned.p_max_bar, retimed.p_min_bar, retimed.p_max_bar, retimed.retimed_s);
 }
