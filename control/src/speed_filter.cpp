@@ -111,7 +111,7 @@ void SpeedFilter::kalman_step(double v, double dt_s, bool fresh) noexcept {
 }
 
 SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double reference_mps,
-                                  bool fresh) noexcept {
+                                  bool fresh, double preview_accel_mps2) noexcept {
   if (!std::isfinite(measured_mps)) {
     last_.measurement_valid = false;
     return last_;
@@ -142,7 +142,10 @@ SpeedEstimate SpeedFilter::update(double measured_mps, double dt_s, double refer
                           reference_mps > 0.0 &&
                           std::fabs(reference_mps - last_.filtered_mps) <= params_.reference_band_mps;
   double estimate =
-      last_.using_reference ? reference_mps : preview(last_.filtered_mps, last_.accel_mps2);
+      last_.using_reference
+          ? reference_mps
+          : preview(last_.filtered_mps,
+                    std::isfinite(preview_accel_mps2) ? preview_accel_mps2 : last_.accel_mps2);
   if (params_.mode == SpeedFilterMode::Kalman && params_.steady_q > 0.0 && was_initialised &&
       !last_.using_reference) {
     estimate = two_model(v, dt_s, fresh, estimate);

@@ -150,6 +150,23 @@ TEST(SpeedFilterKalman, LeadPreviewsPerDirectionAndDeadbandIgnoresSmallSlopes) {
   EXPECT_DOUBLE_EQ(e.speed_mps, e.filtered_mps);
 }
 
+TEST(SpeedFilterKalman, PreviewTakesAnUpstreamAccelerationWhenGiven) {
+  // A steady speed (the filter's own â = 0) with an upstream estimator's â of −0.9 m/s²: the
+  // preview leads by that one, through the same decel lead and dead zone; NaN: the filter's own.
+  SpeedFilterParams p = kalman(0.1);
+  p.lead_decel_s = 0.4;
+  p.accel_deadband_mps2 = 0.2;
+  SpeedFilter f(p);
+  SpeedEstimate e{};
+  for (int i = 0; i < 30; ++i) e = f.update(2.0, 0.1, std::nan(""), true, -0.9);
+  EXPECT_NEAR(e.accel_mps2, 0.0, 1e-6);
+  EXPECT_NEAR(e.speed_mps - e.filtered_mps, -(0.9 - 0.2) * 0.4, 1e-9);
+  e = f.update(2.0, 0.1, std::nan(""), true, 0.15);  // within the dead zone: no lead
+  EXPECT_DOUBLE_EQ(e.speed_mps, e.filtered_mps);
+  e = f.update(2.0, 0.1, std::nan(""), true);  // none given: the filter's own â (≈ 0)
+  EXPECT_NEAR(e.speed_mps, e.filtered_mps, 1e-6);
+}
+
 TEST(SpeedFilterKalman, AttenuatesBoundedSoilNoise) {
   // ±0.1 m/s uniform draws every 0.2 s, linear in between (the field's soil noise), at 2 m/s.
   // This noise is correlated over 0.2 s, inside the band a ramp-tracking filter must pass, so the

@@ -806,6 +806,8 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.manoeuvre_accel_mps2", "1-sigma added to the acceleration then", ""},
     {"speed_fusion.wheel_bridges_latency", "wheel frames within a late ground source's latency correct the speed at once; false = they wait for it", ""},
     {"speed_fusion.setpoint_late_noise_mps", "set point's speed filter on the fused speed, with a late ground source (GNSS): frame noise", ""},
+    // speed fusion: preview lead on the fusion's acceleration
+    {"speed_fusion.setpoint_lead_on_fusion_accel", "the set point's preview lead uses the fusion's acceleration estimate instead of its own filter's", ""},
     // section valves: the section-change plan with the return valve at its plausible worst
     {"section_compensation.return_delay_margin_pct",
      "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},

@@ -380,7 +380,10 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     // Direction from the selected frame; the fused magnitude.
     const double sign = speed_mps_ < 0.0 ? -1.0 : 1.0;
     control::SpeedFilter& f = ground_late_ ? fused_late_filter_ : fused_filter_;
-    const control::SpeedEstimate e = f.update(sign * fusion_.state().speed_mps, dt_s_, control::kNaN, fusion_frame_);
+    const double lead_accel =
+        cfg_.fused_lead_on_fusion_accel ? sign * fusion_.state().accel_mps2 : control::kNaN;
+    const control::SpeedEstimate e =
+        f.update(sign * fusion_.state().speed_mps, dt_s_, control::kNaN, fusion_frame_, lead_accel);
     v_est = e.speed_mps;
     fused_accel_mps2_ = e.accel_mps2;
   } else if (have_speed_) {

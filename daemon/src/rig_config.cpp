@@ -826,6 +826,9 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   l.fused_late_speed_filter = ff;  // the same, but for its frame noise
   l.fused_late_speed_filter.measurement_noise_mps =
       v.get_or<double>("setpoint_late_noise_mps", 0.03, {0, 10, true, false});
+  // the set point's preview lead on the fusion's acceleration
+  l.fused_lead_on_fusion_accel =
+      v.get_or<bool>("setpoint_lead_on_fusion_accel", l.fused_lead_on_fusion_accel);
   checked(v, "", [&] {
     control::SpeedFusion probe(f);
     control::SpeedFilter probe2(ff);

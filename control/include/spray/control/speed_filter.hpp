@@ -81,9 +81,12 @@ class SpeedFilter {
   // measured_mps: wheel speed (negative taken as 0; non-finite ignored, estimate held).
   // reference_mps: commanded speed, NaN when none. dt_s: time since the previous update.
   // fresh: measured_mps is a new frame (Kalman corrects only then; LowPass ignores it).
+  // preview_accel_mps2: finite = the preview leads by this acceleration instead of the filter's
+  // own â (an upstream estimator's, e.g. the speed fusion's, which sees a ramp sooner).
   SpeedEstimate update(double measured_mps, double dt_s,
                        double reference_mps = std::numeric_limits<double>::quiet_NaN(),
-                       bool fresh = true) noexcept;
+                       bool fresh = true,
+                       double preview_accel_mps2 = std::numeric_limits<double>::quiet_NaN()) noexcept;
   void reset(double speed_mps) noexcept;
   const SpeedEstimate& last() const noexcept { return last_; }
 

@@ -84,6 +84,8 @@ struct ControlLoopConfig {
   double ground_based_latency_s = 0.0;     // PGN 65097 (a radar: none to speak of)
   double machine_selected_latency_s = 0.15;  // PGN 61474 (GNSS: 0.1–0.2 s)
   double machine_selected_sigma_mps = 0.02;  // its 1σ (GNSS Doppler speed); 0: speed_fusion's
+  // speed fusion: the set point's preview lead on the fusion's â instead of its filter's own
+  bool fused_lead_on_fusion_accel = false;
 };
 
 // The operator's (or task controller's) intent, as the loop holds it.
