@@ -99,6 +99,51 @@ def passes(rows, dose_max=DOSE_MAX, on_min=ON_MIN, on_mean=ON_MEAN_MIN):
     return "meets" if ok else "does NOT meet"
 
 
+def model_matched(text, frame_period_s=0.1):
+    """[speed_fusion] settings derived from the simulator's own model of the speed sources (not
+    chosen on any seed): the filter that matches the simulated wheel, slip and GNSS.
+    - Soil noise: uniform draws d ~ U(-A, A) (sigma_d = A / sqrt(3)) every T, linear between two
+      draws. A frame w of the way between two draws has variance sigma_d^2 ((1 - w)^2 + w^2):
+      averaged over the frames' phases (100 ms frames, T = 0.2 s: at a draw and midway) that is
+      3/4 sigma_d^2. Its spectrum at 0 is sigma_d^2 T (the integral of the autocovariance), which
+      a Gauss-Markov process of the same variance has with tau = sigma_d^2 T / (2 sigma^2).
+    - Slip: Gauss-Markov over distance, sigma_s over L metres: its variance grows by
+      2 sigma_s^2 / L per metre over short distances, times calibration^2 in the wheel factor
+      (the wet patch's steps and the mean reversion are not in the filter's random walk).
+    - Speed profile: piecewise linear, so a jumps by da at each knot; a white jerk of the same
+      mean power is sum(da^2) / duration (jumps, not Gaussian: the manoeuvre gate is not in this
+      model, so it is off).
+    - GNSS: its sigma and latency as simulated (already the shipped machine_selected_* keys).
+    For a linear-Gaussian model of these second moments this is the least-squares causal filter."""
+    import tomllib
+    sc = tomllib.loads(text)
+    ve, gn, ra = sc["vehicle"], sc.get("gnss", {}), sc.get("radar", {})
+    a_amp, t_draw = ve["soil_noise_mps"], ve.get("soil_noise_period_s", 0.2)
+    sigma_d2 = a_amp * a_amp / 3.0
+    n = max(1, round(t_draw / frame_period_s))
+    ws = [(k * frame_period_s / t_draw) % 1.0 for k in range(n)]
+    var = sigma_d2 * sum((1 - w) ** 2 + w * w for w in ws) / len(ws)
+    tau = sigma_d2 * t_draw / (2.0 * var)
+    cal = ve.get("wheel_calibration", 1.0)
+    q_slip = 2.0 * ve.get("slip_spread", 0.0) ** 2 / ve.get("slip_correlation_m", 1.0) * cal * cal
+    pts = ve["speed"]
+    slopes = [(b["mps"] - a["mps"]) / (b["t_s"] - a["t_s"]) for a, b in zip(pts, pts[1:])]
+    jumps = [slopes[0]] + [b - a for a, b in zip(slopes, slopes[1:])] + [slopes[-1]]
+    jerk = sum(j * j for j in jumps) / (pts[-1]["t_s"] - pts[0]["t_s"])
+    sets = {"wheel_sigma_mps": var ** 0.5, "wheel_noise_tau_s": tau, "slip_q_per_m": q_slip,
+            "jerk_psd": jerk, "manoeuvre_nis": 0.0}
+    if gn:
+        sets["machine_selected_sigma_mps"] = gn.get("noise_mps", 0.0)
+        sets["machine_selected_latency_s"] = gn.get("latency_s", 0.0)
+    if ra:
+        sets["ground_sigma_pct"] = 100.0 * ra.get("noise_frac", 0.003)
+    return sets
+
+
+def sets_of(d):
+    return [f"speed_fusion.{k}={v:.6g}" for k, v in d.items()]
+
+
 def each_cause_removed(gnss_text):
     """The GNSS scenario with one cause of speed error removed at a time: the floors' rows."""
     g = gnss_text
@@ -129,11 +174,16 @@ def main():
     texts = {k: read(f"field-pass-slip-{k}") for k in ("wheel", "radar", "gnss")}
     variants = [("wheel only", texts["wheel"], []), ("wheel + radar", texts["radar"], []),
                 ("wheel + GNSS", texts["gnss"], []),
+                # Derived from the simulator's model, not chosen on any seed (model_matched()).
+                ("wheel + radar, model-matched", texts["radar"], sets_of(model_matched(texts["radar"]))),
+                ("wheel + GNSS, model-matched", texts["gnss"], sets_of(model_matched(texts["gnss"]))),
                 ("ceiling: no speed error", exact(texts["radar"]), [])]
     out = {"config": CONFIG, "tuning_seeds": list(TUNING_SEEDS), "held_out_seeds": list(HELD_OUT_SEEDS),
            "ideal_pressure_ceiling_on_rate_pct": ideal, "variants": {}}
     print(f"Field pass with wheel slip, {CONFIG} (simulated time; figures from the true ground speed)")
-    print(f"Ideal-pressure ceiling: {ideal:.1f} % on-rate (below {v_min:.2f} m/s the 1 bar floor over-doses)\n")
+    print(f"Ideal-pressure ceiling: {ideal:.1f} % on-rate (below {v_min:.2f} m/s the 1 bar floor over-doses)")
+    print("Model-matched [speed_fusion] (derived from the simulator's model, model_matched()): GNSS "
+          + " ".join(f"{k}={v:.4g}" for k, v in model_matched(texts["gnss"]).items()) + "\n")
     with tempfile.TemporaryDirectory() as d:
         r = Runner(a.rigd, d)
         seed_sets = [("held-out", HELD_OUT_SEEDS)] + ([("tuning", TUNING_SEEDS)] if a.tuning else [])
@@ -158,7 +208,7 @@ def main():
             slip = [x["slip_pct"] for x in block["wheel only"]["rows"]]
             print(f"\n  wheel slip (wheel vs true, incl. calibration): {min(slip):.1f}-{max(slip):.1f} %, "
                   f"mean {sum(slip) / len(slip):.1f} %")
-            for name in ("wheel + radar", "wheel + GNSS"):
+            for name in ("wheel + radar", "wheel + GNSS", "wheel + GNSS, model-matched"):
                 print(f"  {name}: {passes(block[name]['rows'])} the targets")
             print()
         # Which estimator (tuning seeds only: nothing is judged on the held-out ones here). Per
@@ -178,6 +228,7 @@ def main():
             "fusion, coloured wheel noise, no manoeuvre gate": (g, ["speed_fusion.manoeuvre_nis=0"]),
             "fusion, the wheel not bridging the latency": (g, ["speed_fusion.wheel_bridges_latency=false"]),
             "fusion (shipped)": (g, []),
+            "fusion, model-matched (derived from the simulator's model)": (g, sets_of(model_matched(g))),
             "floor: exact GNSS 0.15 s late, wheel unused": exact_late,
             **{"floor: " + k: v for k, v in each_cause_removed(g).items()},
         }
@@ -213,12 +264,20 @@ def main():
         print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the true wheel factor's "
               "drift from the dropout's start to its mean over the dropout, from the simulated slip: an estimator "
               "that holds the last slip, even the exact one, doses off by about it, same sign], dropout warning")
-        drop = [row(r.run(read("field-pass-radar-dropout"), s)) for s in HELD_OUT_SEEDS]
+        dtext = read("field-pass-radar-dropout")
+        drop = [row(r.run(dtext, s)) for s in HELD_OUT_SEEDS]
         ws = [x["windows"][0] for x in drop]
-        out["radar_dropout"] = [{"seed": s, **w} for s, w in zip(HELD_OUT_SEEDS, ws)]
+        # The same with the model-matched filter (derived, not chosen): its slip estimate as the
+        # radar fell silent is the least-squares one for the simulated slip and soil noise.
+        mm = [row(r.run(dtext, s, sets_of(model_matched(dtext))))["windows"][0] for s in HELD_OUT_SEEDS]
+        out["radar_dropout"] = [{"seed": s, **w, "model_matched_dose_error_pct": m["dose_error_pct"]}
+                                for s, w, m in zip(HELD_OUT_SEEDS, ws, mm)]
         print("  " + ", ".join(f"{s}: {w['dose_error_pct']:+.2f} [{w['slip_drift_pct']:+.2f}]"
                                f"{'' if w['dropout_warning'] else ' (no warning)'}"
                                for s, w in zip(HELD_OUT_SEEDS, ws)))
+        print("  model-matched filter, dose over the dropout: " +
+              ", ".join(f"{s}: {m['dose_error_pct']:+.2f}" for s, m in zip(HELD_OUT_SEEDS, mm)) +
+              f"; {sum(abs(m['dose_error_pct']) <= 2.0 for m in mm)} of {len(mm)} within +/-2 %")
         beyond = [(s, w) for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["dose_error_pct"]) > 2.0]
         floor_out = [s for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["slip_drift_pct"]) > 2.0]
         print(f"  worst {max(abs(w['dose_error_pct']) for w in ws):.2f} % (target +/-2 %), {len(beyond)} of "
