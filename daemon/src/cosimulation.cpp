@@ -86,6 +86,8 @@ void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexc
   s.dropout_warning = loop.last().speed_fusion.dropout_warning;
   s.disagreement = loop.last().speed_fusion.disagreement;
   s.fused_mps = loop.last().speed_fusion.ground_seen ? loop.last().speed_fusion.speed_mps : std::nan("");
+  s.fused_wheel_factor =
+      loop.last().speed_fusion.ground_seen ? loop.last().speed_fusion.wheel_factor : std::nan("");
   speed_.record(s);
 }
 

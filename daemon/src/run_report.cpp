@@ -171,7 +171,9 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
                    {"mean_speed_error_pct", x.mean_speed_error_pct},
                    {"dropout_warning", x.dropout_warning},
                    {"disagreement", x.disagreement},
-                   {"slip_drift_pct", x.slip_drift_pct}});
+                   {"slip_drift_pct", x.slip_drift_pct},
+                   // speed fusion: the floor with the fusion's f̂ held from the window's start
+                   {"held_estimate_error_pct", finite_or_null(x.held_estimate_error_pct)}});
     j["windows"] = w;
     // speed estimate's error: the set point's RMS; the fusion's own, before the set point's filter
     j["setpoint_speed_error_pct"]["rms"] = r.speed_error_rms_pct;

@@ -75,6 +75,7 @@ void SpeedFigures::record(const SpeedSample& s) noexcept {
     }
     if (s.t_s < w.t_s) {
       a.start_factor = s.wheel_factor;  // the last before the window: the slip a hold keeps
+      a.start_estimate = s.fused_wheel_factor;
       continue;
     }
     if (s.t_s >= w.t_s + w.duration_s) continue;
@@ -130,6 +131,8 @@ SpeedFiguresReport SpeedFigures::report() const {
     w.disagreement = a.disagree;
     if (a.start_factor > 0.0 && a.dist > 0.0)
       w.slip_drift_pct = 100.0 * ((a.in_factor / a.dist) / a.start_factor - 1.0);
+    if (a.start_estimate > 0.0 && a.dist > 0.0)
+      w.held_estimate_error_pct = 100.0 * ((a.in_factor / a.dist) / a.start_estimate - 1.0);
     r.windows.push_back(w);
   }
   return r;

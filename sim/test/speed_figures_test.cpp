@@ -56,6 +56,24 @@ TEST(SpeedFiguresTest, TheFusedSpeedsErrorIsOverTheSprayingDistanceAndNaNWhenNot
   EXPECT_NEAR(r.speed_error_rms_pct, 0.0, 1e-9);
 }
 
+TEST(SpeedFiguresTest, TheHeldEstimatesFloorIsTheTrueFactorsMeanAgainstTheEstimateAtTheStart) {
+  EXPECT_TRUE(std::isnan(run(0.0).windows[0].held_estimate_error_pct));  // not fused
+  SpeedFigures f({{"radar_dropout", 4.0, 2.0}}, 1000);
+  for (int k = 1; k <= 1000; ++k) {
+    SpeedSample s{};
+    s.t_s = k * 0.01;
+    s.dt_s = 0.01;
+    s.true_mps = 2.0;
+    s.wheel_factor = s.t_s < 4.0 ? 1.05 : 1.05 + 0.01 * std::min(s.t_s - 4.0, 2.0);
+    // The estimate 1 % low as the window begins; what it does later does not count.
+    s.fused_wheel_factor = s.t_s < 4.0 ? 1.04 : 0.9;
+    f.record(s);
+  }
+  const SpeedWindowReport w = f.report().windows[0];
+  EXPECT_NEAR(w.held_estimate_error_pct, 100.0 * (1.06 / 1.04 - 1.0), 0.02);
+  EXPECT_NEAR(w.slip_drift_pct, 100.0 * (1.06 / 1.05 - 1.0), 0.02);
+}
+
 TEST(SpeedFiguresTest, TheDropoutFloorDoesNotSeeTheWheelsSoilNoise) {
   EXPECT_NEAR(run(0.1).windows[0].slip_drift_pct, run(0.0).windows[0].slip_drift_pct, 1e-12);
 }

@@ -68,9 +68,21 @@ TEST(SpeedFusionClosedLoop, WheelPlusGnssDosesWithinOnePercent) {
   const auto& r = run("field-pass-slip-gnss");
   EXPECT_EQ(r.at("speed").at("ground_source").get<std::string>(), "gnss");
   EXPECT_LE(std::fabs(dose(r)), 1.0);
-  // 91.8 %: short of the 93 % target. The GNSS speed's 0.15 s latency and 0.02 m/s noise cost
+  // 92.1 %: short of the 93 % target. The GNSS speed's 0.15 s latency and 0.02 m/s noise cost
   // it (radar, same passes: 96 %); docs/speed.md "Known limits", speed_sources.py prints both.
   EXPECT_GE(r.at("control").at("on_rate_distance_pct").get<double>(), 90.0);
+}
+
+// The set point's preview lead on the fusion's â (which sees a ramp through the GNSS at its
+// instant and the wheel since) rather than on its own filter's, a smoothed slope of the fused
+// speed: the speed the set point uses is nearer the true one (RMS, lead included).
+TEST(SpeedFusionClosedLoop, TheLeadOnTheFusionsAccelerationBringsTheSetPointSpeedNearer) {
+  const double on = run("field-pass-slip-gnss").at("speed").at("setpoint_speed_error_pct").at("rms").get<double>();
+  const auto off = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass-slip-gnss.toml", "",
+                                   {"speed_fusion.setpoint_lead_on_fusion_accel=false"});
+  const double rms_off = off.report.at("speed").at("setpoint_speed_error_pct").at("rms").get<double>();
+  std::printf("  set-point speed error RMS: lead on the fusion's a %.2f %%, on its filter's %.2f %%\n", on, rms_off);
+  EXPECT_LT(on, rms_off - 0.1);
 }
 
 // ISO 11783-7: a machine selected speed whose source is the wheel (0) is no ground reference.
@@ -100,6 +112,9 @@ TEST(SpeedFusionClosedLoop, RadarDropoutWarnsAndTheDoseHoldsWithinTwoPercent) {
   std::printf("  radar dropout 8-13 s: dose %+.2f %%, largest speed error %.2f %%\n",
               w[0].at("dose_error_pct").get<double>(), w[0].at("max_speed_error_pct").get<double>());
   EXPECT_LE(std::fabs(w[0].at("dose_error_pct").get<double>()), 2.0);
+  // The floor with the slip estimate held from the start explains the dose to within the
+  // pressure loop's own part (≈ +0.8 %).
+  EXPECT_NEAR(w[0].at("dose_error_pct").get<double>(), w[0].at("held_estimate_error_pct").get<double>(), 1.5);
   EXPECT_TRUE(w[0].at("dropout_warning").get<bool>());
   EXPECT_FALSE(w[0].at("disagreement").get<bool>());
   // On Status: 3 s of warning at 2 Hz, and the edges at once

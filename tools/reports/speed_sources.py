@@ -225,7 +225,13 @@ def main():
             "fusion, white wheel noise, no manoeuvre gate, jerk_psd 0.03": (
                 g, ["speed_fusion.jerk_psd=0.03", "speed_fusion.wheel_noise_tau_s=0",
                     "speed_fusion.manoeuvre_nis=0", "speed_fusion.setpoint_late_noise_mps=0.01"]),
-            "fusion, coloured wheel noise, no manoeuvre gate": (g, ["speed_fusion.manoeuvre_nis=0"]),
+            "fusion, with the manoeuvre gate (nis 5, 0.6 m/s^2)": (g, ["speed_fusion.manoeuvre_nis=5"]),
+            "fusion, the set point's lead on its own filter's acceleration": (
+                g, ["speed_fusion.setpoint_lead_on_fusion_accel=false"]),
+            "fusion, wheel sigma 0.06 m/s, tau 0.2 s, jerk_psd 0.2, the gate, lead on the filter's acceleration": (
+                g, ["speed_fusion.wheel_sigma_mps=0.06", "speed_fusion.wheel_noise_tau_s=0.2",
+                    "speed_fusion.jerk_psd=0.2", "speed_fusion.manoeuvre_nis=5",
+                    "speed_fusion.setpoint_lead_on_fusion_accel=false"]),
             "fusion, the wheel not bridging the latency": (g, ["speed_fusion.wheel_bridges_latency=false"]),
             "fusion (shipped)": (g, []),
             "fusion, model-matched (derived from the simulator's model)": (g, sets_of(model_matched(g))),
@@ -278,6 +284,17 @@ def main():
         print("  model-matched filter, dose over the dropout: " +
               ", ".join(f"{s}: {m['dose_error_pct']:+.2f}" for s, m in zip(HELD_OUT_SEEDS, mm)) +
               f"; {sum(abs(m['dose_error_pct']) <= 2.0 for m in mm)} of {len(mm)} within +/-2 %")
+        # The floor with the estimate's own error at the start: the true factor's mean over the
+        # dropout against the f-hat held from its start (shipped, and the model-matched filter's).
+        print("  floor with the slip estimate held: seed: shipped f-hat [model-matched f-hat] %, and dose minus it")
+        print("  " + ", ".join(f"{s}: {w['held_estimate_error_pct']:+.2f} [{m['held_estimate_error_pct']:+.2f}] "
+                               f"{w['dose_error_pct'] - w['held_estimate_error_pct']:+.2f}"
+                               for s, w, m in zip(HELD_OUT_SEEDS, ws, mm)))
+        held_out = [s for s, m in zip(HELD_OUT_SEEDS, mm) if abs(m["held_estimate_error_pct"]) > 2.0]
+        print(f"  the model-matched f-hat held beyond +/-2 %: seeds " + (", ".join(map(str, held_out)) or "none") +
+              f"; shipped dose minus its held f-hat: "
+              f"{min(w['dose_error_pct'] - w['held_estimate_error_pct'] for w in ws):+.2f} .. "
+              f"{max(w['dose_error_pct'] - w['held_estimate_error_pct'] for w in ws):+.2f} %")
         beyond = [(s, w) for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["dose_error_pct"]) > 2.0]
         floor_out = [s for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["slip_drift_pct"]) > 2.0]
         print(f"  worst {max(abs(w['dose_error_pct']) for w in ws):.2f} % (target +/-2 %), {len(beyond)} of "

@@ -25,6 +25,7 @@ struct SpeedSample {
   double target_rate_lpha = 0.0;
   bool dropout_warning = false, disagreement = false;
   double fused_mps = std::numeric_limits<double>::quiet_NaN();  // the fusion's estimate, before the set point's filter; NaN: not fused
+  double fused_wheel_factor = std::numeric_limits<double>::quiet_NaN();  // the fusion's f̂; NaN: not fused
 };
 
 struct SpeedWindowReport {
@@ -38,6 +39,10 @@ struct SpeedWindowReport {
   // to its distance-weighted mean within it, %. An estimator that holds the last slip, even the
   // exact one, has its speed (and the dose, same sign) off by about this.
   double slip_drift_pct = 0.0;
+  // The same floor with the fusion's own f̂ as the window began instead of the true factor: the
+  // true factor's mean within the window against f̂ then, %. Holding that f̂ doses off by about
+  // this; it is the drift plus the estimate's error at the start. NaN: not fused then.
+  double held_estimate_error_pct = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SpeedFiguresReport {
@@ -63,6 +68,7 @@ class SpeedFigures {
     double err_sum = 0.0, dist = 0.0, err_max = 0.0;
     bool dropout = false, disagree = false;
     double start_factor = 0.0, in_factor = 0.0;  // at the window's start; ∫ factor ds within
+    double start_estimate = std::numeric_limits<double>::quiet_NaN();  // f̂ at the window's start
     bool started = false;
   };
   std::vector<SpeedWindow> windows_;
