@@ -147,14 +147,26 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   pl.x_to = x_now + dir * drive;
   scale_ = drive / std::fabs(dx);
   const double travel_s = drive / rate;
-  if (switch_s_ > 0.0 && closing && travel_s / k_slow > switch_s_ &&
-      p_to(xm_from + dir * k_slow * rate * switch_s_) > ceiling) {
+  // A closing ramp under half the return valve's travel is a step to it as well: it is planned
+  // as an instant switch, aimed with the learnt delay.
+  const bool step_like = p_.learn_delay && switch_s_ <= 0.5 * travel_s;
+  const bool above_ceiling = p_to(xm_from + dir * k_slow * rate * switch_s_) > ceiling;
+  if (switch_s_ > 0.0 && closing && travel_s / k_slow > switch_s_ && (step_like || above_ceiling)) {
     // Closing valves faster than the return valve can follow, with the new nozzles' pressure
     // above the ceiling by the time they are closed: plan it as an instant switch somewhere in
     // the ramp's span, which keeps that end below the ceiling.
     dead_minus_s_ += 0.5 * switch_s_;
     dead_plus_s_ += 0.5 * switch_s_;
     dead_s_ += 0.5 * switch_s_;
+    const double hold = std::isfinite(hold_s) ? std::min(hold_s, 5.0) : 0.0;
+    if (!above_ceiling && hold > dead_s_ + 0.5 * switch_s_) {
+      // A step-like ramp: the switch is aimed at the middle of the valves' whole plausible span
+      // (from the fast end's finish to the slowest), as for instant valves.
+      const double first = dead_s_ - dead_minus_s_, end_fast = dead_s_ + 0.5 * switch_s_;
+      dead_s_ = 0.5 * (end_fast + hold);
+      dead_minus_s_ = dead_s_ - first;
+      dead_plus_s_ = hold - dead_s_;
+    }
     switch_s_ = 0.0;
     n_ramps_ = 0;
   }
@@ -170,8 +182,10 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
       xm_mid = excess(safe_end) <= 0.0 ? bisect(excess, xm_mid, safe_end) : safe_end;
     }
     pl.x_mid = offset_ + xm_mid;
-    // The valves switch dead_s after their command: command them that much earlier.
-    const double lead_split = std::min(p_.max_lead_s, delay_s_ + std::fabs(xm_mid - xm_from) / (k_nom * rate));
+    // The valves switch dead_s after their command: command them that much earlier. The return
+    // valve's delay is the one learnt from the pressure where a change has shown it.
+    const double h_aim = p_.learn_delay ? aim_delay_s(dir * raise_sign > 0) : delay_s_;
+    const double lead_split = std::min(p_.max_lead_s, h_aim + std::fabs(xm_mid - xm_from) / (k_nom * rate));
     if (dead_minus_s_ <= 0.0 && dead_plus_s_ <= 0.0 && !worst) {
       pl.lead_s = std::max(0.0, lead_split - dead_s_);
     } else {
@@ -255,6 +269,14 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     }
     pl.x_to = x_now + dir * scale_ * std::fabs(dx);
   }
+  // The return valve's delay shows in the pressure's onset while the old nozzles are open.
+  h_observing_ = p_.learn_delay && switch_s_ <= 0.0;
+  h_index_ = dir * raise_sign > 0 ? 1 : 0;
+  h_base_ = std::numeric_limits<double>::quiet_NaN();
+  h_release_t_ = std::numeric_limits<double>::infinity();
+  h_d_early_s_ = dead_s_ - dead_minus_s_;
+  h_feedback_t_ = std::numeric_limits<double>::infinity();
+  h_after_switch_ = h_looked_ = false;
   k_slow_ = k_slow;
   h_lo_ = h_lo;
   dir_ = dir;
@@ -331,6 +353,7 @@ double SectionChangeCompensator::ramp_target(double tau_s) const noexcept {
 }
 
 void SectionChangeCompensator::sections_settled(double t) noexcept {
+  if (active_ && switched_ && std::isinf(h_feedback_t_)) h_feedback_t_ = t;
   if (!active_ || settled_ || t - plan_.t_request_s < plan_.lead_s) return;
   settled_ = true;
   // The valve finishes its move to x_to, the sensor sees it one delay later, then the filters.
@@ -458,6 +481,100 @@ double SectionChangeCompensator::observed_share(double seen_s, double p, double 
   return (n_obs - plan_.n_from) / (plan_.n_to - plan_.n_from);
 }
 
+double SectionChangeCompensator::onset_detect_s(double speed) const noexcept {
+  // A move at `speed` shows kDelayOnsetDeg once the filters' unit-ramp response reaches
+  // kDelayOnsetDeg / speed (linear filters, the map linear over so small a move).
+  const auto& r = p_.filter_ramp_response;
+  const double y = kDelayOnsetDeg / std::max(speed, 1e-9);
+  double prev = 0.0;
+  for (int i = 0; i < SectionCompensationParams::kRampResponseSlots; ++i) {
+    const double v = r[static_cast<std::size_t>(i)];
+    if (v >= y) return p_.filter_dt_s * (i + (v > prev ? (y - prev) / (v - prev) : 1.0));
+    prev = v;
+  }
+  return p_.filter_dt_s * SectionCompensationParams::kRampResponseSlots;
+}
+
+double SectionChangeCompensator::aim_delay_s(bool raise) const noexcept {
+  // A direction not measured yet takes the other's ratio to its identified delay (a rig whose
+  // valve or hydraulics are slower is so both ways), else the identified delay.
+  const double id_own = raise ? p_.delay_raise_s : p_.delay_lower_s;
+  const double id_other = raise ? p_.delay_lower_s : p_.delay_raise_s;
+  const double own = h_learnt_[raise ? 1 : 0], other = h_learnt_[raise ? 0 : 1];
+  if (std::isfinite(own)) return own;
+  if (std::isfinite(other) && id_other > 0.0) return id_own * other / id_other;
+  return id_own;
+}
+
+double SectionChangeCompensator::filter_step_response(double since_s) const noexcept {
+  // The derivative of the unit-ramp response.
+  const auto& r = p_.filter_ramp_response;
+  const int i = static_cast<int>(std::floor(since_s / p_.filter_dt_s));
+  if (i < 0) return 0.0;
+  if (i + 1 >= SectionCompensationParams::kRampResponseSlots) return 1.0;
+  const double y0 = i == 0 ? 0.0 : r[static_cast<std::size_t>(i - 1)];
+  return (r[static_cast<std::size_t>(i)] - y0) / p_.filter_dt_s;
+}
+
+void SectionChangeCompensator::learn_delay_from_onset(double t, double p) noexcept {
+  // The return valve starts its move valve_wait after the request and its delay later; the
+  // filtered pressure shows kDelayOnsetDeg of it onset_detect_s after that.
+  // - Before the switch can show (its earliest plausible moment after the section command), with
+  //   the old nozzles. A pressure that has not moved by then bounds the delay from below.
+  // - Else after the feedback has shown the switch, with the new nozzles, less the switch's own
+  //   passage through the filters (the model's jump at the start position times the filters'
+  //   step response, from half a feedback period before the feedback edge). A move that already
+  //   shows at the first look is not timed.
+  if (!h_observing_ || !std::isfinite(p)) return;
+  const ValvePositionModel& m = *model_;
+  if (std::isnan(h_base_)) {
+    h_base_ = m.position_for(std::max(p, 0.0), plan_.n_from);
+    return;
+  }
+  const double t_move = plan_.t_request_s + valve_wait_s_;
+  const double detect = onset_detect_s(k_learnt_ * rate_);
+  const std::size_t i = static_cast<std::size_t>(h_index_);
+  const double known = std::isfinite(h_learnt_[i]) ? h_learnt_[i] : delay_s_;
+  double seen = 0.0;
+  if (!h_after_switch_) {
+    const double t_clean = h_release_t_ + h_d_early_s_;
+    if (t > t_clean) {
+      const double bound = t_clean - t_move - detect;
+      if (bound > known && bound < 2.0 * delay_s_) h_learnt_[i] = bound;
+      h_after_switch_ = true;
+      return;
+    }
+    seen = dir_ * (m.position_for(std::max(p, 0.0), plan_.n_from) - h_base_);
+  } else {
+    if (t < h_feedback_t_) return;
+    // Only where the switch came well before the move can show (half the delay known).
+    if (h_feedback_t_ > t_move + 0.5 * known) {
+      h_observing_ = false;
+      return;
+    }
+    const double t_switch = h_feedback_t_ - 0.5 * p_.feedback_period_s;
+    const double p_from0 = m.pressure_at(h_base_, plan_.n_from), p_to0 = m.pressure_at(h_base_, plan_.n_to);
+    const double transient = (p_to0 - p_from0) * (filter_step_response(t - t_switch) - 1.0);
+    seen = dir_ * (m.position_for(std::max(p - transient, 0.0), plan_.n_to) - h_base_);
+    const bool first_look = !h_looked_;
+    h_looked_ = true;
+    if (seen >= kDelayOnsetDeg && first_look) {
+      h_observing_ = false;
+      return;
+    }
+    if (t - t_move > 2.0 * delay_s_ + detect) {
+      h_observing_ = false;
+      return;
+    }
+  }
+  if (seen < kDelayOnsetDeg) return;
+  h_observing_ = false;
+  const double h = t - t_move - detect;
+  if (!(h > 0.5 * delay_s_ && h < 2.0 * delay_s_)) return;  // not this valve's move
+  h_learnt_[i] = h_samples_[i] == 0 ? h : 0.5 * (known + h);
+  ++h_samples_[i];
+}
+
 CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar) noexcept {
   CompensationStep s{};
   onset_.valid = false;
@@ -496,7 +613,9 @@ CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar)
       correct_at_s_ += late;
     }
   }
+  if (s.switch_sections && !switched_) h_release_t_ = t;
   if (s.switch_sections) switched_ = true;
+  learn_delay_from_onset(t, p_measured_bar);
   if (correcting_ && !corrected_ && t >= correct_at_s_ && (settled_ || !held_)) {
     corrected_ = true;
     plan_.handback_at_s = t;  // the law resumes now unless the valve is far off

@@ -379,3 +379,46 @@ TEST(SectionChangeCompensator, AClosingRampIsReTimedToTheValvesThePressureShows)
   std::printf("late ramp, p min / max bar: planned %.3f / %.3f, re-timed %.3f / %.3f (by %.3f s)\n",
               planned.p_min_bar, planned.p_max_bar, retimed.p_min_bar, retimed.p_max_bar, retimed.retimed_s);
 }
+
+namespace {
+// The filters' unit-ramp response with no filter: the pressure shows the move at once.
+SectionCompensationParams learning_delay() {
+  SectionCompensationParams p = kWorst;
+  p.learn_delay = true;
+  for (std::size_t i = 0; i < p.filter_ramp_response.size(); ++i)
+    p.filter_ramp_response[i] = static_cast<double>(i + 1) * p.filter_dt_s;
+  return p;
+}
+}  // namespace
+
+TEST(SectionChangeCompensator, AnInstantChangeOnALateReturnValveSwitchesAtTheSplitOnceItsDelayIsLearnt) {
+  // 12 -> 6 at 3 bar (2.0 m/s), instant section valves, a return valve 25 % later than identified
+  // (0.25 s instead of 0.2 s). The first change switches before its move shows (the delay is
+  // then at least that long), the second shows the onset before its switch, the third aims
+  // with it and peaks as the identified plan does on the identified valve.
+  const Corner late{1.0, 1.0, 1.25}, model{1.0, 1.0, 1.0};
+  SectionChangeCompensator nominal = rig_a(kWorst);
+  const double p_model = run_change(nominal, 12, 6, 3.0, 0.0, model, true).p_max_bar;
+  SectionChangeCompensator fixed = rig_a(kWorst);
+  const double p_fixed = run_change(fixed, 12, 6, 3.0, 0.0, late, true).p_max_bar;
+  SectionChangeCompensator c = rig_a(learning_delay());
+  EXPECT_TRUE(std::isnan(c.learnt_delay_s(false)));
+  const double p_first = run_change(c, 12, 6, 3.0, 0.0, late, true).p_max_bar;
+  EXPECT_GT(c.learnt_delay_s(false), 0.2);  // bounded from below
+  EXPECT_EQ(c.learnt_delay_samples(false), 0);
+  (void)run_change(c, 12, 6, 3.0, 0.0, late, true);
+  EXPECT_EQ(c.learnt_delay_samples(false), 1);
+  EXPECT_NEAR(c.learnt_delay_s(false), 0.25, 0.005);
+  // Not measured the other way: the raising delay is taken 25 % longer as well.
+  EXPECT_NEAR(c.aim_delay_s(true), 0.125, 0.003);
+  const double p_learnt = run_change(c, 12, 6, 3.0, 0.0, late, true).p_max_bar;
+  std::printf("12 -> 6 at 3 bar, peak bar: identified valve %.3f; 25 %% late %.3f, learnt %.3f (%.3f s)\n",
+              p_model, p_fixed, p_learnt, c.learnt_delay_s(false));
+  EXPECT_NEAR(p_first, p_fixed, 1e-9);  // the first change is the identified plan
+  EXPECT_GT(p_fixed, 1.15 * p_model);   // the late valve's jump without learning
+  EXPECT_NEAR(p_learnt, p_model, 0.01 * p_model);
+  // Without learning the plans stay on the identified delay.
+  SectionChangeCompensator off = rig_a(kWorst);
+  for (int i = 0; i < 3; ++i) (void)run_change(off, 12, 6, 3.0, 0.0, late, true);
+  EXPECT_TRUE(std::isnan(off.learnt_delay_s(false)));
+}

@@ -813,6 +813,9 @@ constexpr KeyMeaning kKeyMeanings[] = {
      "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},
     {"section_compensation.return_speed_margin_pct",
      "the plan takes the return valve this much faster or slower than K_m (u − c0) until a change measures it (then 5 %)", ""},
+    // instant section changes: the return valve's delay learnt from the pressure
+    {"section_compensation.learn_return_delay",
+     "instant section changes aim with the return valve's delay learnt from each change's pressure onset; false = the identified delay", ""},
 };
 }  // namespace
 

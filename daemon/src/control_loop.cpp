@@ -64,6 +64,17 @@ std::unique_ptr<control::SectionChangeCompensator> make_section_compensator(
                        (kTwoPi * f.lowpass_hz);
   if (f.notch_hz > 0.0 && f.notch_q > 0.0)
     for (int k = 1; k <= f.notch_harmonics; ++k) cp.filter_lag_s += 1.0 / (f.notch_q * kTwoPi * k * f.notch_hz);
+  // Instant plans learn the return valve's delay from the pressure's onset: the filters' own
+  // response to a unit ramp says when a move shows (Rig A's angle map only).
+  cp.learn_delay = cp.learn_delay && !c.compensation_uses_aperture_map;
+  if (cp.learn_delay) {
+    control::PressureFilterChain chain(f);
+    chain.reset(0.0);
+    cp.filter_dt_s = 1.0 / f.sample_rate_hz;
+    cp.feedback_period_s = c.section_timing.feedback_period_s;
+    for (std::size_t i = 0; i < cp.filter_ramp_response.size(); ++i)
+      cp.filter_ramp_response[i] = chain.step(static_cast<double>(i + 1) * cp.filter_dt_s);
+  }
   return std::make_unique<control::SectionChangeCompensator>(cp, std::move(model));
 }
 

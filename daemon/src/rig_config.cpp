@@ -529,6 +529,8 @@ void read_section_compensation(const ConfigView& root, RigConfig& c) {
   b.pump_flow_lpm = v.get_or<double>("pump_flow_lpm", b.pump_flow_lpm, {0, 1e4});
   b.nominal_nozzles =
       static_cast<int>(v.get_or<int64_t>("nominal_nozzles", b.nominal_nozzles, {1, 100000}));
+  // instant section changes: the return valve's delay learnt from each change's pressure onset
+  cp.learn_delay = v.get_or<bool>("learn_return_delay", true);
   if (cp.ceiling_bar >= c.supervisor.soft_limit_bar)
     v.fail("ceiling_bar", "must be below supervisor.soft_limit_bar, or a planned move trips it");
   checked(v, "", [&] {

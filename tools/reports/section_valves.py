@@ -149,6 +149,40 @@ def recovery_floor(cfg, hyd, p_set, mean_s, changes):
     return worst_s, 100.0 * worst_dev
 
 
+def corner_valve(rig_a, csets):
+    """The return valve of a robustness corner (its --set list): delay down/up, c0, K_m."""
+    v = {k: rig_a[k] for k in ("delay_down_s", "delay_up_s", "c0_v", "k_m_deg_per_vs")}
+    for s in csets:
+        k, _, val = s.partition("=")
+        if k.startswith("sim.rig_a.") and k[len("sim.rig_a."):] in v:
+            v[k[len("sim.rig_a."):]] = float(val)
+    return v
+
+
+def valve_recovery_floor(cfg, hyd, p_set, changes, valve):
+    """The least recovery the corner's own return valve allows (rigs.md "Section valves and the
+    pressure jump"): after an instant switch from the best split, the valve still has to reach
+    the angle where the new nozzles are within +/-5 % of p_set. It starts the corner's delay after
+    the request and runs at full voltage, K_m (u_max - c0): the floor is that delay plus its
+    travel from the old nozzles' p_set angle at that speed. The worst over the changes."""
+    u_max = cfg["actuator"]["u_max_v"]
+    speed = valve["k_m_deg_per_vs"] * (u_max - valve["c0_v"])
+
+    def x_at(p, n):  # the pressure grows with the angle
+        lo, hi = hyd.x_min, hyd.x_max
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if hyd.pressure(mid, n) < p else (lo, mid)
+        return 0.5 * (lo + hi)
+    out = 0.0
+    for a, b in changes:
+        nf, nt = hyd.nozzles(a), hyd.nozzles(b)
+        closing = nt < nf
+        travel = abs(x_at(p_set * (1.05 if closing else 0.95), nt) - x_at(p_set, nf))
+        out = max(out, valve["delay_down_s" if closing else "delay_up_s"] + travel / speed)
+    return out
+
+
 def worst(a, b):
     if a is None:
         return b
@@ -270,30 +304,39 @@ def main():
     print(f"each section and direction within +/-{SPREAD_PCT} % of T, opening {OPEN_FACTOR}x slower, "
           f"{1e3 * DEAD_S:.0f} ms dead time; worst over {len(rig_corners)} rig corner(s)\n")
     print("| plant valves | m/s | faults | latched | peak while learning % | learnt: peak % "
-          "| floor % | target % | recovery s | recovery floor s (range's deviation %) | meets "
-          "| before the first switch |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| floor % | target % | recovery s | recovery floor s (range's deviation %) "
+          "| return-valve recovery floor s, worst corner | meets | before the first switch |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     reports, nominal = {}, {}
     for name, mean_s, vsets in rows:
         for mps, scen in SCENARIOS:
             p_set = hyd.set_point(mps)
             w = None
             ch_learnt = None
+            slowest = (-1.0, 0.0)  # the worst corner's recovery and its return-valve floor
             for cname, csets in rig_corners:
                 r = run(a.rigd, scen, a.set + NOTHING_TOLD + vsets + csets)
                 reports[f"{name}, {mps} m/s, {cname}"] = r
                 if cname == "nominal":
                     nominal[(name, mps)] = r
-                w = worst(w, figures(r, hyd, p_set))
+                f = figures(r, hyd, p_set)
+                w = worst(w, f)
+                ch = r["control"]["sections"]
                 if ch_learnt is None:
-                    ch = r["control"]["sections"]
                     ch_learnt = [(ch[i]["from_mask"], ch[i]["to_mask"]) for i in learnt_changes(ch)]
+                rec = f["recovery_learnt"]
+                rec = float("inf") if rec is None else rec
+                if rec > slowest[0]:
+                    own = [(ch[i]["from_mask"], ch[i]["to_mask"]) for i in learnt_changes(ch)
+                           if ch[i]["recovery_s"] is None or ch[i]["recovery_s"] >= rec]
+                    slowest = (rec, valve_recovery_floor(cfg, hyd, p_set, own,
+                                                         corner_valve(cfg["sim"]["rig_a"], csets)))
             rec_floor, rec_dev = recovery_floor(cfg, hyd, p_set, mean_s, ch_learnt) if mean_s > 0 else (0.0, 0.0)
             faults = ", ".join(f"{k} x{v}" for k, v in sorted(w["faults"].items()) if v) or "none"
             startup = ", ".join(f"{k} x{v}" for k, v in sorted(w["startup"].items()) if v) or "none"
             print(f"| {name} | {mps} | {faults} | {'yes' if w['latched'] else 'no'} | {w['peak_all']:.1f} "
                   f"| {w['peak_learnt']:.1f} | {w['floor_learnt']:.1f} | {target(mean_s, w)} "
-                  f"| {fmt(w['recovery_learnt'], '.2f')} | {rec_floor:.2f} ({rec_dev:.1f}) "
+                  f"| {fmt(w['recovery_learnt'], '.2f')} | {rec_floor:.2f} ({rec_dev:.1f}) | {slowest[1]:.2f} "
                   f"| {'yes' if met(mean_s, w) else 'no'} | {startup} |")
 
     print("\nLearnt (command -> end position, +/- uncertainty) against simulated, nominal rig at 2.0 m/s:")

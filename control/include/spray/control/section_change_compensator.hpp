@@ -75,6 +75,14 @@ struct SectionCompensationParams {
   // Ramp-following: re-time the return valve's schedule to the section ramp the measured pressure
   // shows, where that is later (closing) or earlier (opening) than the plan's safe end.
   bool retime_from_pressure = false;
+  // Instant plans: the return valve's delay learnt from each change (learn_delay_from_onset()).
+  // filter_ramp_response: the filters' output behind a unit ramp (1 /s) from rest, one loop
+  // sample (filter_dt_s) apart; the daemon steps its own filter chain to fill it.
+  bool learn_delay = false;
+  static constexpr int kRampResponseSlots = 256;
+  std::array<double, kRampResponseSlots> filter_ramp_response{};
+  double filter_dt_s = 0.001;
+  double feedback_period_s = 0.02;  // SectionFeedback: a valve at its end shows within this
 };
 
 // What a plan decided; kept for telemetry and tests.
@@ -161,6 +169,14 @@ class SectionChangeCompensator {
     double since_command_s = 0.0, frac_early = 0.0, frac_late = 0.0;
   };
   const OnsetSample& onset_sample() const noexcept { return onset_; }
+  // The return valve's delay learnt from the pressure's onset (raise: the move raises the
+  // pressure), NaN until a change has shown it; the instant plans aim with it.
+  double learnt_delay_s(bool raise) const noexcept { return h_learnt_[raise ? 1 : 0]; }
+  int learnt_delay_samples(bool raise) const noexcept { return h_samples_[raise ? 1 : 0]; }
+  // The delay an instant plan in that direction aims with: learnt, else the other direction's
+  // learnt ratio to its identified delay, else the identified one.
+  double aim_delay_s(bool raise) const noexcept;
+  static constexpr double kDelayOnsetDeg = 0.04;
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
   const SectionChangePlan& plan() const noexcept { return plan_; }
@@ -183,6 +199,11 @@ class SectionChangeCompensator {
   // Share of the change's nozzles the pressure p shows moved at seen_s after the request, with the
   // return valve's effect h after the estimate's move (NaN: out of the estimate's history).
   double observed_share(double seen_s, double p_measured_bar, double h_s) const noexcept;
+  // Instant plans: time from a move's start until the filtered pressure shows kDelayOnsetDeg of
+  // it at the given speed, and the delay learnt from that onset (or bounded by its absence).
+  double onset_detect_s(double speed) const noexcept;
+  double filter_step_response(double since_s) const noexcept;  // of a unit step, from rest
+  void learn_delay_from_onset(double t_s, double p_measured_bar) noexcept;
 
   SectionCompensationParams p_;
   std::unique_ptr<ValvePositionModel> model_;
@@ -229,6 +250,16 @@ class SectionChangeCompensator {
   // The pressure's onset of the ramp (onset_sample()).
   bool observing_ = false;
   OnsetSample onset_{};
+  // Learnt return-valve delay (learn_delay_from_onset()), per direction: [0] lowers, [1] raises.
+  std::array<double, 2> h_learnt_{std::numeric_limits<double>::quiet_NaN(),
+                                  std::numeric_limits<double>::quiet_NaN()};
+  std::array<int, 2> h_samples_{};
+  bool h_observing_ = false;
+  int h_index_ = 0;
+  double h_base_ = 0.0, h_release_t_ = 0.0, h_d_early_s_ = 0.0;
+  double h_feedback_t_ = 0.0;   // the feedback showed the sections switched
+  bool h_after_switch_ = false;  // looking for the onset with the new nozzles
+  bool h_looked_ = false;
 };
 
 }  // namespace spray::control
