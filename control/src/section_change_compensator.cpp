@@ -273,6 +273,8 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   h_observing_ = p_.learn_delay && switch_s_ <= 0.0;
   h_index_ = dir * raise_sign > 0 ? 1 : 0;
   h_base_ = std::numeric_limits<double>::quiet_NaN();
+  h_base_sum_ = 0.0;
+  h_base_n_ = 0;
   h_release_t_ = std::numeric_limits<double>::infinity();
   h_d_early_s_ = dead_s_ - dead_minus_s_;
   h_feedback_t_ = std::numeric_limits<double>::infinity();
@@ -500,10 +502,12 @@ double SectionChangeCompensator::aim_delay_s(bool raise) const noexcept {
   // valve or hydraulics are slower is so both ways), else the identified delay.
   const double id_own = raise ? p_.delay_raise_s : p_.delay_lower_s;
   const double id_other = raise ? p_.delay_lower_s : p_.delay_raise_s;
+  // Within kDelayResolutionS of the identified delay (the onset's noise), that one is kept.
   const double own = h_learnt_[raise ? 1 : 0], other = h_learnt_[raise ? 0 : 1];
-  if (std::isfinite(own)) return own;
-  if (std::isfinite(other) && id_other > 0.0) return id_own * other / id_other;
-  return id_own;
+  double h = id_own;
+  if (std::isfinite(own)) h = own;
+  else if (std::isfinite(other) && id_other > 0.0) h = id_own * other / id_other;
+  return std::fabs(h - id_own) > kDelayResolutionS ? h : id_own;
 }
 
 double SectionChangeCompensator::filter_step_response(double since_s) const noexcept {
@@ -527,11 +531,15 @@ void SectionChangeCompensator::learn_delay_from_onset(double t, double p) noexce
   //   shows at the first look is not timed.
   if (!h_observing_ || !std::isfinite(p)) return;
   const ValvePositionModel& m = *model_;
-  if (std::isnan(h_base_)) {
-    h_base_ = m.position_for(std::max(p, 0.0), plan_.n_from);
+  const double t_move = plan_.t_request_s + valve_wait_s_;
+  // The start position: the first sample, and the mean over the first kDelayBaseS (the sensor's
+  // noise) before the quickest plausible valve or the switch can show.
+  if (h_base_n_ == 0 || (t - plan_.t_request_s < std::min(kDelayBaseS, 0.25 * delay_s_) &&
+                         t <= h_release_t_ + h_d_early_s_)) {
+    h_base_sum_ += m.position_for(std::max(p, 0.0), plan_.n_from);
+    h_base_ = h_base_sum_ / ++h_base_n_;
     return;
   }
-  const double t_move = plan_.t_request_s + valve_wait_s_;
   const double detect = onset_detect_s(k_learnt_ * rate_);
   const std::size_t i = static_cast<std::size_t>(h_index_);
   const double known = std::isfinite(h_learnt_[i]) ? h_learnt_[i] : delay_s_;

@@ -176,7 +176,9 @@ class SectionChangeCompensator {
   // The delay an instant plan in that direction aims with: learnt, else the other direction's
   // learnt ratio to its identified delay, else the identified one.
   double aim_delay_s(bool raise) const noexcept;
-  static constexpr double kDelayOnsetDeg = 0.04;
+  static constexpr double kDelayOnsetDeg = 0.05;
+  static constexpr double kDelayBaseS = 0.02;
+  static constexpr double kDelayResolutionS = 0.01;
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
   const SectionChangePlan& plan() const noexcept { return plan_; }
@@ -260,6 +262,8 @@ class SectionChangeCompensator {
   double h_feedback_t_ = 0.0;   // the feedback showed the sections switched
   bool h_after_switch_ = false;  // looking for the onset with the new nozzles
   bool h_looked_ = false;
+  double h_base_sum_ = 0.0;
+  int h_base_n_ = 0;
 };
 
 }  // namespace spray::control
