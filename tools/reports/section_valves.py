@@ -13,7 +13,8 @@ Per row and speed: supervisor faults raised from the first section switch on (an
 a latched shutdown; those of the start-up from a closed boom in their own column), the worst peak while
 learning, and "after learning" (benchmarks.md: changes whose every section and direction switched
 twice before): worst peak with the rigs.md instant-valve floor of those changes beside it, and
-the slowest recovery with the floor the learnt range leaves beside it (recovery_floor). Targets: no fault from the first switch; after learning peak <= 1.3 x floor
+the slowest recovery with the floor the learnt range leaves beside it (recovery_floor) and, for
+the rows up to 0.2 s, the floor of the slowest corner's own return valve (valve_recovery_floor). Targets: no fault from the first switch; after learning peak <= 1.3 x floor
 (T <= 0.1 s), <= 10 % (T >= 0.5 s), recovery <= 0.5 s. Then, for the nominal rig, the learnt
 time of each section and direction against the simulated one, and the maintenance warnings.
 
@@ -33,7 +34,8 @@ from sections import CONFIG, SCENARIOS, Hydraulics, other_faults
 
 TIMES = [0.0, 0.1, 0.2, 0.5, 0.7, 1.0]
 SPREAD_PCT, OPEN_FACTOR, DEAD_S = 30, 1.5, 0.05
-DRIFT = (0.5, 2.0)  # mean time, factor reached at the end of the run
+DRIFT = (0.5, 2.0)
+STEP_LIKE_S = 0.2  # rows whose changes the return valve cannot follow: the valve-travel floor applies  # mean time, factor reached at the end of the run
 NOTHING_TOLD = ["section_compensation.section_switch_s=-1"]
 # daemon/include/spray/daemon/fault_ids.hpp: the telemetry's fault bits
 FAULT_BITS = {2: "over_pressure", 3: "over_pressure_hard", 8: "section_mismatch"}
@@ -336,7 +338,8 @@ def main():
             startup = ", ".join(f"{k} x{v}" for k, v in sorted(w["startup"].items()) if v) or "none"
             print(f"| {name} | {mps} | {faults} | {'yes' if w['latched'] else 'no'} | {w['peak_all']:.1f} "
                   f"| {w['peak_learnt']:.1f} | {w['floor_learnt']:.1f} | {target(mean_s, w)} "
-                  f"| {fmt(w['recovery_learnt'], '.2f')} | {rec_floor:.2f} ({rec_dev:.1f}) | {slowest[1]:.2f} "
+                  f"| {fmt(w['recovery_learnt'], '.2f')} | {rec_floor:.2f} ({rec_dev:.1f}) "
+                  f"| {f'{slowest[1]:.2f}' if mean_s <= STEP_LIKE_S else '-'} "
                   f"| {'yes' if met(mean_s, w) else 'no'} | {startup} |")
 
     print("\nLearnt (command -> end position, +/- uncertainty) against simulated, nominal rig at 2.0 m/s:")
