@@ -548,7 +548,10 @@ void SectionChangeCompensator::learn_delay_from_onset(double t, double p) noexce
     const double t_clean = h_release_t_ + h_d_early_s_;
     if (t > t_clean) {
       const double bound = t_clean - t_move - detect;
-      if (bound > known && bound < 2.0 * delay_s_) h_learnt_[i] = bound;
+      // (only on a move long enough to have shown by then)
+      const bool long_move = k_learnt_ * std::fabs(plan_.x_to - plan_.x_from) >= 2.0 * kDelayOnsetDeg;
+      if (long_move && bound > known)
+        h_learnt_[i] = std::min(bound, delay_s_ * (1.0 + 1.5 * p_.delay_margin_frac));
       h_after_switch_ = true;
       return;
     }
@@ -578,8 +581,16 @@ void SectionChangeCompensator::learn_delay_from_onset(double t, double p) noexce
   if (seen < kDelayOnsetDeg) return;
   h_observing_ = false;
   const double h = t - t_move - detect;
-  if (!(h > 0.5 * delay_s_ && h < 2.0 * delay_s_)) return;  // not this valve's move
-  h_learnt_[i] = h_samples_[i] == 0 ? h : 0.5 * (known + h);
+  // Outside 1.5 times the plan's delay margin: an onset from something else (a valve already
+  // moving, the set point changing), not this valve's delay.
+  const double span = 1.5 * p_.delay_margin_frac * delay_s_;
+  if (!(std::fabs(h - delay_s_) <= span)) return;
+  // A sample counts once the next one agrees with it (within twice the resolution): an onset
+  // from something else (the valve already moving, the set point changing) rarely repeats.
+  const double pending = h_pending_[i];
+  h_pending_[i] = h;
+  if (!(std::fabs(h - pending) <= 2.0 * kDelayResolutionS)) return;
+  h_learnt_[i] = h_samples_[i] == 0 ? 0.5 * (pending + h) : 0.5 * (known + h);
   ++h_samples_[i];
 }
 

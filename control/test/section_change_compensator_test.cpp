@@ -394,7 +394,7 @@ SectionCompensationParams learning_delay() {
 TEST(SectionChangeCompensator, AnInstantChangeOnALateReturnValveSwitchesAtTheSplitOnceItsDelayIsLearnt) {
   // 12 -> 6 at 3 bar (2.0 m/s), instant section valves, a return valve 25 % later than identified
   // (0.25 s instead of 0.2 s). The first change switches before its move shows (the delay is
-  // then at least that long), the second shows the onset before its switch, the third aims
+  // then at least that long), the next two show the onset before their switch, the fourth aims
   // with it and peaks as the identified plan does on the identified valve.
   const Corner late{1.0, 1.0, 1.25}, model{1.0, 1.0, 1.0};
   SectionChangeCompensator nominal = rig_a(kWorst);
@@ -405,6 +405,9 @@ TEST(SectionChangeCompensator, AnInstantChangeOnALateReturnValveSwitchesAtTheSpl
   EXPECT_TRUE(std::isnan(c.learnt_delay_s(false)));
   const double p_first = run_change(c, 12, 6, 3.0, 0.0, late, true).p_max_bar;
   EXPECT_GT(c.learnt_delay_s(false), 0.2);  // bounded from below
+  EXPECT_EQ(c.learnt_delay_samples(false), 0);
+  // The second and third show the onset before the switch; the second alone does not count yet.
+  (void)run_change(c, 12, 6, 3.0, 0.0, late, true);
   EXPECT_EQ(c.learnt_delay_samples(false), 0);
   (void)run_change(c, 12, 6, 3.0, 0.0, late, true);
   EXPECT_EQ(c.learnt_delay_samples(false), 1);
@@ -419,6 +422,6 @@ TEST(SectionChangeCompensator, AnInstantChangeOnALateReturnValveSwitchesAtTheSpl
   EXPECT_NEAR(p_learnt, p_model, 0.01 * p_model);
   // Without learning the plans stay on the identified delay.
   SectionChangeCompensator off = rig_a(kWorst);
-  for (int i = 0; i < 3; ++i) (void)run_change(off, 12, 6, 3.0, 0.0, late, true);
+  for (int i = 0; i < 4; ++i) (void)run_change(off, 12, 6, 3.0, 0.0, late, true);
   EXPECT_TRUE(std::isnan(off.learnt_delay_s(false)));
 }

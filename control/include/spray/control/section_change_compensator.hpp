@@ -256,6 +256,8 @@ class SectionChangeCompensator {
   std::array<double, 2> h_learnt_{std::numeric_limits<double>::quiet_NaN(),
                                   std::numeric_limits<double>::quiet_NaN()};
   std::array<int, 2> h_samples_{};
+  std::array<double, 2> h_pending_{std::numeric_limits<double>::quiet_NaN(),
+                                   std::numeric_limits<double>::quiet_NaN()};
   bool h_observing_ = false;
   int h_index_ = 0;
   double h_base_ = 0.0, h_release_t_ = 0.0, h_d_early_s_ = 0.0;
