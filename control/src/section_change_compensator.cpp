@@ -279,6 +279,7 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   h_d_early_s_ = dead_s_ - dead_minus_s_;
   h_feedback_t_ = std::numeric_limits<double>::infinity();
   h_after_switch_ = h_looked_ = false;
+  h_detect_s_ = -1.0;
   k_slow_ = k_slow;
   h_lo_ = h_lo;
   dir_ = dir;
@@ -540,7 +541,8 @@ void SectionChangeCompensator::learn_delay_from_onset(double t, double p) noexce
     h_base_ = h_base_sum_ / ++h_base_n_;
     return;
   }
-  const double detect = onset_detect_s(k_learnt_ * rate_);
+  if (!(h_detect_s_ >= 0.0)) h_detect_s_ = onset_detect_s(k_learnt_ * rate_);  // once a plan
+  const double detect = h_detect_s_;
   const std::size_t i = static_cast<std::size_t>(h_index_);
   const double known = std::isfinite(h_learnt_[i]) ? h_learnt_[i] : delay_s_;
   double seen = 0.0;

@@ -264,7 +264,7 @@ class SectionChangeCompensator {
   double h_feedback_t_ = 0.0;   // the feedback showed the sections switched
   bool h_after_switch_ = false;  // looking for the onset with the new nozzles
   bool h_looked_ = false;
-  double h_base_sum_ = 0.0;
+  double h_base_sum_ = 0.0, h_detect_s_ = -1.0;
   int h_base_n_ = 0;
 };
 
