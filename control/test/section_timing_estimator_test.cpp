@@ -192,6 +192,13 @@ struct OnsetBench {
     }
     t += 1.5;
   }
+  // The mask's valves close (ramp T) and reopen (1.5 T), three times, all after `dead`.
+  void close_and_reopen_three_times(SectionBits closed, double dead, double T, double noise, double bias = 0.0) {
+    for (int k = 0; k < 3; ++k) {
+      change(closed, dead, T, noise, bias);
+      change(0b1111, dead, 1.5 * T, noise, bias);
+    }
+  }
 };
 
 TEST(SectionTimingEstimator, LearnsTheDeadTimeFromThePressuresOnset) {
@@ -200,10 +207,7 @@ TEST(SectionTimingEstimator, LearnsTheDeadTimeFromThePressuresOnset) {
   // Unlearnt: the plan's window is [0, dead_max_s].
   EXPECT_DOUBLE_EQ(b.est.dead_lo_s(1, false), 0.0);
   EXPECT_DOUBLE_EQ(b.est.dead_hi_s(1, false), 0.1);
-  for (int k = 0; k < 3; ++k) {
-    b.change(0b1101, 0.05, 0.5, 0.01);  // section 2 closes alone
-    b.change(0b1111, 0.05, 0.75, 0.01);
-  }
+  b.close_and_reopen_three_times(0b1101, 0.05, 0.5, 0.01);  // section 2 closes alone
   for (const bool opening : {false, true}) {
     const ValveTiming& v = b.est.timing(1, opening);
     EXPECT_EQ(v.dead_switches, 3);
@@ -224,10 +228,7 @@ TEST(SectionTimingEstimator, LearnsTheDeadTimeFromThePressuresOnset) {
 TEST(SectionTimingEstimator, TheReturnValvesDelayUncertaintyWidensTheDeadTimeWindow) {
   OnsetBench b;
   b.est.observe(0.0, b.cmd, b.cmd);
-  for (int k = 0; k < 3; ++k) {
-    b.change(0b1101, 0.05, 0.5, 0.005, 0.03);
-    b.change(0b1111, 0.05, 0.75, 0.005, 0.03);
-  }
+  b.close_and_reopen_three_times(0b1101, 0.05, 0.5, 0.005, 0.03);
   EXPECT_NEAR(b.est.timing(1, false).dead_s, 0.05, 0.01);
   EXPECT_NEAR(b.est.dead_lo_s(1, false), 0.05 - 0.03 - 0.01, 0.01);
   EXPECT_NEAR(b.est.dead_hi_s(1, false), 0.05 + 0.03 + 0.01, 0.01);
@@ -253,10 +254,7 @@ TEST(SectionTimingEstimator, SeveralValvesInOneChangeKeepTheDeadTimesUpperEnd) {
   // The pressure shows the earliest of several valves: a lower bound for each, not an upper one.
   OnsetBench b;
   b.est.observe(0.0, b.cmd, b.cmd);
-  for (int k = 0; k < 3; ++k) {
-    b.change(0b1001, 0.05, 0.5, 0.01);
-    b.change(0b1111, 0.05, 0.75, 0.01);
-  }
+  b.close_and_reopen_three_times(0b1001, 0.05, 0.5, 0.01);
   EXPECT_EQ(b.est.timing(2, false).dead_switches, 3);
   EXPECT_GT(b.est.dead_lo_s(2, false), 0.025);
   EXPECT_DOUBLE_EQ(b.est.dead_hi_s(2, true), 0.1);
