@@ -48,6 +48,10 @@ SpeedFusion::SpeedFusion(const SpeedFusionParams& params) : p_(params) {
   check(p_.wheel_noise_tau_s, "wheel_noise_tau_s", false);
   check(p_.manoeuvre_nis, "manoeuvre_nis", false);
   check(p_.manoeuvre_accel_mps2, "manoeuvre_accel_mps2", false);
+  check(p_.dropout_slip_correlation_m, "dropout_slip_correlation_m", false);
+  check(p_.dropout_slip_sigma, "dropout_slip_sigma", false);
+  check(p_.slip_mean_distance_m, "slip_mean_distance_m", true);
+  mu_ = p_.wheel_calibration;
   f_ = p_.wheel_calibration;
   pf_ = p_.initial_slip_sigma * p_.initial_slip_sigma;
   st_.wheel_factor = f_;
@@ -199,6 +203,14 @@ void SpeedFusion::learn_ratio(const GroundSpeedMeasurement& g) noexcept {
   ++st_.ratio_updates;
 }
 
+void SpeedFusion::learn_mean(double ds_m) noexcept {
+  // μ̂: the distance-weighted mean of f̂ over what was learnt, a running mean over
+  // slip_mean_distance_m once that far (the slip's long-run mean, not its last value).
+  if (!(ds_m > 0.0)) return;
+  mu_m_ = std::min(mu_m_ + ds_m, p_.slip_mean_distance_m);
+  mu_ += (f_ - mu_) * ds_m / mu_m_;
+}
+
 const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasurement* wheel,
                                             const GroundSpeedMeasurement* ground) noexcept {
   const bool w_ok = wheel != nullptr && wheel->valid && std::isfinite(wheel->speed_mps);
@@ -217,8 +229,20 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   }
   predict(dt_s);
   since_snap_s_ += dt_s;
-  // f wanders with the distance travelled (stated growth: σ_f² += slip_q_per_m per metre).
-  pf_ += p_.slip_q_per_m * std::fabs(x_[0]) * dt_s;
+  const double ds = std::fabs(x_[0]) * dt_s;
+  const bool silent = st_.ground_seen && st_.ground_age_s + dt_s > kGroundLiveS && !g_ok;
+  if (silent && p_.dropout_slip_correlation_m > 0.0) {
+    // Gauss–Markov in distance over ds (exact in steps): the least-squares prediction of f and
+    // its variance; μ̂ is held (it learns only from ground measurements).
+    const double phi = std::exp(-ds / p_.dropout_slip_correlation_m);
+    const double s_inf = p_.dropout_slip_sigma * p_.dropout_slip_sigma;
+    f_ = mu_ + (f_ - mu_) * phi;
+    pf_ = pf_ * phi * phi + s_inf * (1.0 - phi * phi);
+  } else {
+    // f wanders with the distance travelled (stated growth: σ_f² += slip_q_per_m per metre).
+    pf_ += p_.slip_q_per_m * ds;
+  }
+  if (!silent) since_ratio_m_ += ds;  // the distance the next learnt f̂ stands for in μ̂
 
   if (w_ok) {
     hist_[hist_head_] = {wheel->timestamp_ns, std::fabs(wheel->speed_mps)};
@@ -229,7 +253,12 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   if (g_ok) {
     GroundSpeedMeasurement g = *ground;
     g.speed_mps = std::fabs(g.speed_mps);
+    const uint64_t learnt = st_.ratio_updates;
     learn_ratio(g);
+    if (st_.ratio_updates != learnt) {
+      learn_mean(since_ratio_m_);
+      since_ratio_m_ = 0.0;
+    }
     st_.ground_seen = true;
     st_.ground_age_s = 0.0;
     st_.ground_source = g.source;
@@ -294,6 +323,7 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   st_.wheel_factor = f_;
   st_.wheel_factor_sigma = std::sqrt(pf_);
   st_.slip = f_ / p_.wheel_calibration - 1.0;
+  st_.slip_mean = mu_ / p_.wheel_calibration - 1.0;
   st_.dropout_warning = st_.ground_seen && st_.ground_age_s >= p_.dropout_warn_s;
   return st_;
 }

@@ -109,6 +109,44 @@ TEST(SpeedFusion, DropoutCarriesOnFromTheWheelAndTheLastSlipWithGrowingUncertain
   EXPECT_FALSE(r.fusion.state().dropout_warning);
 }
 
+TEST(SpeedFusion, ASilenceRelaxesTheSlipToItsLearntMeanWithGaussMarkovUncertainty) {
+  // The slip as a Gauss–Markov process over distance (L 15 m): over a silence of Δs the
+  // least-squares predictor is μ̂ + (f̂0 − μ̂)·e^(−Δs/L), σ² = P0·e^(−2Δs/L) + σ_∞²(1 − e^(−2Δs/L)).
+  const double L = 15.0, sig = 0.03;
+  Drive r({.dropout_slip_correlation_m = L, .dropout_slip_sigma = sig, .slip_mean_distance_m = 100.0});
+  r.drive(25.0, constant(2.0), constant(1.06), always(true));  // 50 m at 1.06
+  r.drive(10.0, constant(2.0), constant(1.12), always(true));  // 20 m at 1.12: f̂ above μ̂
+  const SpeedFusionState s0 = r.fusion.state();
+  const double mu = s0.slip_mean + 1.0;  // calibration 1
+  EXPECT_NEAR(s0.wheel_factor, 1.12, 0.01);
+  EXPECT_NEAR(mu, (50.0 * 1.06 + 20.0 * 1.12) / 70.0, 0.01);  // the mean over what was learnt
+  // A short silence (0.3 s: the ground still counts as live) leaves f̂ as it was; 0.6 s (0.5 m
+  // past live) moves it by ≈ 3 % of f̂0 − μ̂.
+  r.drive(0.3, constant(2.0), constant(1.12), always(false));
+  EXPECT_DOUBLE_EQ(r.fusion.state().wheel_factor, s0.wheel_factor);
+  r.drive(0.3, constant(2.0), constant(1.12), always(false));
+  const double gap = s0.wheel_factor - mu;
+  EXPECT_LT(std::fabs(r.fusion.state().wheel_factor - s0.wheel_factor), 0.05 * std::fabs(gap));
+  EXPECT_GT(std::fabs(r.fusion.state().wheel_factor - s0.wheel_factor), 0.0);
+  // 15 s silent in all (≈ 29.3 m relaxed): f̂ near μ̂ as stated, μ̂ unchanged, σ toward σ_∞.
+  r.drive(14.4, constant(2.0), constant(1.12), always(false));
+  const auto& s = r.fusion.state();
+  const double ds = 2.0 * (15.0 - 0.35);
+  EXPECT_NEAR(s.wheel_factor, mu + gap * std::exp(-ds / L), 0.1 * std::fabs(gap) * std::exp(-ds / L));
+  EXPECT_DOUBLE_EQ(s.slip_mean, s0.slip_mean);
+  const double e2 = std::exp(-2.0 * ds / L);
+  const double p0 = s0.wheel_factor_sigma * s0.wheel_factor_sigma;
+  EXPECT_NEAR(s.wheel_factor_sigma * s.wheel_factor_sigma, p0 * e2 + sig * sig * (1.0 - e2),
+              0.02 * sig * sig);
+  // Without the correlation length: the old hold, σ² growing by slip_q_per_m per metre.
+  Drive h;
+  h.drive(25.0, constant(2.0), constant(1.06), always(true));
+  h.drive(10.0, constant(2.0), constant(1.12), always(true));
+  const double held = h.fusion.state().wheel_factor;
+  h.drive(15.0, constant(2.0), constant(1.12), always(false));
+  EXPECT_DOUBLE_EQ(h.fusion.state().wheel_factor, held);
+}
+
 TEST(SpeedFusion, WheelSpinRaisesTheDisagreementAndTheSpeedFollowsTheGround) {
   Drive r;
   r.drive(20.0, constant(2.0), constant(1.06), always(true));
@@ -171,6 +209,8 @@ TEST(SpeedFusion, RejectsBadParameters) {
   EXPECT_THROW(SpeedFusion({.disagreement_bound = std::nan("")}), std::invalid_argument);
   EXPECT_THROW(SpeedFusion({.wheel_noise_tau_s = -0.2}), std::invalid_argument);
   EXPECT_THROW(SpeedFusion({.manoeuvre_nis = std::nan("")}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.dropout_slip_correlation_m = -1.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.slip_mean_distance_m = 0.0}), std::invalid_argument);
 }
 
 // The field pass's soil noise: ±0.1 m/s uniform drawn every 0.2 s, linear between draws

@@ -808,6 +808,10 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.setpoint_late_noise_mps", "set point's speed filter on the fused speed, with a late ground source (GNSS): frame noise", ""},
     // speed fusion: preview lead on the fusion's acceleration
     {"speed_fusion.setpoint_lead_on_fusion_accel", "the set point's preview lead uses the fusion's acceleration estimate instead of its own filter's", ""},
+    // speed fusion: the slip predicted over a ground silence (Gauss-Markov in distance)
+    {"speed_fusion.dropout_slip_correlation_m", "while the ground source is silent the slip estimate relaxes to its long-run mean over this correlation length; 0 = hold the last slip", ""},
+    {"speed_fusion.dropout_slip_sigma", "the slip's stationary 1-sigma (x calibration): the estimate's uncertainty grows toward it while silent", "-"},
+    {"speed_fusion.slip_mean_distance_m", "the long-run slip is the learnt slip's mean over this much distance", ""},
     // section valves: the section-change plan with the return valve at its plausible worst
     {"section_compensation.return_delay_margin_pct",
      "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},

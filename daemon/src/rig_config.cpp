@@ -829,6 +829,12 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   // the set point's preview lead on the fusion's acceleration
   l.fused_lead_on_fusion_accel =
       v.get_or<bool>("setpoint_lead_on_fusion_accel", l.fused_lead_on_fusion_accel);
+  // the slip predicted over a ground silence
+  f.dropout_slip_correlation_m =
+      v.get_or<double>("dropout_slip_correlation_m", f.dropout_slip_correlation_m, {0, 1e5});
+  f.dropout_slip_sigma = v.get_or<double>("dropout_slip_sigma", f.dropout_slip_sigma, {0, 1});
+  f.slip_mean_distance_m =
+      v.get_or<double>("slip_mean_distance_m", f.slip_mean_distance_m, {0, 1e6, true, false});
   checked(v, "", [&] {
     control::SpeedFusion probe(f);
     control::SpeedFilter probe2(ff);

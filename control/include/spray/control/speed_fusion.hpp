@@ -61,6 +61,13 @@ struct SpeedFusionParams {
   // A late ground source: the wheel frames within its latency correct the current speed (true),
   // or wait for the ground speed that covers them, the latency bridged by the model alone.
   bool wheel_bridges_latency = true;
+  // Slip predicted over a ground silence (the slip is Gauss–Markov over distance, correlation
+  // length L): f̂ relaxes toward μ̂, a slow running mean of the learnt f̂, as the least-squares
+  // predictor f̂(s0 + Δs) = μ̂ + (f̂(s0) − μ̂)·e^(−Δs/L), and σ_f² → P0·e^(−2Δs/L) +
+  // σ_∞²(1 − e^(−2Δs/L)) instead of growing by slip_q_per_m per metre. 0: hold the last f̂.
+  double dropout_slip_correlation_m = 0.0;  // L
+  double dropout_slip_sigma = 0.03;         // σ_∞ of f (the slip's spread × calibration)
+  double slip_mean_distance_m = 100.0;      // μ̂: mean of f̂ over the distance learnt, up to this
 };
 
 struct SpeedFusionState {
@@ -78,6 +85,7 @@ struct SpeedFusionState {
   uint64_t ground_updates = 0, ratio_updates = 0, ratio_rejected = 0;
   uint64_t manoeuvres = 0;       // ground innovations that opened σ_a
   uint64_t replays = 0;          // ground corrections made at their instant, frames replayed
+  double slip_mean = 0.0;        // μ̂ / calibration − 1: the long-run slip a silence relaxes to
 };
 
 class SpeedFusion {
@@ -133,6 +141,9 @@ class SpeedFusion {
   bool last_ratio_out_ = false;  // the last ratio was beyond the disagreement bound
   std::array<WheelPoint, kHistory> hist_{};
   std::size_t hist_n_ = 0, hist_head_ = 0;
+  double mu_ = 1.0, mu_m_ = 0.0;  // μ̂ and the distance it has been learnt over
+  double since_ratio_m_ = 0.0;     // travelled (not silent) since the last learnt ratio
+  void learn_mean(double ds_m) noexcept;
 };
 
 // Learns the wheel's calibration factor (wheel distance per true metre) from a run with a ground
