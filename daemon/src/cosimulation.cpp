@@ -88,6 +88,9 @@ void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexc
   s.fused_mps = loop.last().speed_fusion.ground_seen ? loop.last().speed_fusion.speed_mps : std::nan("");
   s.fused_wheel_factor =
       loop.last().speed_fusion.ground_seen ? loop.last().speed_fusion.wheel_factor : std::nan("");
+  // speed fusion, slip predicted over a silence: the slip model, for its predictor's floor
+  s.wheel_factor_mean = world_.vehicle().wheel_factor_mean();
+  s.slip_correlation_m = world_.vehicle().slip_correlation_m();
   speed_.record(s);
 }
 

@@ -76,12 +76,18 @@ void SpeedFigures::record(const SpeedSample& s) noexcept {
     if (s.t_s < w.t_s) {
       a.start_factor = s.wheel_factor;  // the last before the window: the slip a hold keeps
       a.start_estimate = s.fused_wheel_factor;
+      a.start_mean = s.wheel_factor_mean;
       continue;
     }
     if (s.t_s >= w.t_s + w.duration_s) continue;
     if (!a.started) {
       a.started = true;
       if (!(a.start_factor > 0.0)) a.start_factor = s.wheel_factor;
+      if (!std::isfinite(a.start_mean)) a.start_mean = s.wheel_factor_mean;
+      a.ou_len = s.slip_correlation_m;
+    }
+    if (a.ou_len > 0.0 && std::isfinite(a.start_mean) && std::isfinite(s.wheel_factor_mean)) {
+      a.ou_in += (s.wheel_factor_mean + (a.start_factor - a.start_mean) * std::exp(-a.dist / a.ou_len)) * ds;
     }
     a.in_factor += s.wheel_factor * ds;
     a.dist += ds;
@@ -133,6 +139,7 @@ SpeedFiguresReport SpeedFigures::report() const {
       w.slip_drift_pct = 100.0 * ((a.in_factor / a.dist) / a.start_factor - 1.0);
     if (a.start_estimate > 0.0 && a.dist > 0.0)
       w.held_estimate_error_pct = 100.0 * ((a.in_factor / a.dist) / a.start_estimate - 1.0);
+    if (a.ou_in > 0.0 && a.dist > 0.0) w.ou_predictor_floor_pct = 100.0 * (a.in_factor / a.ou_in - 1.0);
     r.windows.push_back(w);
   }
   return r;

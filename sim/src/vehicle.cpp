@@ -75,6 +75,14 @@ double Vehicle::slip_at(double t_s, double ds_m) noexcept {
   return mean + params_.slip_spread * slip_x_;
 }
 
+double Vehicle::wheel_factor_mean() const noexcept {
+  double mean = params_.slip_mean;
+  for (const auto& p : params_.wet_patches) {
+    if (distance_m_ >= p.from_m && distance_m_ < p.to_m) mean = p.slip;
+  }
+  return (1.0 + mean) * params_.wheel_calibration;
+}
+
 double Vehicle::soil_noise_at(double t_s) noexcept {
   if (params_.soil_noise_mps == 0.0) return 0.0;
   // Band-limited, bounded noise: linear between uniform draws every period.

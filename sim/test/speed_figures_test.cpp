@@ -67,11 +67,17 @@ TEST(SpeedFiguresTest, TheHeldEstimatesFloorIsTheTrueFactorsMeanAgainstTheEstima
     s.wheel_factor = s.t_s < 4.0 ? 1.05 : 1.05 + 0.01 * std::min(s.t_s - 4.0, 2.0);
     // The estimate 1 % low as the window begins; what it does later does not count.
     s.fused_wheel_factor = s.t_s < 4.0 ? 1.04 : 0.9;
+    s.wheel_factor_mean = 1.03;  // the slip model: mean 1.03, correlation length 4 m
+    s.slip_correlation_m = 4.0;
     f.record(s);
   }
   const SpeedWindowReport w = f.report().windows[0];
   EXPECT_NEAR(w.held_estimate_error_pct, 100.0 * (1.06 / 1.04 - 1.0), 0.02);
   EXPECT_NEAR(w.slip_drift_pct, 100.0 * (1.06 / 1.05 - 1.0), 0.02);
+  // The model's predictor from the exact 1.05 over the window's 4 m: 1.03 + 0.02·e^(−s/4),
+  // mean 1.03 + 0.02·(1 − e^(−1)).
+  EXPECT_NEAR(w.ou_predictor_floor_pct, 100.0 * (1.06 / (1.03 + 0.02 * (1.0 - std::exp(-1.0))) - 1.0), 0.03);
+  EXPECT_TRUE(std::isnan(run(0.0).windows[0].ou_predictor_floor_pct));  // no slip model
 }
 
 TEST(SpeedFiguresTest, TheDropoutFloorDoesNotSeeTheWheelsSoilNoise) {

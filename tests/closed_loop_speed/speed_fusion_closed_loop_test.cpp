@@ -115,6 +115,11 @@ TEST(SpeedFusionClosedLoop, RadarDropoutWarnsAndTheDoseHoldsWithinTwoPercent) {
   // The floor with the slip estimate held from the start explains the dose to within the
   // pressure loop's own part (≈ +0.8 %).
   EXPECT_NEAR(w[0].at("dose_error_pct").get<double>(), w[0].at("held_estimate_error_pct").get<double>(), 1.5);
+  // The slip model's predictor from the exact slip at the start (its floor), beside the hold's.
+  std::printf("  floors: exact slip held %+.2f %%, its Gauss-Markov predictor %+.2f %%\n",
+              w[0].at("slip_drift_pct").get<double>(), w[0].at("ou_predictor_floor_pct").get<double>());
+  EXPECT_LT(std::fabs(w[0].at("ou_predictor_floor_pct").get<double>()),
+            std::fabs(w[0].at("slip_drift_pct").get<double>()));
   EXPECT_TRUE(w[0].at("dropout_warning").get<bool>());
   EXPECT_FALSE(w[0].at("disagreement").get<bool>());
   // On Status: 3 s of warning at 2 Hz, and the edges at once

@@ -26,6 +26,10 @@ struct SpeedSample {
   bool dropout_warning = false, disagreement = false;
   double fused_mps = std::numeric_limits<double>::quiet_NaN();  // the fusion's estimate, before the set point's filter; NaN: not fused
   double fused_wheel_factor = std::numeric_limits<double>::quiet_NaN();  // the fusion's f̂; NaN: not fused
+  // speed fusion, slip predicted over a silence: the slip model's mean factor here and its
+  // correlation length (NaN / 0: no slip model)
+  double wheel_factor_mean = std::numeric_limits<double>::quiet_NaN();
+  double slip_correlation_m = 0.0;
 };
 
 struct SpeedWindowReport {
@@ -43,6 +47,11 @@ struct SpeedWindowReport {
   // true factor's mean within the window against f̂ then, %. Holding that f̂ doses off by about
   // this; it is the drift plus the estimate's error at the start. NaN: not fused then.
   double held_estimate_error_pct = std::numeric_limits<double>::quiet_NaN();
+  // The floor of any estimator that knows the exact slip at the window's start and the slip
+  // model: the true factor's mean within the window against the least-squares (Gauss–Markov)
+  // predictor from it, μ(s) + (f(s0) − μ(s0))·e^(−(s − s0)/L), averaged the same way, %.
+  // NaN: no slip model.
+  double ou_predictor_floor_pct = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SpeedFiguresReport {
@@ -70,6 +79,8 @@ class SpeedFigures {
     double start_factor = 0.0, in_factor = 0.0;  // at the window's start; ∫ factor ds within
     double start_estimate = std::numeric_limits<double>::quiet_NaN();  // f̂ at the window's start
     bool started = false;
+    double start_mean = std::numeric_limits<double>::quiet_NaN();  // the model's mean factor then
+    double ou_in = 0.0, ou_len = 0.0;  // ∫ predictor ds within; the correlation length
   };
   std::vector<SpeedWindow> windows_;
   std::vector<Acc> acc_;

@@ -55,6 +55,10 @@ class Vehicle {
   double slip() const noexcept { return slip_; }                        // in force now
   // wheel / true without the soil noise: (1 + slip) · calibration, the factor a fusion estimates.
   double wheel_factor() const noexcept { return (1.0 + slip_) * params_.wheel_calibration; }
+  // The slip model's mean factor here ((1 + slip_mean, or the patch's) · calibration) and its
+  // correlation length: what the best predictor of the slip from its last value relaxes to.
+  double wheel_factor_mean() const noexcept;
+  double slip_correlation_m() const noexcept { return params_.slip_correlation_m; }
   // The profile's true speed (magnitude) at any t: what a late ground sensor saw.
   double true_speed_at_mps(double t_s) const noexcept;
   double distance_m() const noexcept { return distance_m_; }              // true, travelled (≥ 0)
