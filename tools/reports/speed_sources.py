@@ -9,13 +9,15 @@ Seeds: every scenario seed (soil noise, slip, radar, GNSS) is replaced by one nu
   - tuning seeds 2024 (the shipped one) and 1001-1004: [speed_fusion] jerk_psd, wheel_noise_tau_s,
     manoeuvre_*, the set-point filter on the fused speed (setpoint_*) were chosen on these, and
     the estimators are compared on these only;
+    the dropout's slip predictor (relax vs hold) was chosen on these; its L and sigma come from the
+    simulated slip model;
   - held-out seeds 6-17 (the field-pass report's held-out soil seeds): never used to choose anything.
 Printed beside the figures, on the same passes:
   - the ceiling without any speed error: the wheel and the radar both exact (no soil noise, no
     slip, no calibration error, a noise-free radar), through the same fusion and pressure loop;
   - the ideal-pressure ceiling of field_pass_limits.py (only the 1 bar floor's slow metres off).
 
-  /usr/bin/python3 tools/reports/speed_sources.py [--rigd BUILD/daemon/spray-rigd] [--json out.json] [--tuning]
+  /usr/bin/python3 tools/reports/speed_sources.py [--rigd BUILD/daemon/spray-rigd] [--json out.json] [--tuning] [--dropout]
 """
 import argparse
 import json
@@ -140,6 +142,46 @@ def model_matched(text, frame_period_s=0.1):
     return sets
 
 
+HOLD = "speed_fusion.dropout_slip_correlation_m=0"  # the old dropout: hold the last slip
+
+
+def dropout_block(r, dtext, label, seeds):
+    """Radar dropout 8-13 s per seed: the dose over the dropout with the shipped slip predictor
+    (relax toward the learnt mean), with the old hold, the model-matched filter's; and the floors
+    from the simulated slip: the exact slip at the start held, and the slip model's least-squares
+    (Gauss-Markov) predictor from it; the hold's floor with the fusion's own f-hat at the start."""
+    print(f"\nRadar dropout 8-13 s ({label} seeds): dose over the dropout %, relax (shipped) / hold (old) "
+          "[floors: exact slip held | Gauss-Markov predictor from the exact slip] {f-hat held}")
+    relax = [row(r.run(dtext, s)) for s in seeds]
+    hold = [row(r.run(dtext, s, [HOLD]))["windows"][0] for s in seeds]
+    mm = [row(r.run(dtext, s, sets_of(model_matched(dtext))))["windows"][0] for s in seeds]
+    ws = [x["windows"][0] for x in relax]
+    print("  " + ", ".join(f"{s}: {w['dose_error_pct']:+.2f} / {h['dose_error_pct']:+.2f} "
+                           f"[{w['slip_drift_pct']:+.2f} | {w['ou_predictor_floor_pct']:+.2f}] "
+                           f"{{{h['held_estimate_error_pct']:+.2f}}}"
+                           f"{'' if w['dropout_warning'] else ' (no warning)'}"
+                           for s, w, h in zip(seeds, ws, hold)))
+
+    def stats(xs):
+        return (f"worst {max(abs(x) for x in xs):.2f}, {sum(abs(x) <= 2.0 for x in xs)} of {len(xs)} "
+                f"within +/-2 %, RMS {(sum(x * x for x in xs) / len(xs)) ** 0.5:.2f}")
+    rows = {"relax (shipped)": [w["dose_error_pct"] for w in ws],
+            "hold (old)": [h["dose_error_pct"] for h in hold],
+            "model-matched filter, relax": [m["dose_error_pct"] for m in mm],
+            "floor: exact slip held": [w["slip_drift_pct"] for w in ws],
+            "floor: Gauss-Markov predictor from the exact slip": [w["ou_predictor_floor_pct"] for w in ws],
+            "floor: the fusion's f-hat held": [h["held_estimate_error_pct"] for h in hold]}
+    for name, xs in rows.items():
+        print(f"  {name}: {stats(xs)}")
+    print(f"  relax dose minus the hold's f-hat floor: "
+          f"{min(w['dose_error_pct'] - h['held_estimate_error_pct'] for w, h in zip(ws, hold)):+.2f} .. "
+          f"{max(w['dose_error_pct'] - h['held_estimate_error_pct'] for w, h in zip(ws, hold)):+.2f} %; "
+          f"warning on {sum(w['dropout_warning'] for w in ws)} of {len(ws)}")
+    return [{"seed": s, **w, "hold_dose_error_pct": h["dose_error_pct"],
+             "hold_held_estimate_error_pct": h["held_estimate_error_pct"],
+             "model_matched_dose_error_pct": m["dose_error_pct"]} for s, w, h, m in zip(seeds, ws, hold, mm)]
+
+
 def sets_of(d):
     return [f"speed_fusion.{k}={v:.6g}" for k, v in d.items()]
 
@@ -166,6 +208,7 @@ def main():
     add_rigd_argument(ap)
     ap.add_argument("--json", help="also write the figures here")
     ap.add_argument("--tuning", action="store_true", help="also print the tuning seeds' rows")
+    ap.add_argument("--dropout", action="store_true", help="only the radar dropout's figures (≈ 20 s)")
     a = ap.parse_args()
     check_rigd(a.rigd)
     with open(os.path.join(ROOT, CONFIG), "rb") as f:
@@ -186,6 +229,14 @@ def main():
           + " ".join(f"{k}={v:.4g}" for k, v in model_matched(texts["gnss"]).items()) + "\n")
     with tempfile.TemporaryDirectory() as d:
         r = Runner(a.rigd, d)
+        if a.dropout:
+            dtext = read("field-pass-radar-dropout")
+            out = {"radar_dropout": {label: dropout_block(r, dtext, label, seeds) for label, seeds in
+                                     [("tuning", TUNING_SEEDS), ("held-out", HELD_OUT_SEEDS)]}}
+            if a.json:
+                with open(a.json, "w") as f:
+                    json.dump(out, f, indent=2)
+            return
         seed_sets = [("held-out", HELD_OUT_SEEDS)] + ([("tuning", TUNING_SEEDS)] if a.tuning else [])
         for label, seeds in seed_sets:
             print(f"{label} seeds {seeds[0]}-{seeds[-1]}: dose % / on-rate % per seed "
@@ -267,44 +318,19 @@ def main():
             print(f"  {name}: {sm['on_min']:.1f} / {sm['on_mean']:.1f} %, {sm['dose_worst_abs']:.2f} %, "
                   f"{pair(sm['fused_error_rms_mean'], sm['fused_error_p95_mean'])} %")
         # Events: radar dropout 5 s, wheel spin 30 % for 2 s (held-out seeds).
-        print("\nRadar dropout 8-13 s (held-out seeds): dose over the dropout % [floor: the true wheel factor's "
-              "drift from the dropout's start to its mean over the dropout, from the simulated slip: an estimator "
-              "that holds the last slip, even the exact one, doses off by about it, same sign], dropout warning")
         dtext = read("field-pass-radar-dropout")
-        drop = [row(r.run(dtext, s)) for s in HELD_OUT_SEEDS]
-        ws = [x["windows"][0] for x in drop]
-        # The same with the model-matched filter (derived, not chosen): its slip estimate as the
-        # radar fell silent is the least-squares one for the simulated slip and soil noise.
-        mm = [row(r.run(dtext, s, sets_of(model_matched(dtext))))["windows"][0] for s in HELD_OUT_SEEDS]
-        out["radar_dropout"] = [{"seed": s, **w, "model_matched_dose_error_pct": m["dose_error_pct"]}
-                                for s, w, m in zip(HELD_OUT_SEEDS, ws, mm)]
-        print("  " + ", ".join(f"{s}: {w['dose_error_pct']:+.2f} [{w['slip_drift_pct']:+.2f}]"
-                               f"{'' if w['dropout_warning'] else ' (no warning)'}"
-                               for s, w in zip(HELD_OUT_SEEDS, ws)))
-        print("  model-matched filter, dose over the dropout: " +
-              ", ".join(f"{s}: {m['dose_error_pct']:+.2f}" for s, m in zip(HELD_OUT_SEEDS, mm)) +
-              f"; {sum(abs(m['dose_error_pct']) <= 2.0 for m in mm)} of {len(mm)} within +/-2 %")
-        # The floor with the estimate's own error at the start: the true factor's mean over the
-        # dropout against the f-hat held from its start (shipped, and the model-matched filter's).
-        print("  floor with the slip estimate held: seed: shipped f-hat [model-matched f-hat] %, and dose minus it")
-        print("  " + ", ".join(f"{s}: {w['held_estimate_error_pct']:+.2f} [{m['held_estimate_error_pct']:+.2f}] "
-                               f"{w['dose_error_pct'] - w['held_estimate_error_pct']:+.2f}"
-                               for s, w, m in zip(HELD_OUT_SEEDS, ws, mm)))
-        held_out = [s for s, m in zip(HELD_OUT_SEEDS, mm) if abs(m["held_estimate_error_pct"]) > 2.0]
-        print(f"  the model-matched f-hat held beyond +/-2 %: seeds " + (", ".join(map(str, held_out)) or "none") +
-              f"; shipped dose minus its held f-hat: "
-              f"{min(w['dose_error_pct'] - w['held_estimate_error_pct'] for w in ws):+.2f} .. "
-              f"{max(w['dose_error_pct'] - w['held_estimate_error_pct'] for w in ws):+.2f} %")
-        beyond = [(s, w) for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["dose_error_pct"]) > 2.0]
-        floor_out = [s for s, w in zip(HELD_OUT_SEEDS, ws) if abs(w["slip_drift_pct"]) > 2.0]
-        print(f"  worst {max(abs(w['dose_error_pct']) for w in ws):.2f} % (target +/-2 %), {len(beyond)} of "
-              f"{len(ws)} beyond: seeds " + (", ".join(f"{s} ({w['dose_error_pct']:+.2f}, floor "
-                                                      f"{w['slip_drift_pct']:+.2f})" for s, w in beyond) or "-") +
-              f"; warning on {sum(w['dropout_warning'] for w in ws)} of {len(ws)}")
-        print(f"  floor beyond +/-2 % (no estimator that holds the last slip can meet the target): seeds "
-              + (", ".join(str(s) for s in floor_out) or "none") +
-              f"; dose minus floor: {min(w['dose_error_pct'] - w['slip_drift_pct'] for w in ws):+.2f} .. "
-              f"{max(w['dose_error_pct'] - w['slip_drift_pct'] for w in ws):+.2f} %")
+        out["radar_dropout"] = {}
+        for label, seeds in [("tuning", TUNING_SEEDS), ("held-out", HELD_OUT_SEEDS)]:
+            out["radar_dropout"][label] = dropout_block(r, dtext, label, seeds)
+        # The silence's predictor acts only while the ground source is silent: every other
+        # scenario's report is the same with it off.
+        same = []
+        for name in ("field-pass-slip-radar", "field-pass-slip-gnss", "field-pass-wheel-spin", "wheel-calibration"):
+            t = read(name)
+            n = sum(r.run(t, s) == r.run(t, s, [HOLD]) for s in HELD_OUT_SEEDS)
+            same.append(f"{name} {n} of {len(HELD_OUT_SEEDS)}")
+        out["unchanged_without_silence"] = same
+        print("  reports identical with the silence's predictor off (held-out seeds): " + ", ".join(same))
         print("\nWheel spin, 30 % for 2 s at 12 s (held-out seeds): disagreement raised, largest "
               "set-point speed error % in the spin")
         spin = [row(r.run(read("field-pass-wheel-spin"), s)) for s in HELD_OUT_SEEDS]

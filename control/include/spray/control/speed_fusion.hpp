@@ -11,8 +11,9 @@
 // 2. (v, a), constant acceleration with white jerk; measured by wheel / f̂ (its variance includes
 //    f̂'s uncertainty, so the wheel counts for less while f̂ is unsure) and by the ground speed
 //    through H = [1, −latency] (v(t − L) ≈ v − a·L).
-// On a ground dropout the estimate carries on from the wheel and the last f̂; f̂'s variance grows
-// by slip_q_per_m per metre travelled, which the (v, a) filter sees as a growing wheel variance.
+// On a ground dropout the estimate carries on from the wheel and f̂: held, its variance growing by
+// slip_q_per_m per metre, or (dropout_slip_correlation_m > 0) predicted as a Gauss–Markov process
+// in distance, relaxing toward its learnt mean; the (v, a) filter sees a growing wheel variance.
 // A ratio z farther than disagreement_bound from f̂ (wheel spin, a radar blocked by crop) is not
 // learnt from; sustained for disagreement_confirm_s it raises `disagreement`, and while raised
 // the wheel is left out: the estimate follows the ground speed.
