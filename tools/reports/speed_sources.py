@@ -145,6 +145,12 @@ def model_matched(text, frame_period_s=0.1):
 HOLD = "speed_fusion.dropout_slip_correlation_m=0"  # the old dropout: hold the last slip
 
 
+def figures(rep):
+    """What a scenario's figures are made of (the report also holds the config's identity)."""
+    c, s = rep["control"], rep["speed"]
+    return (c["dose_error_pct"], c["on_rate_distance_pct"], s.get("windows"), s.get("slip_estimate_pct"),
+            s.get("wheel_calibration_learnt"), s.get("setpoint_speed_error_pct"), s.get("fused_speed_error_pct"))
+
 def dropout_block(r, dtext, label, seeds):
     """Radar dropout 8-13 s per seed: the dose over the dropout with the shipped slip predictor
     (relax toward the learnt mean), with the old hold, the model-matched filter's; and the floors
@@ -327,7 +333,7 @@ def main():
         same = []
         for name in ("field-pass-slip-radar", "field-pass-slip-gnss", "field-pass-wheel-spin", "wheel-calibration"):
             t = read(name)
-            n = sum(r.run(t, s) == r.run(t, s, [HOLD]) for s in HELD_OUT_SEEDS)
+            n = sum(figures(r.run(t, s)) == figures(r.run(t, s, [HOLD])) for s in HELD_OUT_SEEDS)
             same.append(f"{name} {n} of {len(HELD_OUT_SEEDS)}")
         out["unchanged_without_silence"] = same
         print("  reports identical with the silence's predictor off (held-out seeds): " + ", ".join(same))
