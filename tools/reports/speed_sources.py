@@ -336,7 +336,7 @@ def main():
             n = sum(figures(r.run(t, s)) == figures(r.run(t, s, [HOLD])) for s in HELD_OUT_SEEDS)
             same.append(f"{name} {n} of {len(HELD_OUT_SEEDS)}")
         out["unchanged_without_silence"] = same
-        print("  reports identical with the silence's predictor off (held-out seeds): " + ", ".join(same))
+        print("  figures identical with the silence's predictor off (held-out seeds): " + ", ".join(same))
         print("\nWheel spin, 30 % for 2 s at 12 s (held-out seeds): disagreement raised, largest "
               "set-point speed error % in the spin")
         spin = [row(r.run(read("field-pass-wheel-spin"), s)) for s in HELD_OUT_SEEDS]
