@@ -175,7 +175,8 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
                    // speed fusion: the floor with the fusion's f̂ held from the window's start
                    {"held_estimate_error_pct", finite_or_null(x.held_estimate_error_pct)},
                    // speed fusion: the floor of the slip model's predictor from the exact slip
-                   {"ou_predictor_floor_pct", finite_or_null(x.ou_predictor_floor_pct)}});
+                   {"ou_predictor_floor_pct", finite_or_null(x.ou_predictor_floor_pct)},
+                   {"estimate_error_pct", finite_or_null(x.estimate_error_pct)}});
     j["windows"] = w;
     // speed estimate's error: the set point's RMS; the fusion's own, before the set point's filter
     j["setpoint_speed_error_pct"]["rms"] = r.speed_error_rms_pct;

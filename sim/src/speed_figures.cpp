@@ -89,6 +89,10 @@ void SpeedFigures::record(const SpeedSample& s) noexcept {
     if (a.ou_len > 0.0 && std::isfinite(a.start_mean) && std::isfinite(s.wheel_factor_mean)) {
       a.ou_in += (s.wheel_factor_mean + (a.start_factor - a.start_mean) * std::exp(-a.dist / a.ou_len)) * ds;
     }
+    if (std::isfinite(s.fused_wheel_factor)) {
+      a.est_in += s.fused_wheel_factor * ds;
+      a.est_dist += ds;
+    }
     a.in_factor += s.wheel_factor * ds;
     a.dist += ds;
     a.err_sum += e * ds;
@@ -140,6 +144,8 @@ SpeedFiguresReport SpeedFigures::report() const {
     if (a.start_estimate > 0.0 && a.dist > 0.0)
       w.held_estimate_error_pct = 100.0 * ((a.in_factor / a.dist) / a.start_estimate - 1.0);
     if (a.ou_in > 0.0 && a.dist > 0.0) w.ou_predictor_floor_pct = 100.0 * (a.in_factor / a.ou_in - 1.0);
+    if (a.est_in > 0.0 && a.est_dist >= a.dist && a.dist > 0.0)
+      w.estimate_error_pct = 100.0 * (a.in_factor / a.est_in - 1.0);
     r.windows.push_back(w);
   }
   return r;

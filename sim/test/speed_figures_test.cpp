@@ -78,6 +78,9 @@ TEST(SpeedFiguresTest, TheHeldEstimatesFloorIsTheTrueFactorsMeanAgainstTheEstima
   // mean 1.03 + 0.02·(1 − e^(−1)).
   EXPECT_NEAR(w.ou_predictor_floor_pct, 100.0 * (1.06 / (1.03 + 0.02 * (1.0 - std::exp(-1.0))) - 1.0), 0.03);
   EXPECT_TRUE(std::isnan(run(0.0).windows[0].ou_predictor_floor_pct));  // no slip model
+  // f̂ 0.9 all through the window: the mean 1.06 against it.
+  EXPECT_NEAR(w.estimate_error_pct, 100.0 * (1.06 / 0.9 - 1.0), 0.05);
+  EXPECT_TRUE(std::isnan(run(0.0).windows[0].estimate_error_pct));  // not fused
 }
 
 TEST(SpeedFiguresTest, TheDropoutFloorDoesNotSeeTheWheelsSoilNoise) {

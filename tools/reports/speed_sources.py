@@ -157,14 +157,15 @@ def dropout_block(r, dtext, label, seeds):
     from the simulated slip: the exact slip at the start held, and the slip model's least-squares
     (Gauss-Markov) predictor from it; the hold's floor with the fusion's own f-hat at the start."""
     print(f"\nRadar dropout 8-13 s ({label} seeds): dose over the dropout %, relax (shipped) / hold (old) "
-          "[floors: exact slip held | Gauss-Markov predictor from the exact slip] {f-hat held}")
+          "[floors: exact slip held | Gauss-Markov predictor from the exact slip] {f-hat held} "
+          "<the f-hat the relax used: the true factor's mean against its mean>")
     relax = [row(r.run(dtext, s)) for s in seeds]
     hold = [row(r.run(dtext, s, [HOLD]))["windows"][0] for s in seeds]
     mm = [row(r.run(dtext, s, sets_of(model_matched(dtext))))["windows"][0] for s in seeds]
     ws = [x["windows"][0] for x in relax]
     print("  " + ", ".join(f"{s}: {w['dose_error_pct']:+.2f} / {h['dose_error_pct']:+.2f} "
                            f"[{w['slip_drift_pct']:+.2f} | {w['ou_predictor_floor_pct']:+.2f}] "
-                           f"{{{h['held_estimate_error_pct']:+.2f}}}"
+                           f"{{{h['held_estimate_error_pct']:+.2f}}} <{w['estimate_error_pct']:+.2f}>"
                            f"{'' if w['dropout_warning'] else ' (no warning)'}"
                            for s, w, h in zip(seeds, ws, hold)))
 
@@ -176,12 +177,15 @@ def dropout_block(r, dtext, label, seeds):
             "model-matched filter, relax": [m["dose_error_pct"] for m in mm],
             "floor: exact slip held": [w["slip_drift_pct"] for w in ws],
             "floor: Gauss-Markov predictor from the exact slip": [w["ou_predictor_floor_pct"] for w in ws],
-            "floor: the fusion's f-hat held": [h["held_estimate_error_pct"] for h in hold]}
+            "floor: the fusion's f-hat held": [h["held_estimate_error_pct"] for h in hold],
+            "the f-hat the relax used": [w["estimate_error_pct"] for w in ws]}
     for name, xs in rows.items():
         print(f"  {name}: {stats(xs)}")
-    print(f"  relax dose minus the hold's f-hat floor: "
-          f"{min(w['dose_error_pct'] - h['held_estimate_error_pct'] for w, h in zip(ws, hold)):+.2f} .. "
-          f"{max(w['dose_error_pct'] - h['held_estimate_error_pct'] for w, h in zip(ws, hold)):+.2f} %; "
+    print(f"  dose minus the f-hat used (the pressure loop's part): relax "
+          f"{min(w['dose_error_pct'] - w['estimate_error_pct'] for w in ws):+.2f} .. "
+          f"{max(w['dose_error_pct'] - w['estimate_error_pct'] for w in ws):+.2f} %, hold "
+          f"{min(h['dose_error_pct'] - h['estimate_error_pct'] for h in hold):+.2f} .. "
+          f"{max(h['dose_error_pct'] - h['estimate_error_pct'] for h in hold):+.2f} %; "
           f"warning on {sum(w['dropout_warning'] for w in ws)} of {len(ws)}")
     return [{"seed": s, **w, "hold_dose_error_pct": h["dose_error_pct"],
              "hold_held_estimate_error_pct": h["held_estimate_error_pct"],

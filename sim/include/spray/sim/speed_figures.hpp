@@ -52,6 +52,9 @@ struct SpeedWindowReport {
   // predictor from it, μ(s) + (f(s0) − μ(s0))·e^(−(s − s0)/L), averaged the same way, %.
   // NaN: no slip model.
   double ou_predictor_floor_pct = std::numeric_limits<double>::quiet_NaN();
+  // The true factor's mean within the window against the fusion's f̂'s mean within it, %: what the
+  // slip estimate the fusion used (held, or predicted) put into the dose. NaN: not fused.
+  double estimate_error_pct = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SpeedFiguresReport {
@@ -81,6 +84,7 @@ class SpeedFigures {
     bool started = false;
     double start_mean = std::numeric_limits<double>::quiet_NaN();  // the model's mean factor then
     double ou_in = 0.0, ou_len = 0.0;  // ∫ predictor ds within; the correlation length
+    double est_in = 0.0, est_dist = 0.0;  // ∫ f̂ ds within, over the fused distance
   };
   std::vector<SpeedWindow> windows_;
   std::vector<Acc> acc_;
