@@ -151,6 +151,7 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   // as an instant switch, aimed with the learnt delay.
   const bool step_like = p_.learn_delay && switch_s_ <= 0.5 * travel_s;
   const bool above_ceiling = p_to(xm_from + dir * k_slow * rate * switch_s_) > ceiling;
+  double fast_end_s = -1.0;  // step-like closing ramp: its fast end's finish after the command
   if (switch_s_ > 0.0 && closing && travel_s / k_slow > switch_s_ && (step_like || above_ceiling)) {
     // Closing valves faster than the return valve can follow, with the new nozzles' pressure
     // above the ceiling by the time they are closed: plan it as an instant switch somewhere in
@@ -167,6 +168,10 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
       dead_minus_s_ = dead_s_ - first;
       dead_plus_s_ = hold - dead_s_;
     }
+    // The new nozzles are all closed no sooner than the fast end's ramps have finished (the
+    // instant path's early end too: the total's lower bound). Over so short a ramp the nozzles
+    // raise the pressure far faster than the return valve lowers it, so that is its highest.
+    fast_end_s = dead_s_ - dead_minus_s_ + switch_s_;
     switch_s_ = 0.0;
     n_ramps_ = 0;
   }
@@ -215,8 +220,9 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
       gated_ = worst && closing && d_ceil > 0.0 && !late_binds;
       if (gated_) {
         lead_worst_s_ = pl.lead_s;
-        d_early_s_ = d_early;
-        pl.lead_s = std::clamp(lead_aimed, 0.0, p_.max_lead_s);
+        d_early_s_ = std::max(d_early, fast_end_s);
+        // A step-like ramp is aimed for its fast end's finish: the gate holds the rest.
+        pl.lead_s = std::clamp(lead_aimed + dead_s_ - std::max(dead_s_, fast_end_s), 0.0, p_.max_lead_s);
         d_ceil_ = d_ceil;
       }
     }

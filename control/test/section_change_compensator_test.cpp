@@ -184,6 +184,7 @@ struct Corner {
 struct ChangeRun {
   double p_max_bar = 0.0;
   double switch_s = -1.0;  // the sections' command, after the request
+  double recovery_s = 0.0;  // the pressure's last sample outside ±5 % of p_set, after the request
 };
 // measured: the plan is given the pressure (as the sensor sees it, unfiltered) every cycle.
 ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, double p_set,
@@ -213,6 +214,7 @@ ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, do
     const double ramp = r.switch_s < 0.0 ? 0.0 : section_s > 0.0 ? std::min(1.0, (t - r.switch_s) / section_s) : 1.0;
     p = m.pressure_at(seen, n_from + (n_to - n_from) * ramp);
     r.p_max_bar = std::max(r.p_max_bar, p);
+    if (std::fabs(p / p_set - 1.0) > 0.05) r.recovery_s = t + dt;
   }
   return r;
 }
@@ -424,4 +426,32 @@ TEST(SectionChangeCompensator, AnInstantChangeOnALateReturnValveSwitchesAtTheSpl
   SectionChangeCompensator off = rig_a(kWorst);
   for (int i = 0; i < 4; ++i) (void)run_change(off, 12, 6, 3.0, 0.0, late, true);
   EXPECT_TRUE(std::isnan(off.learnt_delay_s(false)));
+}
+
+TEST(SectionChangeCompensator, AStepLikeClosingRampIsCommandedForItsFastEndsFinish) {
+  // 12 -> 6 at 5.9 bar (2.8 m/s) on 50-ms closing ramps, planned as an instant switch: the new
+  // nozzles are all closed only at the ramp's end, so the command goes that much before the
+  // return valve reaches the angle where they hold the ceiling. Recovery (±5 %) cannot come
+  // before that angle: the corner's delay plus its full-voltage travel there.
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double to_ceiling = std::fabs(m.position_for(6.4, 6) - m.position_for(5.9, 12));
+  double worst_late = -1.0;
+  for (const double km : {0.85, 1.0, 1.15})
+    for (const double dz : {0.85, 1.0, 1.15})
+      for (const double hf : {0.75, 1.0, 1.25}) {
+        SectionCompensationParams params = learning_delay();
+        params.section_switch_s = 0.05;
+        SectionChangeCompensator c = rig_a(params);
+        ChangeRun r;
+        for (int i = 0; i < 4; ++i) {  // the return valve's speed and delay learnt from the first
+          r = run_change(c, 12, 6, 5.9, 0.05, {km, dz, hf}, true);
+          EXPECT_LE(r.p_max_bar, 6.5) << "K_m x" << km << " dz x" << dz << " h x" << hf << " change " << i;
+        }
+        EXPECT_LE(r.p_max_bar, 6.5) << "K_m x" << km << " dz x" << dz << " h x" << hf;
+        const double at_ceiling = hf * 0.2 + to_ceiling / (km * 1.71 * (12.0 - dz * 2.72));
+        const double late = r.switch_s + 0.05 - at_ceiling;  // the ramp's end after that angle
+        EXPECT_LE(late, 0.02) << "K_m x" << km << " dz x" << dz << " h x" << hf;
+        worst_late = std::max(worst_late, late);
+      }
+  std::printf("  step-like 12 -> 6 at 5.9 bar: closed at most %.3f s after the ceiling's angle\n", worst_late);
 }
