@@ -327,6 +327,8 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
   raise_sign_ = raise_sign;
   rate_ = rate;
   last_target_ = x_now;
+  hb_x_ = x_now;
+  hb_t_ = still_since_s_ = t;
   settled_ = false;
   active_ = true;
   return true;
@@ -672,7 +674,20 @@ CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar)
       }
     }
   }
-  if (t >= plan_.handback_at_s) {
+  {
+    const double dt = std::max(0.0, t - hb_t_);
+    const double step_deg = std::clamp(last_target_ - hb_x_, -rate_ * dt, rate_ * dt);
+    if (std::fabs(step_deg) > 1e-9) still_since_s_ = t;
+    hb_x_ += step_deg;
+    hb_t_ = t;
+  }
+  // The valve's delay switches with its direction (rigs.md): a law that lowers the pressure less
+  // than the lowering delay after a raising move shows the valve where it was that long before,
+  // still short of its end. Within the band the valve is held until that has passed.
+  const double dev_now = p_measured_bar / plan_.p_set_bar - 1.0;
+  const bool hold_reversal = h_index_ == 1 && std::fabs(dev_now) <= kCorrectAboveFrac &&
+                             t < still_since_s_ + p_.delay_lower_s * (1.0 + p_.delay_margin_frac);
+  if (t >= plan_.handback_at_s && !hold_reversal) {
     active_ = false;
     s.switch_sections = true;
     return s;

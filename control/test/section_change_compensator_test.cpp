@@ -455,3 +455,24 @@ TEST(SectionChangeCompensator, AStepLikeClosingRampIsCommandedForItsFastEndsFini
       }
   std::printf("  step-like 12 -> 6 at 5.9 bar: closed at most %.3f s after the ceiling's angle\n", worst_late);
 }
+
+TEST(SectionChangeCompensator, AfterARaisingMoveTheLawResumesOnlyOnceALoweringOneWouldShowItsEnd) {
+  // 6 -> 12 at 5.9 bar, the pressure in the band at the plan's end: the valve is held until the
+  // lowering delay at its longest (0.2 s × 1.25) has passed since the estimate stopped; a law
+  // reversing it sooner would see, through the longer delay, the valve still short of its end.
+  // Without a pressure the law resumes at the plan's end.
+  const auto end_of_plan = [](double p_bar) {
+    SectionChangeCompensator c = rig_a(kWorst);
+    EXPECT_TRUE(c.begin(0.0, 6, 12, 5.9, 0.0, kRate, +1));
+    double t = 0.0;
+    for (; t < 3.0 && c.step(t, p_bar).active; t += 1e-3) {}
+    return std::pair{t, std::fabs(c.plan().x_to - c.plan().x_from) / kRate};
+  };
+  const auto [t_in_band, move_s] = end_of_plan(5.9);
+  const auto [t_no_pressure, unused] = end_of_plan(std::nan(""));
+  EXPECT_GE(t_in_band, move_s + 0.25 - 1e-3);
+  EXPECT_LE(t_in_band, move_s + 0.25 + 2e-3);
+  EXPECT_LT(t_no_pressure, move_s + 0.25 - 0.02);
+  std::printf("  6 -> 12 at 5.9 bar: move %.3f s, law resumes at %.3f s (in band), %.3f s (no pressure)\n",
+              move_s, t_in_band, t_no_pressure);
+}

@@ -266,6 +266,8 @@ class SectionChangeCompensator {
   bool h_looked_ = false;
   double h_base_sum_ = 0.0, h_detect_s_ = -1.0;
   int h_base_n_ = 0;
+  // Hand-back after a raising move: the actuator estimate, and since when it has not moved.
+  double hb_x_ = 0.0, hb_t_ = 0.0, still_since_s_ = 0.0;
 };
 
 }  // namespace spray::control
