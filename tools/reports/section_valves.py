@@ -161,12 +161,32 @@ def corner_valve(rig_a, csets):
     return v
 
 
-def valve_recovery_floor(cfg, hyd, p_set, changes, valve):
+def closing_lateness(report, changes):
+    """Instant valves: how much later than the fast end of their learnt range (total - uncertainty,
+    command -> end position) the changed closing valves really switch (the simulated dead time plus
+    switching time), the most over the changes; from the range at the run's end."""
+    sv = report.get("section_valves") or {}
+    sim, secs = sv.get("simulated"), {s["section"] - 1: s for s in sv.get("sections", [])}
+    if not sim:
+        return 0.0
+    late = 0.0
+    for a, b in changes:
+        for i in range(64):
+            if (a >> i) & 1 and not (b >> i) & 1 and i in secs:
+                c = secs[i]["close"]
+                late = max(late, sim.get("dead_time_s", 0.0) + sim["close_s"][i] - (c["total_s"] - c["uncertainty_s"]))
+    return late
+
+
+def valve_recovery_floor(cfg, hyd, p_set, changes, valve, late_s=0.0):
     """The least recovery the corner's own return valve allows (rigs.md "Section valves and the
     pressure jump"): after an instant switch from the best split, the valve still has to reach
     the angle where the new nozzles are within +/-5 % of p_set. It starts the corner's delay after
     the request and runs at full voltage, K_m (u_max - c0): the floor is that delay plus its
-    travel from the old nozzles' p_set angle at that speed. The worst over the changes."""
+    travel from the old nozzles' p_set angle at that speed. The worst over the changes.
+    late_s (instant valves, closing): the sections are commanded no sooner than the fast end of
+    their learnt range before the valve reaches the angle where the new nozzles hold ceiling_bar
+    (no over-pressure however fast they are), where they start above it; they close late_s after."""
     u_max = cfg["actuator"]["u_max_v"]
     speed = valve["k_m_deg_per_vs"] * (u_max - valve["c0_v"])
 
@@ -181,7 +201,12 @@ def valve_recovery_floor(cfg, hyd, p_set, changes, valve):
         nf, nt = hyd.nozzles(a), hyd.nozzles(b)
         closing = nt < nf
         travel = abs(x_at(p_set * (1.05 if closing else 0.95), nt) - x_at(p_set, nf))
-        out = max(out, valve["delay_down_s" if closing else "delay_up_s"] + travel / speed)
+        delay = valve["delay_down_s" if closing else "delay_up_s"]
+        out = max(out, delay + travel / speed)
+        ceiling = cfg["section_compensation"]["ceiling_bar"]
+        if closing and late_s > 0.0 and hyd.pressure(x_at(p_set, nf), nt) > ceiling:
+            to_ceiling = abs(x_at(ceiling, nt) - x_at(p_set, nf))
+            out = max(out, delay + to_ceiling / speed + late_s)
     return out
 
 
@@ -331,8 +356,9 @@ def main():
                 if rec > slowest[0]:
                     own = [(ch[i]["from_mask"], ch[i]["to_mask"]) for i in learnt_changes(ch)
                            if ch[i]["recovery_s"] is None or ch[i]["recovery_s"] >= rec]
+                    late = closing_lateness(r, own) if mean_s == 0.0 else 0.0
                     slowest = (rec, valve_recovery_floor(cfg, hyd, p_set, own,
-                                                         corner_valve(cfg["sim"]["rig_a"], csets)))
+                                                         corner_valve(cfg["sim"]["rig_a"], csets), late))
             rec_floor, rec_dev = recovery_floor(cfg, hyd, p_set, mean_s, ch_learnt) if mean_s > 0 else (0.0, 0.0)
             faults = ", ".join(f"{k} x{v}" for k, v in sorted(w["faults"].items()) if v) or "none"
             startup = ", ".join(f"{k} x{v}" for k, v in sorted(w["startup"].items()) if v) or "none"
