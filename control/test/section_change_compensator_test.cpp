@@ -184,6 +184,7 @@ struct Corner {
 struct ChangeRun {
   double p_max_bar = 0.0;
   double switch_s = -1.0;  // the sections' command, after the request
+  double recovery_s = 0.0;  // the pressure's last sample outside ±5 % of p_set, after the request
 };
 // measured: the plan is given the pressure (as the sensor sees it, unfiltered) every cycle.
 ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, double p_set,
@@ -213,6 +214,7 @@ ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, do
     const double ramp = r.switch_s < 0.0 ? 0.0 : section_s > 0.0 ? std::min(1.0, (t - r.switch_s) / section_s) : 1.0;
     p = m.pressure_at(seen, n_from + (n_to - n_from) * ramp);
     r.p_max_bar = std::max(r.p_max_bar, p);
+    if (std::fabs(p / p_set - 1.0) > 0.05) r.recovery_s = t + dt;
   }
   return r;
 }
@@ -424,4 +426,53 @@ TEST(SectionChangeCompensator, AnInstantChangeOnALateReturnValveSwitchesAtTheSpl
   SectionChangeCompensator off = rig_a(kWorst);
   for (int i = 0; i < 4; ++i) (void)run_change(off, 12, 6, 3.0, 0.0, late, true);
   EXPECT_TRUE(std::isnan(off.learnt_delay_s(false)));
+}
+
+TEST(SectionChangeCompensator, AStepLikeClosingRampIsCommandedForItsFastEndsFinish) {
+  // 12 -> 6 at 5.9 bar (2.8 m/s) on 50-ms closing ramps, planned as an instant switch: the new
+  // nozzles are all closed only at the ramp's end, so the command goes that much before the
+  // return valve reaches the angle where they hold the ceiling. Recovery (±5 %) cannot come
+  // before that angle: the corner's delay plus its full-voltage travel there.
+  const AngleMapModel m(ValveMapParams{}, rig_a_balance());
+  const double to_ceiling = std::fabs(m.position_for(6.4, 6) - m.position_for(5.9, 12));
+  double worst_late = -1.0;
+  for (const double km : {0.85, 1.0, 1.15})
+    for (const double dz : {0.85, 1.0, 1.15})
+      for (const double hf : {0.75, 1.0, 1.25}) {
+        SectionCompensationParams params = learning_delay();
+        params.section_switch_s = 0.05;
+        SectionChangeCompensator c = rig_a(params);
+        ChangeRun r;
+        for (int i = 0; i < 4; ++i) {  // the return valve's speed and delay learnt from the first
+          r = run_change(c, 12, 6, 5.9, 0.05, {km, dz, hf}, true);
+          EXPECT_LE(r.p_max_bar, 6.5) << "K_m x" << km << " dz x" << dz << " h x" << hf << " change " << i;
+        }
+        EXPECT_LE(r.p_max_bar, 6.5) << "K_m x" << km << " dz x" << dz << " h x" << hf;
+        const double at_ceiling = hf * 0.2 + to_ceiling / (km * 1.71 * (12.0 - dz * 2.72));
+        const double late = r.switch_s + 0.05 - at_ceiling;  // the ramp's end after that angle
+        EXPECT_LE(late, 0.02) << "K_m x" << km << " dz x" << dz << " h x" << hf;
+        worst_late = std::max(worst_late, late);
+      }
+  std::printf("  step-like 12 -> 6 at 5.9 bar: closed at most %.3f s after the ceiling's angle\n", worst_late);
+}
+
+TEST(SectionChangeCompensator, AfterARaisingMoveTheLawResumesOnlyOnceALoweringOneWouldShowItsEnd) {
+  // 6 -> 12 at 5.9 bar, the pressure in the band at the plan's end: the valve is held until the
+  // lowering delay at its longest (0.2 s × 1.25) has passed since the estimate stopped; a law
+  // reversing it sooner would see, through the longer delay, the valve still short of its end.
+  // Without a pressure the law resumes at the plan's end.
+  const auto end_of_plan = [](double p_bar) {
+    SectionChangeCompensator c = rig_a(kWorst);
+    EXPECT_TRUE(c.begin(0.0, 6, 12, 5.9, 0.0, kRate, +1));
+    double t = 0.0;
+    for (; t < 3.0 && c.step(t, p_bar).active; t += 1e-3) {}
+    return std::pair{t, std::fabs(c.plan().x_to - c.plan().x_from) / kRate};
+  };
+  const auto [t_in_band, move_s] = end_of_plan(5.9);
+  const auto [t_no_pressure, unused] = end_of_plan(std::nan(""));
+  EXPECT_GE(t_in_band, move_s + 0.25 - 1e-3);
+  EXPECT_LE(t_in_band, move_s + 0.25 + 2e-3);
+  EXPECT_LT(t_no_pressure, move_s + 0.25 - 0.02);
+  std::printf("  6 -> 12 at 5.9 bar: move %.3f s, law resumes at %.3f s (in band), %.3f s (no pressure)\n",
+              move_s, t_in_band, t_no_pressure);
 }
