@@ -232,11 +232,22 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     // faster than the valve can follow starts the valve earlier by half the shortfall.
     // Only where the worst valve would take the pressure above the ceiling on the identified
     // valve's plan: elsewhere that plan costs nothing and follows the ramp closer.
+    // Once the instant plans' onsets have learnt this direction's delay, on the side the margin
+    // guards against (shorter when closing: the valve leads the ramp; longer when opening) by
+    // more than the onset's noise, the ramps follow it within kLearntDelaySpanS instead.
+    const std::size_t hd = dir * raise_sign > 0 ? 1 : 0;
+    const double h_l = h_learnt_[hd];
+    const bool use_l = p_.learn_delay && h_samples_[hd] > 0 && std::isfinite(h_l) &&
+                       (closing ? delay_s_ - h_l : h_l - delay_s_) > kDelayResolutionS;
+    const double h_f = use_l ? h_l : delay_s_;
+    const double r_lo = use_l ? std::max(0.0, h_l - kLearntDelaySpanS) : h_lo;
+    const double r_hi = use_l ? h_l + kLearntDelaySpanS : h_hi;
+    follow_delay_s_ = h_f;
     const double shortfall_s = std::max(0.0, travel_s - switch_s_);
     const auto lead_for = [&](double h) {
       return std::max(0.0, std::min(p_.max_lead_s, h + 0.5 * shortfall_s) - dead_s_);
     };
-    pl.lead_s = lead_for(delay_s_);
+    pl.lead_s = lead_for(h_f);
     dir_ = dir;
     closing_ = closing;
     // Following a ramp in steps of 4 ms at full voltage: a slower drive would move a valve whose
@@ -246,23 +257,23 @@ bool SectionChangeCompensator::begin(double t, double n_from, double n_to, doubl
     const double drive_scale = scale_;
     scale_ = 1.0 / k_nom;
     follow_t0_s_ = pl.lead_s + dead_s_ - follow_delay_s_;
-    if (worst && worst_ramp_pressure_bar(closing ? k_slow : k_fast, closing ? h_hi : h_lo, rate) > ceiling) {
+    if (worst && worst_ramp_pressure_bar(closing ? k_slow : k_fast, closing ? r_hi : r_lo, rate) > ceiling) {
       safe_rounding_ = true;
       scale_ = drive_scale;
       // The valve leads (closing) or trails (opening) the ramp by no more than the worst valve
       // needs: the follow delay between the identified one and the worst's.
-      const double k_w = closing ? k_slow : k_fast, h_w = closing ? h_hi : h_lo;
+      const double k_w = closing ? k_slow : k_fast, h_w = closing ? r_hi : r_lo;
       const auto excess = [&](double f) {
         follow_delay_s_ = f;
         pl.lead_s = lead_for(f);
         follow_t0_s_ = pl.lead_s + dead_s_ - f;
         return worst_ramp_pressure_bar(k_w, h_w, rate) - ceiling;
       };
-      const double f_w = closing ? h_hi + 0.05 : h_lo;
+      const double f_w = closing ? r_hi + 0.05 : r_lo;
       double f = f_w;
-      if (excess(f_w) <= 0.0 && excess(delay_s_) > 0.0) {
+      if (excess(f_w) <= 0.0 && excess(h_f) > 0.0) {
         // Ten halvings (0.1 % of the window) keep this in the loop's budget; the safe end is kept.
-        double lo = delay_s_, hi = f_w;
+        double lo = h_f, hi = f_w;
         for (int i = 0; i < 10; ++i) {
           const double mid = 0.5 * (lo + hi);
           (excess(mid) > 0.0 ? lo : hi) = mid;

@@ -187,8 +187,9 @@ struct ChangeRun {
   double recovery_s = 0.0;  // the pressure's last sample outside ±5 % of p_set, after the request
 };
 // measured: the plan is given the pressure (as the sensor sees it, unfiltered) every cycle.
+// plan_switch_s >= 0: the plan is told the sections' ramp (no dead time) for this change.
 ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, double p_set,
-               double section_s, const Corner& k, bool measured = false) {
+               double section_s, const Corner& k, bool measured = false, double plan_switch_s = -1.0) {
   MotorVoltageActuator act({}, ValveMotion{});
   const AngleMapModel m(ValveMapParams{}, rig_a_balance());
   const double dt = 1e-3;
@@ -198,7 +199,7 @@ ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, do
   std::vector<double> x(1, m.position_for(p_set, n_from));
   ChangeRun r;
   if (!c.begin(0.0, n_from, n_to, p_set, act.position_estimate(), act.feedforward_rate(),
-               act.pressure_sign_of_positive_voltage()))
+               act.pressure_sign_of_positive_voltage(), plan_switch_s < 0.0 ? -1.0 : 0.0, plan_switch_s))
     return r;
   double held_until = -1.0, p = p_set;
   for (double t = 0.0; held_until < 0.0 || t < held_until; t += dt) {
@@ -475,4 +476,32 @@ TEST(SectionChangeCompensator, AfterARaisingMoveTheLawResumesOnlyOnceALoweringOn
   EXPECT_LT(t_no_pressure, move_s + 0.25 - 0.02);
   std::printf("  6 -> 12 at 5.9 bar: move %.3f s, law resumes at %.3f s (in band), %.3f s (no pressure)\n",
               move_s, t_in_band, t_no_pressure);
+}
+
+TEST(SectionChangeCompensator, AClosingRampOnAnEarlyReturnValveIsFollowedWithItsLearntDelay) {
+  // 12 -> 6 at 3 bar, a return valve 25 % earlier than identified (0.15 s instead of 0.2 s).
+  // Instant changes learn its delay; a 0.4-s closing ramp is then led by it, not by the
+  // identified delay's longest, and recovers sooner, still below the ceiling.
+  const Corner early{1.0, 1.0, 0.75};
+  SectionChangeCompensator c = rig_a(learning_delay());
+  for (int i = 0; i < 3; ++i) (void)run_change(c, 12, 6, 3.0, 0.0, early, true);
+  ASSERT_GE(c.learnt_delay_samples(false), 1);
+  EXPECT_NEAR(c.learnt_delay_s(false), 0.15, 0.01);
+  SectionChangeCompensator fresh = rig_a(learning_delay());
+  const ChangeRun identified = run_change(fresh, 12, 6, 3.0, 0.4, early, true, 0.4);
+  const ChangeRun learnt = run_change(c, 12, 6, 3.0, 0.4, early, true, 0.4);
+  std::printf("0.4-s 12 -> 6 ramp at 3 bar, early valve: command %.3f / %.3f s, recovery %.3f / %.3f s, "
+              "peak %.3f / %.3f bar (identified / learnt delay)\n",
+              identified.switch_s, learnt.switch_s, identified.recovery_s, learnt.recovery_s,
+              identified.p_max_bar, learnt.p_max_bar);
+  EXPECT_LT(learnt.switch_s, identified.switch_s - 0.03);
+  EXPECT_LT(learnt.recovery_s, identified.recovery_s);
+  EXPECT_LE(learnt.p_max_bar, 6.4);
+  // A learnt delay longer than identified leaves a closing ramp's lead as it was.
+  SectionChangeCompensator late = rig_a(learning_delay());
+  for (int i = 0; i < 3; ++i) (void)run_change(late, 12, 6, 3.0, 0.0, {1.0, 1.0, 1.25}, true);
+  ASSERT_GE(late.learnt_delay_samples(false), 1);
+  SectionChangeCompensator fresh2 = rig_a(learning_delay());
+  EXPECT_NEAR(run_change(late, 12, 6, 3.0, 0.4, {1.0, 1.0, 1.25}, true, 0.4).switch_s,
+              run_change(fresh2, 12, 6, 3.0, 0.4, {1.0, 1.0, 1.25}, true, 0.4).switch_s, 1e-9);
 }

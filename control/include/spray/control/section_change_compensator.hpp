@@ -179,6 +179,8 @@ class SectionChangeCompensator {
   static constexpr double kDelayOnsetDeg = 0.05;
   static constexpr double kDelayBaseS = 0.02;
   static constexpr double kDelayResolutionS = 0.01;
+  // A learnt delay's span in the ramp-following plans: two samples agree within twice the resolution.
+  static constexpr double kLearntDelaySpanS = 2.0 * kDelayResolutionS;
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
   const SectionChangePlan& plan() const noexcept { return plan_; }
