@@ -461,16 +461,11 @@ void SectionChangeCompensator::retime(double tau, double p) noexcept {
   const double since_cmd = seen_s - plan_.lead_s;
   // Opening: a return valve that raises the pressure late and slowly (the plan's worst), so an
   // early or fast one is not taken for an early ramp.
-  const double tau_v = seen_s - (closing_ ? delay_s_ : h_hi_);
   if (since_cmd <= 0.0 || !(p > 0.0)) return;
-  const int slot = static_cast<int>(std::floor(tau_v / kEstGridS));
-  if (tau_v >= 0.0 && (slot <= est_slot_ - kEstSlots || est_slot_ < 0)) return;
-  const double e = tau_v < 0.0 ? 0.0 : slot > est_slot_ ? est_ : est_hist_[static_cast<std::size_t>(slot % kEstSlots)];
-  const double xm = plan_.x_from - offset_ + dir_ * (closing_ ? k_learnt_ : k_slow_) * e;
-  // The open nozzles that explain p there (the pressure falls as nozzles open; outside the
-  // range, the nearer end). 30 halvings: far below a nozzle, and cheap enough for every cycle.
-  const double n_lo = std::min(plan_.n_from, plan_.n_to), n_hi = std::max(plan_.n_from, plan_.n_to);
-  const double n_obs = bisect([&](double n) { return model_->pressure_at(xm, n) - p; }, n_lo, n_hi, 30);
+  const std::optional<double> shown =
+      nozzles_shown(seen_s, p, closing_ ? delay_s_ : h_hi_, closing_ ? k_learnt_ : k_slow_);
+  if (!shown) return;
+  const double n_obs = *shown;
   // The least shift of the plan's ramps (later when closing, earlier when opening) that has as
   // many nozzles open as the pressure shows: the real valves are at least that late (closing) or
   // early (opening), and they move no faster (closing) or slower (opening) than the plan's ramps,
@@ -491,16 +486,23 @@ void SectionChangeCompensator::retime(double tau, double p) noexcept {
   retime_s_ = sign * std::max(std::fabs(retime_s_), shift);
 }
 
-double SectionChangeCompensator::observed_share(double seen_s, double p, double h) const noexcept {
-  // As in retime(): the return valve where the estimate was h before, at the measured speed.
+std::optional<double> SectionChangeCompensator::nozzles_shown(double seen_s, double p, double h,
+                                                              double k) const noexcept {
   const double tau_v = seen_s - h;
   const int slot = static_cast<int>(std::floor(tau_v / kEstGridS));
-  if (tau_v >= 0.0 && (slot <= est_slot_ - kEstSlots || est_slot_ < 0)) return kNaNBar;
+  if (tau_v >= 0.0 && (slot <= est_slot_ - kEstSlots || est_slot_ < 0)) return std::nullopt;
   const double e = tau_v < 0.0 ? 0.0 : slot > est_slot_ ? est_ : est_hist_[static_cast<std::size_t>(slot % kEstSlots)];
-  const double xm = plan_.x_from - offset_ + dir_ * k_learnt_ * e;
+  const double xm = plan_.x_from - offset_ + dir_ * k * e;
+  // The pressure falls as nozzles open; outside the range, the nearer end. 30 halvings: far
+  // below a nozzle, and cheap enough for every cycle.
   const double n_lo = std::min(plan_.n_from, plan_.n_to), n_hi = std::max(plan_.n_from, plan_.n_to);
-  const double n_obs = bisect([&](double n) { return model_->pressure_at(xm, n) - p; }, n_lo, n_hi, 30);
-  return (n_obs - plan_.n_from) / (plan_.n_to - plan_.n_from);
+  return bisect([&](double n) { return model_->pressure_at(xm, n) - p; }, n_lo, n_hi, 30);
+}
+
+double SectionChangeCompensator::observed_share(double seen_s, double p, double h) const noexcept {
+  const std::optional<double> n_obs = nozzles_shown(seen_s, p, h, k_learnt_);
+  if (!n_obs) return kNaNBar;
+  return (*n_obs - plan_.n_from) / (plan_.n_to - plan_.n_from);
 }
 
 double SectionChangeCompensator::onset_detect_s(double speed) const noexcept {

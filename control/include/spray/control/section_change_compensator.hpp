@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "spray/control/static_map_feedforward.hpp"
 #include "spray/control/valve_map.hpp"
@@ -200,6 +201,9 @@ class SectionChangeCompensator {
   // the shift of the plan's ramps that matches the nozzles the measured pressure shows.
   void track_estimate(double tau_s) noexcept;
   void retime(double tau_s, double p_measured_bar) noexcept;
+  // The open nozzles that explain p at seen_s after the request, with the return valve where the
+  // estimate was h_s before, moved at k × the rate (none: out of the estimate's history).
+  std::optional<double> nozzles_shown(double seen_s, double p_measured_bar, double h_s, double k) const noexcept;
   // Share of the change's nozzles the pressure p shows moved at seen_s after the request, with the
   // return valve's effect h after the estimate's move (NaN: out of the estimate's history).
   double observed_share(double seen_s, double p_measured_bar, double h_s) const noexcept;
