@@ -8,6 +8,9 @@
 namespace spray::daemon {
 namespace {
 
+// Two section masks for T this close are for the same T (field::SectionPlanner's one instant).
+constexpr int64_t kSameTNs = 100'000;
+
 static_assert(kFaultCount <= 16, "RigStatus FaultBits (config/rig-*.dbc) carries 16 fault bits");
 
 template <std::size_t N>
@@ -216,6 +219,9 @@ CommandResult ControlLoop::apply(const OperatorCommand& cmd) noexcept {
                                              open_nozzles(sections_cmd_, cfg_.nozzles_per_section));
       }
       const auto lead_ns = static_cast<int64_t>(lead_s * 1e9);
+      // A mask for a T already queued replaces it: the planner re-sends a later mask that an
+      // earlier-landing switch made stale (field::PlanOutput).
+      if (sections) timed_.erase_at(TimedCommand::Kind::Sections, cmd.at_ns, kSameTNs);
       if (!timed_.push(t, lead_ns)) {
         r = result(cmd.sequence, false, "time-tagged command queue full");
         break;

@@ -136,7 +136,6 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
       if (za.rate_lpha > 0 && zb.rate_lpha > 0)
         rate_lead = std::max(rate_lead, lp.rate_lead_s(za.rate_lpha, zb.rate_lpha, f.speed_mps, total_nozzles_));
   leads.rate_s = rate_lead;
-  const field::SectionMask planned_before = planner_.planned_mask();
   const field::PlanOutput out = planner_.plan(f, coverage_, leads, {});
   // Each planned switch as a time-tagged command, through the path DDS commands take.
   auto send_at = [&](OperatorCommand c, double t_s) {
@@ -145,63 +144,12 @@ void FieldCoSimulation::fix(double t, ControlLoop& loop) {
     loop.apply(c);
     ++commands_sent_;
   };
-  // The planner gives the whole boom's mask at each T, one fix at a time, and a fix may plan a
-  // switch before one an earlier fix planned (their windows overlap): that earlier-planned,
-  // later mask then undoes it, and the planner, believing it done, never asks again. With
-  // shared coverage this strands a section open over a peer's pass (a covered-edge sliver turns
-  // it on, the off lands before the stale on). There each mask sent is the planner's state at T
-  // on the time line of every switch it planned, and a later mask already sent is corrected.
-  // One rig alone keeps the masks as planned (its figures as published: docs/record.md).
-  if (share_out_ == nullptr) {
-    for (const auto& s : out.sections) {
-      OperatorCommand c{};
-      c.kind = OperatorCommand::Kind::SectionsAt;
-      c.sections_mask = s.mask;
-      send_at(c, s.t_s);
-    }
-  }
-  auto sections_at = [&](field::SectionMask m, double t_s) {
+  // A mask the planner re-sends for a T already sent replaces it in the loop's queue.
+  for (const auto& s : out.sections) {
     OperatorCommand c{};
     c.kind = OperatorCommand::Kind::SectionsAt;
-    c.sections_mask = m;
-    send_at(c, t_s);
-  };
-  if (share_out_ != nullptr && !out.sections.empty()) {
-    field::SectionMask m = planned_before;
-    for (const auto& s : out.sections) {
-      for (int i = 0; i < boom_.sections(); ++i)
-        if (((s.mask ^ m) >> i) & 1u) switches_.push_back({s.t_s, i, ((s.mask >> i) & 1u) != 0});
-      m = s.mask;
-    }
-    std::stable_sort(switches_.begin(), switches_.end(), [](const Switch& a, const Switch& b) { return a.t_s < b.t_s; });
-    auto mask_at = [&](double tau) {
-      field::SectionMask r = switched_base_;
-      for (const Switch& w : switches_) {
-        if (w.t_s > tau + 1e-9) break;
-        r = w.on ? (r | (field::SectionMask{1} << w.section)) : (r & ~(field::SectionMask{1} << w.section));
-      }
-      return r;
-    };
-    const double earliest = out.sections.front().t_s;
-    for (auto& [tau, sent] : sent_)
-      if (tau > earliest && mask_at(tau) != sent) {
-        sent = mask_at(tau);
-        sections_at(sent, tau + 1e-6);  // just after the stale one
-      }
-    for (const auto& s : out.sections) {
-      sent_.push_back({s.t_s, mask_at(s.t_s)});
-      sections_at(sent_.back().second, s.t_s);
-    }
-    // What lies 2 s behind is settled.
-    const double settled = t - 2.0;
-    std::size_t k = 0;
-    for (; k < switches_.size() && switches_[k].t_s < settled; ++k) {
-      const Switch& w = switches_[k];
-      switched_base_ = w.on ? (switched_base_ | (field::SectionMask{1} << w.section))
-                            : (switched_base_ & ~(field::SectionMask{1} << w.section));
-    }
-    switches_.erase(switches_.begin(), switches_.begin() + static_cast<std::ptrdiff_t>(k));
-    std::erase_if(sent_, [&](const auto& e) { return e.first < settled; });
+    c.sections_mask = s.mask;
+    send_at(c, s.t_s);
   }
   for (const auto& r : out.rates) {
     OperatorCommand c{};

@@ -35,6 +35,20 @@ TEST(TimedCommandQueue, SectionsSwitchedOffByHandStayOffInQueuedMasks) {
   EXPECT_EQ(out.mask, 0x2u);
 }
 
+TEST(TimedCommandQueue, EraseAtRemovesOnlyThatKindAtThatT) {
+  TimedCommandQueue<4> q;
+  ASSERT_TRUE(q.push({TimedCommand::Kind::Sections, 1'000'000'000, 0, 0x3, 0, 1}, 0));
+  ASSERT_TRUE(q.push({TimedCommand::Kind::TargetRate, 1'000'000'000, 0, 0, 180.0, 2}, 0));
+  ASSERT_TRUE(q.push({TimedCommand::Kind::Sections, 1'000'200'000, 0, 0x1, 0, 3}, 0));
+  EXPECT_EQ(q.erase_at(TimedCommand::Kind::Sections, 1'000'050'000, 100'000), 1u);
+  ASSERT_EQ(q.size(), 2u);
+  TimedCommand out{};
+  ASSERT_TRUE(q.pop_due(2'000'000'000, out));
+  EXPECT_EQ(out.sequence, 2u);  // the rate for the same T stays
+  ASSERT_TRUE(q.pop_due(2'000'000'000, out));
+  EXPECT_EQ(out.sequence, 3u);  // 0.2 ms later is another T
+}
+
 TEST(TimedCommandQueue, FullQueueRefuses) {
   TimedCommandQueue<2> q;
   EXPECT_TRUE(q.push({}, 0));

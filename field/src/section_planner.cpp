@@ -8,6 +8,10 @@
 
 namespace spray::field {
 
+namespace {
+constexpr double kSameInstantS = 1e-4;  // switches closer than this are one command
+}  // namespace
+
 void validate(const SectionControlParams& p) {
   auto bad = [](const char* key, const char* what) {
     throw std::invalid_argument(std::string("section_control.") + key + ": " + what);
@@ -66,14 +70,24 @@ double SectionPlanner::first_change(F&& f, bool now_value, double t0, double t1,
   }
 }
 
+SectionMask SectionPlanner::mask_at(double t_s) const noexcept {
+  SectionMask m = mask_;
+  for (auto it = pending_.rbegin(); it != pending_.rend(); ++it)  // pending_ is in time order
+    if (it->t > t_s + kSameInstantS) m = it->on ? (m & ~(SectionMask{1} << it->section)) : (m | (SectionMask{1} << it->section));
+  return m;
+}
+
 PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, const Leads& leads,
                                 const OperatorInput& op) {
   PlanOutput out;
   const int n = boom_.sections();
   if (op.mode == SectionMode::Manual) {  // the operator's own commands drive the daemon
     mask_ = op.master_on ? op.enabled & ((n >= 64) ? ~SectionMask{0} : (SectionMask{1} << n) - 1) : 0;
+    pending_.clear();
     return out;
   }
+  pending_.erase(std::remove_if(pending_.begin(), pending_.end(), [&](const Switch& w) { return w.t < fix.t_s; }),
+                 pending_.end());
   if (!(fix.speed_mps >= params_.min_speed_mps) || !std::isfinite(fix.speed_mps)) return out;
   const Vec2 dir = heading_vector(fix.heading_rad);
   auto pose = [&](double tau) { return fix.antenna + (fix.speed_mps * (tau - fix.t_s)) * dir; };
@@ -113,15 +127,29 @@ PlanOutput SectionPlanner::plan(const Fix& fix, const CoverageMap& coverage, con
     if (std::isfinite(t)) events[static_cast<std::size_t>(ne++)] = {t, i, !now_on};
   }
   std::sort(events.begin(), events.begin() + ne, [](const Event& a, const Event& b) { return a.t < b.t; });
-  for (int k = 0; k < ne; ++k) {
-    const Event& e = events[static_cast<std::size_t>(k)];
-    const SectionMask bit = SectionMask{1} << e.section;
-    mask_ = e.on ? (mask_ | bit) : (mask_ & ~bit);
-    last_switch_t_[static_cast<std::size_t>(e.section)] = e.t;
-    if (!out.sections.empty() && e.t - out.sections.back().t_s < 1e-4)
-      out.sections.back().mask = mask_;  // same instant: one command
-    else
-      out.sections.push_back({e.t, mask_});
+  if (ne > 0) {
+    // Per-section leads differ, so this fix may plan a switch before one an earlier fix planned.
+    // Each command carries the full-boom mask: the later one, already sent, lacks this switch and
+    // would undo it at its T, and this one must not carry the later switch early. So the
+    // commands from the first new switch on are (re)sent with the mask as of their own T.
+    std::vector<double> times;
+    for (const Switch& w : pending_)
+      if (w.t > events[0].t) times.push_back(w.t);
+    for (int k = 0; k < ne; ++k) {
+      const Event& e = events[static_cast<std::size_t>(k)];
+      const SectionMask bit = SectionMask{1} << e.section;
+      mask_ = e.on ? (mask_ | bit) : (mask_ & ~bit);
+      last_switch_t_[static_cast<std::size_t>(e.section)] = e.t;
+      pending_.push_back({e.t, e.section, e.on});
+      times.push_back(e.t);
+    }
+    std::stable_sort(pending_.begin(), pending_.end(), [](const Switch& a, const Switch& b) { return a.t < b.t; });
+    std::sort(times.begin(), times.end());
+    for (const double t : times) {
+      if (!out.sections.empty() && t - out.sections.back().t_s < kSameInstantS) continue;  // one command
+      out.sections.push_back({t, 0});
+    }
+    for (TimedSections& c : out.sections) c.mask = mask_at(c.t_s);
   }
 
   // Rate: the first change of the boom's rate in the hydraulic lead's window.

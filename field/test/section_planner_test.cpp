@@ -241,3 +241,34 @@ TEST(SectionPlanner, GrazingCoveredEdgeReopensOnTheCellStaircase) {
   for (std::size_t k = 1; k < ys.size(); ++k) steps += std::abs(ys[k] - ys[k - 1]) > 0.05;
   EXPECT_EQ(steps, 1);
 }
+
+// Per-section leads differ: a later fix can plan a switch before one an earlier fix planned.
+// Each command carries the whole boom's mask, so the earlier-planned, later command must be sent
+// again with the new switch in it (same T: it replaces the first), and the new one must not
+// carry the later switch early. Here section 2 (lead 0.2 s) leaves a slanted headland 0.06 s
+// before section 1 (lead 0.5 s), and is planned two fixes after it.
+TEST(SectionPlanner, ASwitchPlannedBeforeAnEarlierPlannedOneIsNotUndoneByItsStaleMask) {
+  // North edge y = 100 − 0.05 (x − 50): section 1 (x 47–50) leaves at y = 100, section 2 (x 50–53) at 99.85.
+  FieldMap map({{{{0, 0}, {100, 0}, {100, 97.5}, {0, 102.5}}, {}}}, {}, 200.0);
+  BoomFootprint boom(BoomGeometry{{3, 3}, 0.0, 0.0});
+  SectionPlanner planner(map, boom, {});
+  CoverageMap cov;
+  Leads leads;
+  leads.open_s = {0.5, 0.2};
+  leads.close_s = {0.5, 0.2};
+  const Drive d = drive(planner, boom, cov, 50, 80, 2.5, 10, leads);
+  // What the daemon does with them: a command for the same T replaces the one before, in T order.
+  std::vector<TimedSections> timeline;
+  for (const TimedSections& c : d.sections) {
+    std::erase_if(timeline, [&](const TimedSections& o) { return std::fabs(o.t_s - c.t_s) < 1e-4; });
+    timeline.push_back(c);
+  }
+  std::sort(timeline.begin(), timeline.end(), [](const TimedSections& a, const TimedSections& b) { return a.t_s < b.t_s; });
+  ASSERT_EQ(timeline.size(), 4u);  // on (two leads: two T), section 2 off, section 1 off
+  EXPECT_EQ(timeline[1].mask, 0x3u);
+  EXPECT_NEAR(timeline[2].t_s, 19.85 / 2.5, 0.01 / 2.5);
+  EXPECT_EQ(timeline[2].mask, 0x1u) << "section 1 must not close with section 2, 0.06 s early";
+  EXPECT_NEAR(timeline[3].t_s, 20.0 / 2.5, 0.01 / 2.5);
+  EXPECT_EQ(timeline[3].mask, 0x0u) << "the mask planned first for 8.0 s would reopen section 2";
+  EXPECT_EQ(planner.planned_mask(), 0u);
+}

@@ -112,6 +112,12 @@ void TaskCore::on_fix(double t_s, const gnss::GnssFix& fix, field::Vec2 pos, dou
 void TaskCore::enqueue(const field::PlanOutput& plan) {
   uint64_t prev = pending_.empty() ? snap_.cmd_mask : pending_.back().mask;
   for (const auto& s : plan.sections) {
+    // The mask before T: a re-sent command (field::PlanOutput) may fall before pending ones.
+    double before_t = -1e300;
+    prev = snap_.cmd_mask;
+    for (const TaskCommand& c : pending_)
+      if (c.kind == TaskCommand::Kind::Sections && c.at_t_s < s.t_s - 1e-3 && c.at_t_s > before_t)
+        before_t = c.at_t_s, prev = c.mask;
     const uint64_t opens = s.mask & ~prev, closes = prev & ~s.mask;
     double lead = 0.0;
     for (int i = 0; i < boom_.sections(); ++i) {

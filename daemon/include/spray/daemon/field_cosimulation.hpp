@@ -121,15 +121,6 @@ class FieldCoSimulation final : public CycleHooks {
   RecordFaultQueue* record_faults_q_ = nullptr;
   uint32_t last_active_faults_ = 0;
   std::function<void(double, sim::SimWorld&)> script_;
-  // every section switch the planner asked for, on one time line (see fix())
-  struct Switch {
-    double t_s;
-    int section;
-    bool on;
-  };
-  std::vector<Switch> switches_;
-  field::SectionMask switched_base_ = 0;
-  std::vector<std::pair<double, field::SectionMask>> sent_;  // T and the mask sent for it
   // two sprayers, one field
   void share(double t_s, std::vector<field::SwathQuad>&& quads);
   SegmentQueue* share_out_ = nullptr;

@@ -147,6 +147,19 @@ class TimedCommandQueue {
       if (q_[i].kind == kind && q_[i].at_ns < at_ns && q_[i].at_ns > best) best = q_[i].at_ns, otherwise = q_[i].mask;
     return otherwise;
   }
+  // A task controller corrects a mask it sent by sending another for the same T (within
+  // tolerance_ns): the queued ones of `kind` for that T go. Returns how many.
+  std::size_t erase_at(TimedCommand::Kind kind, int64_t at_ns, int64_t tolerance_ns) noexcept {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const int64_t d = q_[i].at_ns - at_ns;
+      if (q_[i].kind == kind && d <= tolerance_ns && d >= -tolerance_ns) continue;
+      q_[kept++] = q_[i];
+    }
+    const std::size_t erased = n_ - kept;
+    n_ = kept;
+    return erased;
+  }
   // The operator wins: sections switched off by a plain command stay off in the queued section
   // masks (a task controller's next command knows it; these were sent before it did).
   void switch_off_sections(SectionMask off) noexcept {

@@ -79,7 +79,10 @@ struct TimedRate {
 };
 
 struct PlanOutput {
-  std::vector<TimedSections> sections;  // in time order; empty = no change planned in the horizon
+  // In time order; empty = no change planned in the horizon. A switch planned before one sent
+  // earlier re-sends that later command with the mask corrected for it, at the same T: a later
+  // command for the same T replaces the earlier one (spray-task's queue and the daemon's).
+  std::vector<TimedSections> sections;
   std::vector<TimedRate> rates;
 };
 
@@ -111,6 +114,15 @@ class SectionPlanner {
   SectionMask mask_ = 0;
   double rate_ = -1.0;
   std::vector<double> last_switch_t_;  // per section: T of the last planned switch
+  struct Switch {
+    double t;
+    int section;
+    bool on;
+  };
+  // Switches planned for a T not yet reached by the fixes: the full-boom mask of a command at T
+  // is mask_ with the switches after T undone.
+  std::vector<Switch> pending_;
+  SectionMask mask_at(double t_s) const noexcept;
   double last_rate_t_ = -1e300;
 };
 
