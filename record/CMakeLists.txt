@@ -1,5 +1,6 @@
 # The record: as-applied GeoPackage, the job record (EU 2023/564), ISOXML export/import, farm-database
-# sync. No threads or clocks inside the library; the writer thread lives in tools/spray_record.
+# sync. No clocks inside the library, and one thread: writer_thread.hpp, the writer that spray-rigd's
+# field job and spray-task start (tools/spray_record runs its own, to time it).
 find_package(SQLite3 REQUIRED)
 find_package(GEOS CONFIG REQUIRED)
 find_package(pugixml CONFIG REQUIRED)

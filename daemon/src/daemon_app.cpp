@@ -37,6 +37,7 @@
 #include "spray/record/job_file.hpp"
 #include "spray/record/job_record.hpp"
 #include "spray/record/recorder.hpp"
+#include "spray/record/writer_thread.hpp"
 #endif
 #include "spray/daemon/run_report.hpp"
 #include "spray/daemon/systemd_notifier.hpp"
@@ -366,43 +367,25 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   RunResult result{};
 #ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
   // --record: the writer, off the loop (SQLite never runs on the loop thread).
-  std::atomic<bool> record_stop{false};
-  std::string record_error;
-  std::thread record_thread;
+  std::optional<record::WriterThread> record_thread;
   if (record_writer)
-    record_thread = std::thread([&] {
+    record_thread.emplace([&] {
+      bool any = false;
       record::AsAppliedSample s;
-      try {
-        for (;;) {
-          const bool last = record_stop.load();
-          bool any = false;
-          while (record_queue->try_dequeue(s)) {
-            record_writer->consume(s);
-            any = true;
-          }
-          // The supervisor's faults, into the job record's faults (job_faults).
-          FieldCoSimulation::RecordFault f;
-          while (record_fault_queue->try_dequeue(f)) {
-            const std::string code(to_string(static_cast<FaultId>(f.fault)));
-            record_store->write_fault(record_job->id, {f.t_s, f.raised ? code : code + "_cleared",
-                                                       f.raised ? "supervisor: fault raised" : "supervisor: fault cleared"});
-            any = true;
-          }
-          if (last) break;
-          if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        }
-      } catch (const std::exception& e) {
-        record_error = e.what();
+      while (record_queue->try_dequeue(s)) {
+        record_writer->consume(s);
+        any = true;
       }
+      // The supervisor's faults, into the job record's faults (job_faults).
+      FieldCoSimulation::RecordFault f;
+      while (record_fault_queue->try_dequeue(f)) {
+        const std::string code(to_string(static_cast<FaultId>(f.fault)));
+        record_store->write_fault(record_job->id, {f.t_s, f.raised ? code : code + "_cleared",
+                                                   f.raised ? "supervisor: fault raised" : "supervisor: fault cleared"});
+        any = true;
+      }
+      return any;
     });
-  struct JoinRecordWriter {  // an exception before the normal join still stops the writer
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~JoinRecordWriter() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } join_record_writer{record_stop, record_thread};
 #endif
   SizedThread loop_thread("spray-loop", cfg.rt.loop_stack_bytes, [&] {
     result = run_control_loop(*clock, loop, hooks.get(), rc, stop);
@@ -417,10 +400,8 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
   if (coverage_share)  // the others stop waiting for this rig
     coverage_share->finish(cfg.dds.rig_id, job->id, static_cast<double>(result.t_end_ns - result.t_start_ns) * 1e-9);
   nlohmann::json record_summary;
-  if (record_thread.joinable()) {
-    record_stop = true;
-    record_thread.join();
-    if (!record_error.empty()) throw std::runtime_error("record: " + record_error);
+  if (record_thread) {
+    if (const std::string error = record_thread->join(); !error.empty()) throw std::runtime_error("record: " + error);
     record_summary = record_writer->finish();
   }
 #endif

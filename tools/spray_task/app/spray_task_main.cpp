@@ -40,6 +40,7 @@
 #include "spray/record/job_file.hpp"
 #include "spray/record/job_record.hpp"
 #include "spray/record/recorder.hpp"
+#include "spray/record/writer_thread.hpp"
 #include "spray/task/task_core.hpp"
 #include "spray/task/task_dds.hpp"
 
@@ -218,40 +219,22 @@ int main(int argc, char** argv) {
   moodycamel::ReaderWriterQueue<spray::record::AsAppliedSample> record_queue(1024);
   // The faults that occurred (the daemon's supervisor, the GNSS monitor), for job_faults.
   moodycamel::ReaderWriterQueue<spray::record::Fault> record_faults(64);
-  std::atomic<bool> record_stop{false};
-  std::string record_error;
-  std::thread record_thread;
+  std::optional<spray::record::WriterThread> record_thread;
   if (record_writer)
-    record_thread = std::thread([&] {
+    record_thread.emplace([&] {
+      bool any = false;
       spray::record::AsAppliedSample s;
-      try {
-        for (;;) {
-          const bool last = record_stop.load();
-          bool any = false;
-          while (record_queue.try_dequeue(s)) {
-            record_writer->consume(s);
-            any = true;
-          }
-          spray::record::Fault f;
-          while (record_faults.try_dequeue(f)) {
-            record_store->write_fault(record_job_id, f);
-            any = true;
-          }
-          if (last) break;
-          if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        }
-      } catch (const std::exception& e) {
-        record_error = e.what();
+      while (record_queue.try_dequeue(s)) {
+        record_writer->consume(s);
+        any = true;
       }
+      spray::record::Fault f;
+      while (record_faults.try_dequeue(f)) {
+        record_store->write_fault(record_job_id, f);
+        any = true;
+      }
+      return any;
     });
-  struct JoinRecordWriter {  // an early exit still stops the writer
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~JoinRecordWriter() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } join_record_writer{record_stop, record_thread};
   // The latest Telemetry (measured pressure, speed, section feedback) for the record's samples.
   spray_rig_Telemetry last_telemetry{};
   double last_telemetry_at = -1e300;
@@ -479,9 +462,8 @@ int main(int argc, char** argv) {
   publish_coverage({share_id, job->id, realtime_s(), true, {}});
   cshare->wait_for_acks(1.0);
   int rc = 0;
-  if (record_thread.joinable()) {  // the open interval, then the job record
-    record_stop = true;
-    record_thread.join();
+  if (record_thread) {  // the open interval, then the job record
+    const std::string record_error = record_thread->join();
     try {
       if (!record_error.empty()) throw std::runtime_error(record_error);
       const auto jr = record_writer->finish();
