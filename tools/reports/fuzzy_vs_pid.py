@@ -25,6 +25,7 @@ import tempfile
 from spray_reports import ROOT, add_rigd_argument, check_rigd, run_rigd
 CONFIG = "config/rig-a.toml"
 RATE_CHANGE = "config/scenarios/rate-change.toml"
+STEP = "config/scenarios/step-rig-a.toml"
 ZN_SCENARIO = "tests/closed_loop_fuzzy/zn-p-only.toml"
 ZN_WINDOW = (20.0, 30.0)     # judged window: 18 s after the step
 ZN_SUSTAINED_BAR = 0.05      # half peak-to-peak of the error that counts as oscillating
@@ -171,6 +172,14 @@ def main():
     print("  per-seed IAE: " + "; ".join(
         f"{label}: " + ", ".join(f"{v:.2f}" for v in r["iae_seeds"]) for label, r in rows))
     out["rows"] = {label: r for label, r in rows}
+    # The step scenario (benchmarks.md scenario 1, the shipped seed): the same two laws.
+    print(f"\nStep scenario ({STEP}), shipped seed: IAE bar·s; overshoot % per step")
+    out["step"] = {}
+    for c in ("pid", "fuzzy-pid"):
+        ctl = run(a.rigd, STEP, c)["control"]
+        os_pct = [s["overshoot_pct"] for s in ctl["steps"]]
+        out["step"][c] = {"iae": ctl["iae_bar_s"], "overshoot_pct": os_pct}
+        print(f"  {c:<10} IAE {ctl['iae_bar_s']:.3f}  overshoot " + " / ".join(f"{v:.1f}" for v in os_pct))
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=2)
