@@ -830,6 +830,30 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   s.speed_ground_age_s = f.ground_seen ? f.ground_age_s : control::kNaN;
   s.speed_ground_dropout = s.speed_fusion_active && f.dropout_warning;
   s.speed_sources_disagree = s.speed_fusion_active && f.disagreement;
+  // Section valves' learnt dead time and the return valve's learnt delay
+  if (timing_) {
+    s.section_dead_told = timing_->params().told_dead_s >= 0.0;
+    for (int i = 0; i < timing_->sections(); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const control::ValveTiming &vo = timing_->timing(i, true), &vc = timing_->timing(i, false);
+      s.section_open_dead_s[k] = vo.dead_s;
+      s.section_close_dead_s[k] = vc.dead_s;
+      s.section_open_dead_lo_s[k] = timing_->dead_lo_s(i, true);
+      s.section_open_dead_hi_s[k] = timing_->dead_hi_s(i, true);
+      s.section_close_dead_lo_s[k] = timing_->dead_lo_s(i, false);
+      s.section_close_dead_hi_s[k] = timing_->dead_hi_s(i, false);
+      s.section_open_dead_onsets[k] = static_cast<uint16_t>(std::min(vo.dead_switches, 65535));
+      s.section_close_dead_onsets[k] = static_cast<uint16_t>(std::min(vc.dead_switches, 65535));
+    }
+  }
+  if (compensator_) {
+    s.return_delay_lower_s = compensator_->learnt_delay_s(false);
+    s.return_delay_raise_s = compensator_->learnt_delay_s(true);
+    s.return_delay_lower_samples = static_cast<uint32_t>(compensator_->learnt_delay_samples(false));
+    s.return_delay_raise_samples = static_cast<uint32_t>(compensator_->learnt_delay_samples(true));
+    s.return_delay_lower_identified_s = compensator_->params().delay_lower_s;
+    s.return_delay_raise_identified_s = compensator_->params().delay_raise_s;
+  }
 }
 
 void ControlLoop::publish_status(int64_t now_ns) noexcept {

@@ -73,6 +73,11 @@ DynamicType_ptr f64_sections() {
   if (!a) throw std::runtime_error("dynamic type: cannot create double[MAX_SECTIONS]");
   return a->build();
 }
+DynamicType_ptr u16_sections() {
+  DynamicTypeBuilder_ptr a = factory().create_array_builder(factory().create_uint16_type(), {kMaxSections});
+  if (!a) throw std::runtime_error("dynamic type: cannot create unsigned short[MAX_SECTIONS]");
+  return a->build();
+}
 
 }  // namespace
 
@@ -132,6 +137,15 @@ DynamicType_ptr make_status_type(bool keyed) {
   // Field job: time-tagged commands
   s.add("timed_section_lead_s", f64()).add("timed_rate_lead_s", f64());
   s.add("timed_pending", u32()).add("timed_late", u32());
+  // Section valves' learnt dead time, the return valve's learnt delay
+  for (const char* m : {"section_open_dead_s", "section_close_dead_s", "section_open_dead_lo_s",
+                        "section_open_dead_hi_s", "section_close_dead_lo_s", "section_close_dead_hi_s"})
+    s.add(m, f64_sections());
+  s.add("section_open_dead_onsets", u16_sections()).add("section_close_dead_onsets", u16_sections());
+  s.add("section_dead_told", boolean());
+  s.add("return_delay_lower_s", f64()).add("return_delay_raise_s", f64());
+  s.add("return_delay_lower_samples", u32()).add("return_delay_raise_samples", u32());
+  s.add("return_delay_lower_identified_s", f64()).add("return_delay_raise_identified_s", f64());
   return s.build();
 }
 

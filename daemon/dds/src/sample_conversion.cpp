@@ -142,6 +142,24 @@ void to_dds(const StatusSnapshot& in, const StatusIdentity& id, spray_rig_Status
   out.timed_rate_lead_s = in.timed_rate_lead_s;
   out.timed_pending = in.timed_pending;
   out.timed_late = in.timed_late;
+  // section valves' learnt dead time, the return valve's learnt delay
+  for (std::size_t i = 0; i < in.section_open_dead_s.size(); ++i) {
+    out.section_open_dead_s[i] = in.section_open_dead_s[i];
+    out.section_close_dead_s[i] = in.section_close_dead_s[i];
+    out.section_open_dead_lo_s[i] = in.section_open_dead_lo_s[i];
+    out.section_open_dead_hi_s[i] = in.section_open_dead_hi_s[i];
+    out.section_close_dead_lo_s[i] = in.section_close_dead_lo_s[i];
+    out.section_close_dead_hi_s[i] = in.section_close_dead_hi_s[i];
+    out.section_open_dead_onsets[i] = in.section_open_dead_onsets[i];
+    out.section_close_dead_onsets[i] = in.section_close_dead_onsets[i];
+  }
+  out.section_dead_told = in.section_dead_told;
+  out.return_delay_lower_s = in.return_delay_lower_s;
+  out.return_delay_raise_s = in.return_delay_raise_s;
+  out.return_delay_lower_samples = in.return_delay_lower_samples;
+  out.return_delay_raise_samples = in.return_delay_raise_samples;
+  out.return_delay_lower_identified_s = in.return_delay_lower_identified_s;
+  out.return_delay_raise_identified_s = in.return_delay_raise_identified_s;
 }
 
 void to_dds(const OperatorCommand& in, std::string_view rig_id, spray_rig_Command& out) noexcept {

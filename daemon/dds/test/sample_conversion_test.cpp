@@ -172,5 +172,46 @@ TEST(SampleConversion, StatusCarriesJobTotals) {
   EXPECT_EQ(d.rate_min_speed_mps, 0.4);
 }
 
+// Section valves: the switching times, the learnt dead time beside them, the return valve's delay.
+TEST(SampleConversion, StatusCarriesTheSectionValvesLearntTiming) {
+  StatusSnapshot s;
+  s.section_count = 3;
+  s.section_open_s[2] = 0.61;
+  s.section_close_unc_s[2] = 0.04;
+  s.section_open_dead_s[2] = 0.05;
+  s.section_open_dead_lo_s[2] = 0.03;
+  s.section_open_dead_hi_s[2] = 0.07;
+  s.section_close_dead_lo_s[63] = 0.01;
+  s.section_close_dead_hi_s[63] = 0.1;
+  s.section_close_dead_s[63] = 0.055;
+  s.section_open_dead_onsets[2] = 4;
+  s.section_close_dead_onsets[63] = 65535;
+  s.section_dead_told = true;
+  s.return_delay_raise_s = 0.083;
+  s.return_delay_raise_samples = 2;
+  s.return_delay_lower_identified_s = 0.2;
+  s.return_delay_raise_identified_s = 0.1;
+  spray_rig_Status d{};
+  to_dds(s, {"rig-a", "", ""}, d);
+  EXPECT_EQ(d.section_count, 3);
+  EXPECT_EQ(d.section_open_s[2], 0.61);
+  EXPECT_EQ(d.section_close_unc_s[2], 0.04);
+  EXPECT_EQ(d.section_open_dead_s[2], 0.05);
+  EXPECT_EQ(d.section_open_dead_lo_s[2], 0.03);
+  EXPECT_EQ(d.section_open_dead_hi_s[2], 0.07);
+  EXPECT_EQ(d.section_close_dead_s[63], 0.055);
+  EXPECT_EQ(d.section_close_dead_lo_s[63], 0.01);
+  EXPECT_EQ(d.section_close_dead_hi_s[63], 0.1);
+  EXPECT_EQ(d.section_open_dead_onsets[2], 4);
+  EXPECT_EQ(d.section_close_dead_onsets[63], 65535);
+  EXPECT_TRUE(d.section_dead_told);
+  EXPECT_TRUE(std::isnan(d.return_delay_lower_s));  // not learnt stays NaN
+  EXPECT_EQ(d.return_delay_lower_samples, 0u);
+  EXPECT_EQ(d.return_delay_raise_s, 0.083);
+  EXPECT_EQ(d.return_delay_raise_samples, 2u);
+  EXPECT_EQ(d.return_delay_lower_identified_s, 0.2);
+  EXPECT_EQ(d.return_delay_raise_identified_s, 0.1);
+}
+
 }  // namespace
 }  // namespace spray::daemon

@@ -2,6 +2,8 @@
 
 #include "spray/telemetry_tool/status_json.hpp"
 
+#include <cmath>
+
 namespace spray::dashboard {
 namespace {
 
@@ -31,6 +33,26 @@ void add_section_valves(nlohmann::ordered_json& j, const S& s) {
                       {"close_first_s", s.section_close_first_s[k]},
                       {"slowed", ((s.section_slowed_mask >> i) & 1U) != 0U},
                       {"deadline_short", ((s.section_deadline_short_mask >> i) & 1U) != 0U}});
+    }
+    // Learnt dead time per section and direction, the return valve's learnt delay (NaN: null).
+    if constexpr (requires { s.return_delay_lower_identified_s; }) {
+      const auto num = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(); };
+      for (std::size_t k = 0; k < secs.size(); ++k) {
+        secs[k]["open_dead_s"] = num(s.section_open_dead_s[k]);
+        secs[k]["open_dead_lo_s"] = num(s.section_open_dead_lo_s[k]);
+        secs[k]["open_dead_hi_s"] = num(s.section_open_dead_hi_s[k]);
+        secs[k]["open_dead_onsets"] = s.section_open_dead_onsets[k];
+        secs[k]["close_dead_s"] = num(s.section_close_dead_s[k]);
+        secs[k]["close_dead_lo_s"] = num(s.section_close_dead_lo_s[k]);
+        secs[k]["close_dead_hi_s"] = num(s.section_close_dead_hi_s[k]);
+        secs[k]["close_dead_onsets"] = s.section_close_dead_onsets[k];
+      }
+      v["dead_told"] = s.section_dead_told;
+      v["return_delay"] = {
+          {"lower", {{"learnt_s", num(s.return_delay_lower_s)}, {"samples", s.return_delay_lower_samples},
+                     {"identified_s", num(s.return_delay_lower_identified_s)}}},
+          {"raise", {{"learnt_s", num(s.return_delay_raise_s)}, {"samples", s.return_delay_raise_samples},
+                     {"identified_s", num(s.return_delay_raise_identified_s)}}}};
     }
     v["sections"] = std::move(secs);
     v["lead_open_s"] = s.section_lead_open_s;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 
 namespace spray::dashboard {
 namespace {
@@ -58,6 +59,35 @@ TEST(StatusDocument, CarriesTheSectionValvesLearntTiming) {
   EXPECT_EQ(v["sections"][1]["slowed"], true);
   EXPECT_EQ(v["sections"][0]["slowed"], false);
   EXPECT_EQ(v["lead_open_s"], 0.55);
+}
+
+// The learnt dead time beside the switching times, the return valve's delay; NaN shows as null.
+TEST(StatusDocument, CarriesTheLearntDeadTimeAndReturnValveDelay) {
+  spray_rig_Status s{};
+  s.section_count = 2;
+  s.section_close_dead_s[1] = 0.05;
+  s.section_close_dead_lo_s[1] = 0.03;
+  s.section_close_dead_hi_s[1] = 0.07;
+  s.section_close_dead_onsets[1] = 3;
+  s.section_open_dead_hi_s[0] = 0.1;
+  s.return_delay_lower_s = std::numeric_limits<double>::quiet_NaN();
+  s.return_delay_raise_s = 0.083;
+  s.return_delay_raise_samples = 2;
+  s.return_delay_lower_identified_s = 0.2;
+  const auto j = status_document(s, FaultHistory{}, DashboardInfo{});
+  const auto& v = j["section_valves"];
+  ASSERT_EQ(v["sections"].size(), 2u);
+  EXPECT_EQ(v["sections"][1]["close_dead_s"], 0.05);
+  EXPECT_EQ(v["sections"][1]["close_dead_lo_s"], 0.03);
+  EXPECT_EQ(v["sections"][1]["close_dead_hi_s"], 0.07);
+  EXPECT_EQ(v["sections"][1]["close_dead_onsets"], 3);
+  EXPECT_EQ(v["sections"][0]["open_dead_onsets"], 0);
+  EXPECT_EQ(v["sections"][0]["open_dead_hi_s"], 0.1);
+  EXPECT_EQ(v["dead_told"], false);
+  EXPECT_TRUE(v["return_delay"]["lower"]["learnt_s"].is_null());
+  EXPECT_EQ(v["return_delay"]["lower"]["identified_s"], 0.2);
+  EXPECT_EQ(v["return_delay"]["raise"]["learnt_s"], 0.083);
+  EXPECT_EQ(v["return_delay"]["raise"]["samples"], 2);
 }
 
 }  // namespace

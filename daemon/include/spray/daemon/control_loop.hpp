@@ -171,6 +171,7 @@ class ControlLoop {
   // time from a section request issued now until that valve is at half travel: compensation
   // hold-back + dead time + half the switching time. Const, no allocation (task controllers).
   const control::SectionTimingEstimator* section_timing() const noexcept { return timing_.get(); }
+  const control::SectionChangeCompensator* section_compensator() const noexcept { return compensator_.get(); }
   double section_lead_s(int section, bool opening) const noexcept;
   double section_lead_max_s(bool opening) const noexcept;
   // Speed fusion: its state, and the wheel calibration learnt from the ground source so far.

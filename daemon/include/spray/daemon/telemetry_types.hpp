@@ -108,6 +108,22 @@ struct StatusSnapshot {
   // switching + DDS latency), timed commands waiting, and those that came too late for their T.
   double timed_section_lead_s = 0, timed_rate_lead_s = 0;
   uint32_t timed_pending = 0, timed_late = 0;
+  // Section valves' learnt dead time and the return valve's learnt delay (docs/section-valves.md).
+  // Dead time per section and direction: the estimate, the window the plans take [lo, hi], and the
+  // pressure onsets it was fitted from (0: the prior [0, dead_max_s], or told when dead_told).
+  std::array<double, kMaxSections> section_open_dead_s{}, section_close_dead_s{};
+  std::array<double, kMaxSections> section_open_dead_lo_s{}, section_open_dead_hi_s{};
+  std::array<double, kMaxSections> section_close_dead_lo_s{}, section_close_dead_hi_s{};
+  std::array<uint16_t, kMaxSections> section_open_dead_onsets{}, section_close_dead_onsets{};
+  bool section_dead_told = false;
+  // Return valve's delay learnt from the pressure's onset (lower: the move lowers the pressure),
+  // NaN while nothing is learnt; samples 0 with a value: only a lower bound seen so far. The
+  // identified delays (config) beside them; all NaN when the compensator is off.
+  double return_delay_lower_s = std::numeric_limits<double>::quiet_NaN();
+  double return_delay_raise_s = std::numeric_limits<double>::quiet_NaN();
+  uint32_t return_delay_lower_samples = 0, return_delay_raise_samples = 0;
+  double return_delay_lower_identified_s = std::numeric_limits<double>::quiet_NaN();
+  double return_delay_raise_identified_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace spray::daemon
