@@ -261,6 +261,43 @@ try {
   ok(`applied rate charted only at or above ${rateCheck.min} m/s (${rateCheck.shownAbove} samples above, ` +
      `${rateCheck.below} below it and not charted)`);
 
+  // 5d. Section valves panel: the learnt dead time beside the switching times and the return
+  // valve's delay, rendered from the daemon's Status (the page's last one, read with the table).
+  const valves = await until('the section valves panel with dead times', async () => {
+    const r = await page.evaluate(() => {
+      const v = window.sprayDashboard.lastStatus.section_valves;
+      const cells = (c) => [...document.querySelectorAll('#valves-table tbody td.' + c)].map((td) => td.textContent);
+      return { v, open: cells('dead-open'), close: cells('dead-close'), visible: !document.getElementById('valves-panel').hidden,
+        lower: document.getElementById('return-delay-lower').textContent,
+        raise: document.getElementById('return-delay-raise').textContent,
+        line: !document.getElementById('return-delay-line').hidden };
+    });
+    return r.visible && r.v && r.v.sections.length > 0 && r.open.length === r.v.sections.length ? r : false;
+  }, 5000);
+  {
+    const v = valves.v;
+    const f3 = (x) => Number(x).toFixed(3);
+    for (const [i, x] of v.sections.entries()) {
+      for (const [d, text] of [['open', valves.open[i]], ['close', valves.close[i]]]) {
+        const onsets = x[d + '_dead_onsets'];
+        if (!(d + '_dead_hi_s' in x) || typeof onsets !== 'number') await fail(`Status section ${i + 1} has no ${d} dead time: ${JSON.stringify(x)}`);
+        const want = v.dead_told ? f3(x[d + '_dead_s']) + ' told'
+          : onsets === 0 ? '≤ ' + f3(x[d + '_dead_hi_s']) + ' prior'
+            : f3(x[d + '_dead_s']) + ' [' + f3(x[d + '_dead_lo_s']) + '–' + f3(x[d + '_dead_hi_s']) + '] ×' + onsets;
+        if (text !== want) await fail(`section ${i + 1} ${d} dead time shown "${text}", Status says "${want}"`);
+      }
+    }
+    const rd = v.return_delay;
+    if (!rd || !valves.line || !(rd.lower.identified_s > 0) || !(rd.raise.identified_s > 0))
+      await fail(`return valve delay not on Status/page: ${JSON.stringify(rd)}`);
+    for (const [d, text] of [['lower', valves.lower], ['raise', valves.raise]])
+      if (!text.includes('identified ' + f3(rd[d].identified_s)) ||
+          (rd[d].learnt_s !== null && !text.includes(f3(rd[d].learnt_s))) || (rd[d].learnt_s === null && !text.startsWith('not learnt')))
+        await fail(`return valve ${d} delay shown "${text}", Status ${JSON.stringify(rd[d])}`);
+    ok(`section valves: dead times shown for ${v.sections.length} sections (S1 "${valves.open[0]}" / "${valves.close[0]}"), ` +
+       `return valve delay lowering "${valves.lower}", raising "${valves.raise}"`);
+  }
+
   // 6. The daemon stops: "stale". It comes back: live again, same page.
   await stop(daemon);
   await until('"stale" shown after the daemon stopped', async () =>

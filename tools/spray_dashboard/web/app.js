@@ -227,6 +227,15 @@
       if (x.slowed) tr.className = 'slowed';
       [String(x.section), fmt(x.open_s, 2) + ' ± ' + fmt(x.open_unc_s, 2), fmt(x.close_s, 2) + ' ± ' + fmt(x.close_unc_s, 2)]
         .forEach((t) => { const td = document.createElement('td'); td.textContent = t; tr.appendChild(td); });
+      // learnt dead time beside the switching times
+      if ('open_dead_onsets' in x) {
+        [['dead-open', 'open'], ['dead-close', 'close']].forEach(([cls, d]) => {
+          const td = document.createElement('td');
+          td.className = cls;
+          td.textContent = deadText(x[d + '_dead_s'], x[d + '_dead_lo_s'], x[d + '_dead_hi_s'], x[d + '_dead_onsets'], v.dead_told);
+          tr.appendChild(td);
+        });
+      }
       body.appendChild(tr);
       const f = { open_s: x.open_first_s, close_s: x.close_first_s };
       if (x.slowed) {
@@ -239,6 +248,26 @@
     $('valves-warn').textContent = warn.join(' · ');
     $('lead-open').textContent = fmt(v.lead_open_s, 2);
     $('lead-close').textContent = fmt(v.lead_close_s, 2);
+    const rd = v.return_delay;
+    $('return-delay-line').hidden = !rd;
+    if (rd) {
+      $('return-delay-lower').textContent = delayText(rd.lower);
+      $('return-delay-raise').textContent = delayText(rd.raise);
+    }
+  }
+  // A dead time: told; or the prior window [0, hi] before any pressure onset; or the estimate with
+  // the window the plans take and the onsets it came from.
+  function deadText(s, lo, hi, onsets, told) {
+    if (told) return fmt(s, 3) + ' told';
+    if (!onsets) return '≤ ' + fmt(hi, 3) + ' prior';
+    return fmt(s, 3) + ' [' + fmt(lo, 3) + '–' + fmt(hi, 3) + '] ×' + onsets;
+  }
+  // The return valve's learnt delay in one direction, against the identified one.
+  function delayText(d) {
+    const id = ' (identified ' + fmt(d.identified_s, 3) + ')';
+    if (d.learnt_s === null || d.learnt_s === undefined) return 'not learnt' + id;
+    if (!d.samples) return '≥ ' + fmt(d.learnt_s, 3) + ' bound' + id;
+    return fmt(d.learnt_s, 3) + ' ×' + d.samples + id;
   }
   // One command line: this page's last command with the daemon's answer, or, when another
   // client (a second tablet, the task controller) commanded since, that command's answer.
