@@ -3,10 +3,15 @@
 // Absolute times compare only on one machine in one run; quote ratios between laws.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
 
 #include "spray/control/classic_controllers.hpp"
 #include "spray/control/pressure_filters.hpp"
+#include "spray/control/section_change_compensator.hpp"
+#include "spray/control/section_timing_estimator.hpp"
 #include "spray/control/sliding_mode.hpp"
 #include "spray/daemon/supervisor.hpp"
 
@@ -71,8 +76,67 @@ void BM_ControlStep_pid(benchmark::State& s) {
 
 }  // namespace
 
+// Section change compensation on a followed closing ramp (12 -> 6 nozzles at 5.9 bar, 0.6-s
+// ramps planned, valves 50 ms late taking 0.65 s; the plant is the compensator's own model with
+// the 0.2-s lowering delay), re-timed from the pressure, the onset sampled every cycle and fitted
+// by SectionTimingEstimator::pressure_onset(). One iteration is one whole change; items are its
+// 1-kHz cycles, so 1 / items_per_second is the mean cost of a cycle of the change. `onset_fit`
+// counts the cycles that fed the fit. no_fit: the onsets not fitted; no_retime: fitted, the ramp
+// not re-timed (the compensator still samples the onset: it has no switch for that alone).
+void section_ramp_change(benchmark::State& state, bool feed_onsets, bool retime = true) {
+  using namespace spray::control;
+  const SectionBalanceParams balance{.pump_flow_lpm = 40.0, .nominal_nozzles = 12};
+  const AngleMapModel m(ValveMapParams{}, balance);
+  const double rate = 1.71 * (12.0 - 2.72), dt = 0.001, p_set = 5.9, x0 = m.position_for(p_set, 12);
+  constexpr int kLag = 200, kCycles = 1500;
+  std::array<double, kCycles + 1> est{};
+  int64_t cycles = 0, fitted = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    SectionCompensationParams p{.max_lead_s = 0.6, .ceiling_bar = 6.4, .handback_s = 0.03};
+    p.retime_from_pressure = retime;
+    SectionChangeCompensator c(p, std::make_unique<AngleMapModel>(ValveMapParams{}, balance));
+    const SectionRamp ramps[] = {{-3.0, 0.0, 0.6}, {-3.0, 0.0, 0.6}};
+    c.set_section_ramps(ramps, 2);
+    SectionTimingEstimator timing({}, 4);
+    timing.observe(0.0, 0b1111, 0b1111);
+    (void)c.begin(0.0, 12, 6, p_set, 0.0, rate, +1, 0.0, 0.6, 0.0, 0.0, 0.8);
+    double x = 0.0, p_meas = p_set;
+    bool commanded = false;
+    est.fill(0.0);
+    state.ResumeTiming();
+    for (int k = 1; k < kCycles; ++k) {
+      const double t = k * dt;
+      const CompensationStep s = c.step(t, p_meas);
+      if (!s.active) break;
+      if (s.switch_sections && !commanded) timing.observe(t, 0b0011, 0b1111);
+      commanded = commanded || s.switch_sections;
+      if (const auto& o = c.onset_sample(); feed_onsets && o.valid) {
+        timing.pressure_onset(o.since_command_s, o.frac_early, o.frac_late);
+        ++fitted;
+      }
+      x += std::clamp(s.position_target - x, -rate * dt, rate * dt);
+      est[static_cast<std::size_t>(k)] = x;
+      const double since_cmd = t - c.plan().lead_s - 0.05;
+      const double n = 12.0 - 6.0 * std::clamp(since_cmd / 0.65, 0.0, 1.0);
+      p_meas = m.pressure_at(x0 + (k > kLag ? est[static_cast<std::size_t>(k - kLag)] : 0.0), n);
+      benchmark::DoNotOptimize(p_meas);
+      ++cycles;
+    }
+  }
+  state.SetItemsProcessed(cycles);
+  state.counters["cycles_per_change"] = benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kAvgIterations);
+  state.counters["onset_fit_cycles"] = benchmark::Counter(static_cast<double>(fitted), benchmark::Counter::kAvgIterations);
+}
+void BM_SectionRampChange_onset_fit(benchmark::State& s) { section_ramp_change(s, true); }
+void BM_SectionRampChange_no_fit(benchmark::State& s) { section_ramp_change(s, false); }
+void BM_SectionRampChange_onset_fit_no_retime(benchmark::State& s) { section_ramp_change(s, true, false); }
+
 BENCHMARK(BM_ControlStep_smc2);
 BENCHMARK(BM_ControlStep_smc1);
 BENCHMARK(BM_ControlStep_pi);
 BENCHMARK(BM_ControlStep_pid);
+BENCHMARK(BM_SectionRampChange_onset_fit);
+BENCHMARK(BM_SectionRampChange_no_fit);
+BENCHMARK(BM_SectionRampChange_onset_fit_no_retime);
 BENCHMARK_MAIN();
