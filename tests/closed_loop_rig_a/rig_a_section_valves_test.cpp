@@ -107,6 +107,16 @@ TEST(RigASectionValves, LearntTimesMatchTheSimulatedValves) {
   EXPECT_GE(checked, 6);
   EXPECT_GT(sv.at("lead_open_s").get<double>(), 0.0);
   EXPECT_GT(sv.at("lead_close_s").get<double>(), 0.0);
+  // The return valve's learnt delay beside the identified one (null: nothing learnt; the followed
+  // ramps of 0.5-s valves show no clean onset of it).
+  const auto& rd = sv.at("return_delay");
+  EXPECT_EQ(rd.at("lower").at("identified_s").get<double>(), 0.2);
+  EXPECT_EQ(rd.at("raise").at("identified_s").get<double>(), 0.1);
+  for (const char* d : {"lower", "raise"})
+    if (rd.at(d).at("samples").get<int>() > 0) {
+      const double id = rd.at(d).at("identified_s").get<double>();
+      EXPECT_NEAR(rd.at(d).at("learnt_s").get<double>(), id, 0.3 * id) << d;
+    }
 }
 
 TEST(RigASectionValves, AValveThatWearsIsAWarningNotAFault) {
