@@ -200,12 +200,21 @@ def check_status(statuses, report, rig_id, telemetry_by_rel_ns, offset):
         if s["active_faults"] != int(t["active_faults"]) or s["state"] != int(t["state"]) or \
                 s["controller"] != t["controller"]:
             fail(f"Status and Telemetry of cycle t_ns={s['t_ns']} disagree on state/faults/law")
+    # The return valve's delays, the Status' last members: as the report has them.
+    for d in ("lower", "raise"):
+        r = report["section_valves"]["return_delay"][d]
+        if f[f"return_delay_{d}_identified_s"] != r["identified_s"] or \
+                f[f"return_delay_{d}_samples"] != r["samples"] or f[f"return_delay_{d}_s"] != r["learnt_s"]:
+            fail(f"final Status return valve {d} delay {f[f'return_delay_{d}_s']} "
+                 f"({f[f'return_delay_{d}_samples']}, identified {f[f'return_delay_{d}_identified_s']}), "
+                 f"report {r}")
     rates = sorted({s["target_rate_lpha"] for s in statuses})
     print(f"ok: {len(statuses)} Status samples; final one: cycles {f['cycles']}, overruns "
           f"{f['overruns']}, loop allocations {f['loop_heap_allocations']}, transitions "
           f"{f['transitions']} = --report; {same_cycle} on a telemetry cycle agree with it; "
           f"target rates seen {rates}; setpoint_status {f['setpoint_status']}, hold speed "
-          f"[{f['hold_speed_min_mps']}, {f['hold_speed_max_mps']}]", flush=True)
+          f"[{f['hold_speed_min_mps']}, {f['hold_speed_max_mps']}]; return valve delays identified "
+          f"{f['return_delay_lower_identified_s']} / {f['return_delay_raise_identified_s']} s = --report", flush=True)
 
 
 def main():

@@ -150,6 +150,12 @@ nlohmann::ordered_json status_json(types::DynamicData& d, int64_t arrival_ns) {
   // Job totals
   for (const char* m : {"job_area_ha", "job_volume_l", "job_spraying_s", "rate_min_speed_mps"})
     j[m] = f64(d, m);
+  // The return valve's delays: scalars after the section arrays, so they read right only if every
+  // member before them (the unsigned short arrays too) has the IDL's layout.
+  for (const char* m : {"return_delay_lower_s", "return_delay_raise_s", "return_delay_lower_identified_s",
+                        "return_delay_raise_identified_s"})
+    j[m] = f64(d, m);
+  for (const char* m : {"return_delay_lower_samples", "return_delay_raise_samples"}) j[m] = u32(d, m);
   return j;
 }
 
