@@ -21,6 +21,7 @@ Printed beside the figures, on the same passes:
 """
 import argparse
 import json
+import math
 import os
 import re
 import tempfile
@@ -213,12 +214,139 @@ def each_summary(runner, variants, seeds):
         yield name, summary([row(runner.run(text, s, sets)) for s in seeds])
 
 
+# Where the off-rate distance accrues: a 1 kHz trace of each pass (--telemetry-csv), the true
+# speed from the scenario's profile (the simulated vehicle follows it exactly), the applied rate
+# from the true pressure (sim boom: q = q_ref·√(p/p_ref), rigs.md V = q·10⁴/(60·v·s)), each metre
+# put in the first phase it falls in, in the order below.
+PHASES = ("ramp start (first 0.5 s)", "ramp middle", "ramp end (last 0.5 s)", "after a ramp (1 s)",
+          "section change (1.5 s)", "wet-patch edge (±1 s)", "wet patch", "steady speed")
+Q_REF, P_REF, SPACING = 1.2, 3.0, 0.5  # rig A: ISO 03 nozzles, 0.5 m (config/rig-a.toml [nozzles])
+
+
+def phase_of(t, s, ramps, changes, edges, patch):
+    for t0, t1 in ramps:
+        if t0 <= t < t1:
+            return PHASES[0] if t < t0 + 0.5 else PHASES[2] if t >= t1 - 0.5 else PHASES[1]
+    if any(t1 <= t < t1 + 1.0 for _, t1 in ramps):
+        return PHASES[3]
+    if any(tc <= t < tc + 1.5 for tc in changes):
+        return PHASES[4]
+    if any(abs(t - te) < 1.0 for te in edges):
+        return PHASES[5]
+    if any(a <= s < b for a, b in patch):
+        return PHASES[6]
+    return PHASES[7]
+
+
+def phase_breakdown(rigd, text, path, csv_path, sets):
+    """Off-rate metres and the set point's speed error (distance-weighted mean and RMS, % of the
+    true speed) per phase of one pass; with the report's own on-rate to check the trace against."""
+    sc = tomllib.loads(text)
+    pts = sc["vehicle"]["speed"]
+    ramps = [(a["t_s"], b["t_s"]) for a, b in zip(pts, pts[1:]) if a["mps"] != b["mps"]]
+    changes = [e["t_s"] for e in sc["events"].get("sections", [])[1:]]
+    patch = [(w["from_m"], w["to_m"]) for w in sc["vehicle"].get("wet_patch", [])]
+
+    def v_true(t):
+        for a, b in zip(pts, pts[1:]):
+            if a["t_s"] <= t <= b["t_s"]:
+                return a["mps"] + (b["mps"] - a["mps"]) * (t - a["t_s"]) / (b["t_s"] - a["t_s"])
+        return 0.0
+    rep = run_rigd(rigd, CONFIG, path, None, list(sets) + ["loop.telemetry_rate_hz=1000"], csv_path=csv_path)
+    rows = []
+    with open(csv_path) as f:
+        head = f.readline().strip().split(",")
+        it, ip, iv, ir, io = (head.index(k) for k in
+                              ("t_s", "p_true_bar", "speed_filt_mps", "target_rate_lpha", "sections_fb"))
+        for line in f:
+            c = line.split(",")  # no section open (the first half second): not sprayed
+            rows.append((float(c[it]), float(c[ip]), float(c[iv]), float(c[ir]) if int(c[io]) else 0.0))
+    s, t_prev, trace = 0.0, rows[0][0] - 0.001, []
+    for t, p, vs, rate in rows:
+        v = v_true(t)
+        dt, t_prev = t - t_prev, t
+        s += v * dt
+        trace.append((t, s, v, dt, p, vs, rate))
+    # the distance at which the wet patch's edges are crossed, as times
+    edges = [next((t for t, x, *_ in trace if x >= m), None) for a, b in patch for m in (a, b)]
+    edges = [e for e in edges if e is not None]
+    out = {k: {"m": 0.0, "off_m": 0.0, "err": 0.0, "err2": 0.0} for k in PHASES}
+    total = off = 0.0
+    for t, x, v, dt, p, vs, rate in trace:
+        if v <= 0.0 or not rate > 0.0:
+            continue
+        q = Q_REF * math.sqrt(max(p, 0.0) / P_REF)
+        bad = abs(q * 1e4 / (60.0 * v * SPACING) - rate) > 0.05 * rate
+        b = out[phase_of(t, x, ramps, changes, edges, patch)]
+        e = 100.0 * (vs - v) / v
+        b["m"] += v * dt
+        b["off_m"] += v * dt if bad else 0.0
+        b["err"] += e * v * dt
+        b["err2"] += e * e * v * dt
+        total += v * dt
+        off += v * dt if bad else 0.0
+    return {"phases": out, "sprayed_m": total, "on_rate_trace_pct": 100.0 * (1.0 - off / total),
+            "on_rate_report_pct": rep["control"]["on_rate_distance_pct"]}
+
+
+def phase_block(rigd, d, variants, seeds, label):
+    """Per variant, the off-rate distance by phase (% of the sprayed distance, mean over the
+    seeds: a column sums to 100 − the mean on-rate) and the set point's speed error by phase."""
+    res = {}
+    for name, (text, sets) in variants.items():
+        per = []
+        for sd in seeds:
+            path = os.path.join(d, "phase.toml")
+            with open(path, "w") as f:
+                f.write(text.replace("seed = 2024", f"seed = {sd}"))
+            per.append(phase_breakdown(rigd, text, path, os.path.join(d, "phase.csv"), sets))
+        agg = {}
+        for k in PHASES:
+            m = sum(p["phases"][k]["m"] for p in per)
+            agg[k] = {"distance_pct": 100.0 * m / sum(p["sprayed_m"] for p in per),
+                      "off_rate_pct": sum(100.0 * p["phases"][k]["off_m"] / p["sprayed_m"] for p in per) / len(per),
+                      "speed_error_mean_pct": sum(p["phases"][k]["err"] for p in per) / m if m else 0.0,
+                      "speed_error_rms_pct": (sum(p["phases"][k]["err2"] for p in per) / m) ** 0.5 if m else 0.0}
+        res[name] = {"phases": agg,
+                     "on_rate_trace_pct": sum(p["on_rate_trace_pct"] for p in per) / len(per),
+                     "on_rate_report_pct": sum(p["on_rate_report_pct"] for p in per) / len(per)}
+    names = list(res)
+    print(f"\nWhere the off-rate distance accrues, wheel + GNSS ({label} seeds {seeds[0]}-{seeds[-1]}): "
+          "off-rate % of the sprayed distance per phase, mean over the seeds (a column sums to 100 − on-rate); "
+          "[the set point's speed error in that phase, mean / RMS % of the true speed]")
+    print("| phase | share of distance | " + " | ".join(names) + " |")
+    print("|---|---|" + "---|" * len(names))
+    for k in PHASES:
+        print(f"| {k} | {res[names[0]]['phases'][k]['distance_pct']:.1f} | " + " | ".join(
+            f"{res[n]['phases'][k]['off_rate_pct']:.2f} [{res[n]['phases'][k]['speed_error_mean_pct']:+.2f} / "
+            f"{res[n]['phases'][k]['speed_error_rms_pct']:.2f}]" for n in names) + " |")
+    print("| on-rate: trace (report) | | " + " | ".join(
+        f"{res[n]['on_rate_trace_pct']:.2f} ({res[n]['on_rate_report_pct']:.2f})" for n in names) + " |")
+    return res
+
+
+NOWHEEL = ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.wheel_noise_tau_s=0", "speed_fusion.manoeuvre_nis=0"]
+
+
+def phase_variants(texts, extra=()):
+    """The shipped wheel + GNSS against the causes removed, wheel + radar and the ceiling."""
+    g = texts["gnss"]
+    return {"wheel + GNSS (shipped)": (g, []), **dict(extra),
+            "GNSS without latency": each_cause_removed(g)["GNSS without latency"],
+            "exact GNSS 0.15 s late, wheel unused": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"),
+                                                     NOWHEEL + ["speed_fusion.jerk_psd=30"]),
+            "wheel + radar": (texts["radar"], []),
+            "ceiling: no speed error": (exact(texts["radar"]), [])}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     add_rigd_argument(ap)
     ap.add_argument("--json", help="also write the figures here")
     ap.add_argument("--tuning", action="store_true", help="also print the tuning seeds' rows")
     ap.add_argument("--dropout", action="store_true", help="only the radar dropout's figures (≈ 20 s)")
+    ap.add_argument("--phases", action="store_true",
+                    help="only where the off-rate distance accrues, by phase of the pass (≈ 3 min)")
     a = ap.parse_args()
     check_rigd(a.rigd)
     with open(os.path.join(ROOT, CONFIG), "rb") as f:
@@ -239,6 +367,13 @@ def main():
           + " ".join(f"{k}={v:.4g}" for k, v in model_matched(texts["gnss"]).items()) + "\n")
     with tempfile.TemporaryDirectory() as d:
         r = Runner(a.rigd, d)
+        if a.phases:
+            out = {"phases": {label: phase_block(a.rigd, d, phase_variants(texts), seeds, label)
+                              for label, seeds in [("tuning", TUNING_SEEDS), ("held-out", HELD_OUT_SEEDS)]}}
+            if a.json:
+                with open(a.json, "w") as f:
+                    json.dump(out, f, indent=2)
+            return
         if a.dropout:
             dtext = read("field-pass-radar-dropout")
             out = {"radar_dropout": {label: dropout_block(r, dtext, label, seeds) for label, seeds in
