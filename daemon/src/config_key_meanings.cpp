@@ -812,6 +812,8 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.dropout_slip_correlation_m", "while the ground source is silent the slip estimate relaxes to its long-run mean over this correlation length; 0 = hold the last slip", ""},
     {"speed_fusion.dropout_slip_sigma", "the slip's stationary 1-sigma (x calibration): the estimate's uncertainty grows toward it while silent", "-"},
     {"speed_fusion.slip_mean_distance_m", "the long-run slip is the learnt slip's mean over this much distance", ""},
+    // speed fusion: a diagnosis in simulation
+    {"speed_fusion.diagnosis_truth", "simulation only: the set point's preview lead takes the true acceleration (lead_accel) or its filter the true speed (speed); none = the fusion's", ""},
     // section valves: the section-change plan with the return valve at its plausible worst
     {"section_compensation.return_delay_margin_pct",
      "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},

@@ -391,10 +391,13 @@ void ControlLoop::cycle(const CycleTick& tick, uint32_t overrun_streak) noexcept
     // Direction from the selected frame; the fused magnitude.
     const double sign = speed_mps_ < 0.0 ? -1.0 : 1.0;
     control::SpeedFilter& f = ground_late_ ? fused_late_filter_ : fused_filter_;
-    const double lead_accel =
+    double lead_accel =
         cfg_.fused_lead_on_fusion_accel ? sign * fusion_.state().accel_mps2 : control::kNaN;
-    const control::SpeedEstimate e =
-        f.update(sign * fusion_.state().speed_mps, dt_s_, control::kNaN, fusion_frame_, lead_accel);
+    double v_in = sign * fusion_.state().speed_mps;
+    using Truth = ControlLoopConfig::SpeedTruth;  // a diagnosis in simulation (NaN: not simulated)
+    if (cfg_.speed_truth == Truth::LeadAccel && std::isfinite(a_true_mps2_)) lead_accel = sign * a_true_mps2_;
+    if (cfg_.speed_truth == Truth::Speed && std::isfinite(v_true_mps_)) v_in = sign * v_true_mps_;
+    const control::SpeedEstimate e = f.update(v_in, dt_s_, control::kNaN, fusion_frame_, lead_accel);
     v_est = e.speed_mps;
     fused_accel_mps2_ = e.accel_mps2;
   } else if (have_speed_) {

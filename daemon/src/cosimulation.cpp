@@ -64,6 +64,10 @@ void SimCoSimulation::before_cycle(int64_t now_ns, ControlLoop& loop) noexcept {
   world_.step(now_ns);
   if (operator_) operator_->drive(world_.time_s(now_ns), loop);
   loop.set_truth(world_.plant().true_pressure_bar());
+  // speed fusion diagnosis ([speed_fusion] diagnosis_truth): the true speed and its slope
+  const double v = world_.vehicle().true_speed_mps();
+  loop.set_speed_truth(v, (v - v_true_prev_mps_) / dt_s_);
+  v_true_prev_mps_ = v;
 }
 
 void SimCoSimulation::after_cycle(int64_t now_ns, const ControlLoop& loop) noexcept {

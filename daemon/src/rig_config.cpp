@@ -837,6 +837,10 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   f.dropout_slip_sigma = v.get_or<double>("dropout_slip_sigma", f.dropout_slip_sigma, {0, 1});
   f.slip_mean_distance_m =
       v.get_or<double>("slip_mean_distance_m", f.slip_mean_distance_m, {0, 1e6, true, false});
+  // a diagnosis in simulation: part of the set point's fused speed from the truth
+  const std::string truth = v.get_enum("diagnosis_truth", {"none", "lead_accel", "speed"}, "none");
+  using Truth = ControlLoopConfig::SpeedTruth;
+  l.speed_truth = truth == "lead_accel" ? Truth::LeadAccel : truth == "speed" ? Truth::Speed : Truth::None;
   checked(v, "", [&] {
     control::SpeedFusion probe(f);
     control::SpeedFilter probe2(ff);

@@ -85,6 +85,20 @@ TEST(SpeedFusionClosedLoop, TheLeadOnTheFusionsAccelerationBringsTheSetPointSpee
   EXPECT_LT(on, rms_off - 0.1);
 }
 
+// Where the GNSS case loses its on-rate distance (speed_sources.py --phases): the set point's
+// preview lead multiplies the fusion's â, which at each ramp's start and end is late (the GNSS)
+// or noisy (the wheel's soil noise). The diagnosis with the true acceleration in the lead and
+// everything else as shipped gives back most of what the radar has.
+TEST(SpeedFusionClosedLoop, TheLeadsAccelerationIsWhereTheGnssCaseLosesItsOnRate) {
+  const auto on = [](const nlohmann::json& r) { return r.at("control").at("on_rate_distance_pct").get<double>(); };
+  const double shipped = on(run("field-pass-slip-gnss"));
+  const auto truth = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass-slip-gnss.toml", "",
+                                     {"speed_fusion.diagnosis_truth=lead_accel"});
+  std::printf("  on-rate: shipped %.2f %%, the lead on the true acceleration %.2f %%\n", shipped, on(truth.report));
+  EXPECT_GT(on(truth.report), shipped + 1.5);
+  EXPECT_LE(std::fabs(dose(truth.report)), 1.0);
+}
+
 // ISO 11783-7: a machine selected speed whose source is the wheel (0) is no ground reference.
 TEST(SpeedFusionClosedLoop, AMachineSelectedWheelSpeedIsNotAGroundSource) {
   std::ifstream in(spray::test::source_path("config/scenarios/field-pass-slip-gnss.toml"));

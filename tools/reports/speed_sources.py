@@ -271,6 +271,9 @@ def phase_breakdown(rigd, text, path, csv_path, sets):
     edges = [next((t for t, x, *_ in trace if x >= m), None) for a, b in patch for m in (a, b)]
     edges = [e for e in edges if e is not None]
     out = {k: {"m": 0.0, "off_m": 0.0, "err": 0.0, "err2": 0.0} for k in PHASES}
+    # per ramp, with the second after it
+    per_ramp = {f"{a['mps']:g} -> {b['mps']:g} m/s ({a['t_s']:g}-{b['t_s']:g} s)": [a["t_s"], b["t_s"] + 1.0, 0.0]
+                for a, b in zip(pts, pts[1:]) if a["mps"] != b["mps"]}
     total = off = 0.0
     for t, x, v, dt, p, vs, rate in trace:
         if v <= 0.0 or not rate > 0.0:
@@ -285,7 +288,10 @@ def phase_breakdown(rigd, text, path, csv_path, sets):
         b["err2"] += e * e * v * dt
         total += v * dt
         off += v * dt if bad else 0.0
-    return {"phases": out, "sprayed_m": total, "on_rate_trace_pct": 100.0 * (1.0 - off / total),
+        for w in per_ramp.values():
+            if bad and w[0] <= t < w[1]:
+                w[2] += v * dt
+    return {"phases": out, "sprayed_m": total, "ramps": {k: w[2] for k, w in per_ramp.items()}, "on_rate_trace_pct": 100.0 * (1.0 - off / total),
             "on_rate_report_pct": rep["control"]["on_rate_distance_pct"]}
 
 
@@ -307,9 +313,11 @@ def phase_block(rigd, d, variants, seeds, label):
                       "off_rate_pct": sum(100.0 * p["phases"][k]["off_m"] / p["sprayed_m"] for p in per) / len(per),
                       "speed_error_mean_pct": sum(p["phases"][k]["err"] for p in per) / m if m else 0.0,
                       "speed_error_rms_pct": (sum(p["phases"][k]["err2"] for p in per) / m) ** 0.5 if m else 0.0}
-        res[name] = {"phases": agg,
+        ramps = {k: sum(100.0 * p["ramps"][k] / p["sprayed_m"] for p in per) / len(per) for k in per[0]["ramps"]}
+        res[name] = {"phases": agg, "ramps": ramps,
                      "on_rate_trace_pct": sum(p["on_rate_trace_pct"] for p in per) / len(per),
-                     "on_rate_report_pct": sum(p["on_rate_report_pct"] for p in per) / len(per)}
+                     "on_rate_report_pct": sum(p["on_rate_report_pct"] for p in per) / len(per),
+                     "on_rate_report_min_pct": min(p["on_rate_report_pct"] for p in per)}
     names = list(res)
     print(f"\nWhere the off-rate distance accrues, wheel + GNSS ({label} seeds {seeds[0]}-{seeds[-1]}): "
           "off-rate % of the sprayed distance per phase, mean over the seeds (a column sums to 100 − on-rate); "
@@ -320,8 +328,14 @@ def phase_block(rigd, d, variants, seeds, label):
         print(f"| {k} | {res[names[0]]['phases'][k]['distance_pct']:.1f} | " + " | ".join(
             f"{res[n]['phases'][k]['off_rate_pct']:.2f} [{res[n]['phases'][k]['speed_error_mean_pct']:+.2f} / "
             f"{res[n]['phases'][k]['speed_error_rms_pct']:.2f}]" for n in names) + " |")
-    print("| on-rate: trace (report) | | " + " | ".join(
-        f"{res[n]['on_rate_trace_pct']:.2f} ({res[n]['on_rate_report_pct']:.2f})" for n in names) + " |")
+    print("| on-rate mean: trace (report) [report's min] | | " + " | ".join(
+        f"{res[n]['on_rate_trace_pct']:.2f} ({res[n]['on_rate_report_pct']:.2f}) [{res[n]['on_rate_report_min_pct']:.1f}]"
+        for n in names) + " |")
+    print(f"\nThe same per ramp ({label} seeds), the ramp and the second after it: off-rate % of the sprayed distance")
+    print("| ramp | " + " | ".join(names) + " |")
+    print("|---|" + "---|" * len(names))
+    for k in res[names[0]]["ramps"]:
+        print(f"| {k} | " + " | ".join(f"{res[n]['ramps'][k]:.2f}" for n in names) + " |")
     return res
 
 
@@ -332,6 +346,10 @@ def phase_variants(texts, extra=()):
     """The shipped wheel + GNSS against the causes removed, wheel + radar and the ceiling."""
     g = texts["gnss"]
     return {"wheel + GNSS (shipped)": (g, []), **dict(extra),
+            # One part of the set point's speed from the truth, the rest as shipped (simulation
+            # only, [speed_fusion] diagnosis_truth): what that part's error costs.
+            "the lead on the true acceleration": (g, ["speed_fusion.diagnosis_truth=lead_accel"]),
+            "the true speed, the lead on the fusion's": (g, ["speed_fusion.diagnosis_truth=speed"]),
             "GNSS without latency": each_cause_removed(g)["GNSS without latency"],
             "exact GNSS 0.15 s late, wheel unused": (g.replace("noise_mps = 0.02", "noise_mps = 0.0"),
                                                      NOWHEEL + ["speed_fusion.jerk_psd=30"]),

@@ -86,6 +86,10 @@ struct ControlLoopConfig {
   double machine_selected_sigma_mps = 0.02;  // its 1σ (GNSS Doppler speed); 0: speed_fusion's
   // speed fusion: the set point's preview lead on the fusion's â instead of its filter's own
   bool fused_lead_on_fusion_accel = false;
+  // speed fusion, a diagnosis in simulation: one part of the fused set-point speed taken from
+  // the truth (set_speed_truth), to measure what that part's error costs on the same passes.
+  enum class SpeedTruth : uint8_t { None, LeadAccel, Speed };
+  SpeedTruth speed_truth = SpeedTruth::None;
 };
 
 // The operator's (or task controller's) intent, as the loop holds it.
@@ -150,6 +154,11 @@ class ControlLoop {
   CommandResult apply(const OperatorCommand& cmd) noexcept;
   // Ground truth for telemetry when simulating (-1: unknown).
   void set_truth(double p_true_bar) noexcept { p_true_bar_ = p_true_bar; }
+  // The true ground speed and acceleration (simulation only; used by speed_truth).
+  void set_speed_truth(double v_mps, double a_mps2) noexcept {
+    v_true_mps_ = v_mps;
+    a_true_mps2_ = a_mps2;
+  }
   // Loop statistics for the Status topic, set by the runner before each cycle.
   void set_loop_stats(const CycleScheduler& sched, uint64_t heap_allocations) noexcept;
   // Publish a status snapshot now (start-up, shutdown).
@@ -257,6 +266,8 @@ class ControlLoop {
   SectionMask sections_wanted_ = 0;     // the latest request the compensation works toward
   bool clamp_resting_ = false;
   double p_true_bar_ = -1.0;
+  double v_true_mps_ = std::numeric_limits<double>::quiet_NaN();  // speed fusion diagnosis
+  double a_true_mps2_ = std::numeric_limits<double>::quiet_NaN();
   int64_t telemetry_period_ns_, status_period_ns_;
   int64_t next_telemetry_ns_ = 0, next_status_ns_ = 0;
   uint32_t last_status_faults_ = 0;

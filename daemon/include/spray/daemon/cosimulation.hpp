@@ -49,6 +49,7 @@ class SimCoSimulation final : public CycleHooks {
   std::function<void(double, sim::SimWorld&)> script_;
   sim::SpeedFigures speed_;
   double dt_s_;
+  double v_true_prev_mps_ = 0.0;  // speed fusion diagnosis: the true acceleration
 };
 
 // A CanBus that plays a candump log in simulated time: frames are delivered once the clock
