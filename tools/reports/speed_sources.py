@@ -18,6 +18,9 @@ Printed beside the figures, on the same passes:
   - the ideal-pressure ceiling of field_pass_limits.py (only the 1 bar floor's slow metres off).
 
   /usr/bin/python3 tools/reports/speed_sources.py [--rigd BUILD/daemon/spray-rigd] [--json out.json] [--tuning] [--dropout]
+                                                 [--phases]
+--phases: where wheel + GNSS loses its on-rate distance, by phase of the pass and per ramp (tuning
+seeds, then held-out), beside the causes removed and the set point's lead on the true acceleration.
 """
 import argparse
 import json
