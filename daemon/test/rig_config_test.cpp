@@ -53,6 +53,21 @@ TEST(RigConfig, OverrideOutOfRangeNamesTheKey) {
   }
 }
 
+// The speed fusion's diagnosis in simulation: off by default, one of its names, else an error at the key.
+TEST(RigConfig, SpeedFusionDiagnosisTruthIsNoneByDefaultAndNamed) {
+  ConfigDocument doc = ConfigDocument::load_file(repo("config/rig-a.toml"));
+  EXPECT_EQ(load_rig_config(doc).loop.speed_truth, ControlLoopConfig::SpeedTruth::None);
+  doc.apply_override("speed_fusion.diagnosis_truth=\"lead_accel\"");
+  EXPECT_EQ(load_rig_config(doc).loop.speed_truth, ControlLoopConfig::SpeedTruth::LeadAccel);
+  doc.apply_override("speed_fusion.diagnosis_truth=\"exact\"");
+  try {
+    load_rig_config(doc);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "speed_fusion.diagnosis_truth");
+  }
+}
+
 // 64 sections, what the shipped DBC's 8-byte mask frames carry; 65 is refused at the key.
 TEST(RigConfig, SixtyFourSectionsAndNoMore) {
   auto per = [](int n) {
