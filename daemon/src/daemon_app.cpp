@@ -144,6 +144,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                                                      : "real";
   if (time_mode == "simulated" && !simulated_world)
     throw std::invalid_argument("--time simulated needs --sim or --replay (a real bus runs in real time)");
+  if (cfg.loop.speed_truth != ControlLoopConfig::SpeedTruth::None && !o.sim)  // no truth on a vehicle
+    throw std::invalid_argument((o.config.empty() ? std::string("the embedded default") : o.config) +
+                                ": speed_fusion.diagnosis_truth: a simulator diagnosis; needs --sim (set it to \"none\")");
   double duration = o.duration_s;
   if (duration < 0) duration = scenario ? scenario->duration_s : 0.0;
 #ifndef SPRAY_LEAN_DAEMON  // field job: spray-rigd-field (spray-rigd execs it for --job)
