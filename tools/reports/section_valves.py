@@ -14,7 +14,11 @@ a latched shutdown; those of the start-up from a closed boom in their own column
 learning, and "after learning" (benchmarks.md: changes whose every section and direction switched
 twice before): worst peak with the rigs.md instant-valve floor of those changes beside it, and
 the slowest recovery with the floor the learnt range leaves beside it (recovery_floor) and, for
-the rows up to 0.2 s, the floor of the slowest corner's own return valve (valve_recovery_floor). Targets: no fault from the first switch; after learning peak <= 1.3 x floor
+the rows up to 0.2 s, the strict floor of the slowest corner's own changes on its own return valve
+(strict_recovery_floor: no plan that keeps the learnt range's safe end under the ceiling recovers
+sooner). For those rows at 2.8 m/s also the same runs with the daemon told the simulated valves
+exactly (told_exactly()), and their strict floor with nothing uncertain: the learnt recovery less
+the told one is the cost of the learnt range's width. Targets: no fault from the first switch; after learning peak <= 1.3 x floor
 (T <= 0.1 s), <= 10 % (T >= 0.5 s), recovery <= 0.5 s. Then, for the nominal rig, the learnt
 time of each section and direction against the simulated one, and the maintenance warnings.
 
@@ -24,6 +28,7 @@ time of each section and direction against the simulated one, and the maintenanc
 import argparse
 import csv
 import json
+import math
 import os
 import tempfile
 import tomllib
@@ -161,53 +166,124 @@ def corner_valve(rig_a, csets):
     return v
 
 
-def closing_lateness(report, changes):
-    """Instant valves: how much later than the fast end of their learnt range (total - uncertainty,
-    command -> end position) the changed closing valves really switch (the simulated dead time plus
-    switching time), the most over the changes; from the range at the run's end."""
+def ramps(report, a, b, hyd, told=False):
+    """Per changed section of a change (a -> b masks): its nozzles, the sign of its move, the real
+    ramp (start, end after the section command: the simulated dead time and switching time) and
+    the safe end of the daemon's learnt range at the run's end (closing: the fast end, from the
+    dead time's lower bound to total - uncertainty; opening: the slow end, from its upper bound to
+    total + uncertainty): the ramp that would leave the fewest nozzles open. told: the safe ramp is
+    the real one (nothing uncertain)."""
     sv = report.get("section_valves") or {}
     sim, secs = sv.get("simulated"), {s["section"] - 1: s for s in sv.get("sections", [])}
     if not sim:
-        return 0.0
-    late = 0.0
-    for a, b in changes:
-        for i in range(64):
-            if (a >> i) & 1 and not (b >> i) & 1 and i in secs:
-                c = secs[i]["close"]
-                late = max(late, sim.get("dead_time_s", 0.0) + sim["close_s"][i] - (c["total_s"] - c["uncertainty_s"]))
-    return late
-
-
-def valve_recovery_floor(cfg, hyd, p_set, changes, valve, late_s=0.0):
-    """The least recovery the corner's own return valve allows (rigs.md "Section valves and the
-    pressure jump"): after an instant switch from the best split, the valve still has to reach
-    the angle where the new nozzles are within +/-5 % of p_set. It starts the corner's delay after
-    the request and runs at full voltage, K_m (u_max - c0): the floor is that delay plus its
-    travel from the old nozzles' p_set angle at that speed. The worst over the changes.
-    late_s (instant valves, closing): the sections are commanded no sooner than the fast end of
-    their learnt range before the valve reaches the angle where the new nozzles hold ceiling_bar
-    (no over-pressure however fast they are), where they start above it; they close late_s after."""
-    u_max = cfg["actuator"]["u_max_v"]
-    speed = valve["k_m_deg_per_vs"] * (u_max - valve["c0_v"])
-
-    def x_at(p, n):  # the pressure grows with the angle
-        lo, hi = hyd.x_min, hyd.x_max
-        for _ in range(100):
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if hyd.pressure(mid, n) < p else (lo, mid)
-        return 0.5 * (lo + hi)
-    out = 0.0
-    for a, b in changes:
-        nf, nt = hyd.nozzles(a), hyd.nozzles(b)
-        closing = nt < nf
-        travel = abs(x_at(p_set * (1.05 if closing else 0.95), nt) - x_at(p_set, nf))
-        delay = valve["delay_down_s" if closing else "delay_up_s"]
-        out = max(out, delay + travel / speed)
-        ceiling = cfg["section_compensation"]["ceiling_bar"]
-        if closing and late_s > 0.0 and hyd.pressure(x_at(p_set, nf), nt) > ceiling:
-            to_ceiling = abs(x_at(ceiling, nt) - x_at(p_set, nf))
-            out = max(out, delay + to_ceiling / speed + late_s)
+        return None
+    dead, out = sim.get("dead_time_s", 0.0), []
+    for i in range(len(hyd.per_section)):
+        if not (((a ^ b) >> i) & 1):
+            continue
+        opening = bool((b >> i) & 1)
+        real = (dead, dead + sim["open_s" if opening else "close_s"][i])
+        safe = real
+        if not told and i in secs:
+            e = secs[i]["open" if opening else "close"]
+            end = e["total_s"] + e["uncertainty_s"] if opening else max(e["total_s"] - e["uncertainty_s"], 0.0)
+            start = e.get("dead_hi_s" if opening else "dead_lo_s", 0.0)
+            safe = (min(start, end), end)
+        out.append((hyd.per_section[i], 1.0 if opening else -1.0, real, safe))
     return out
+
+
+def strict_recovery_floor(cfg, hyd, p_set, changes, valve, dt=1e-3):
+    """A lower bound on the recovery of a change on the simulator's model (static balance: the
+    pressure follows the return valve and the open nozzles at once). Assumes: the return valve is
+    the corner's own, still until its delay after the request (delay_down_s for a lowering move,
+    delay_up_s for a raising one) and no faster than full voltage, K_m (u_max - c0); every changed
+    section is commanded at one time t_c >= the request and ramps linearly in open nozzles as the
+    simulated valve does; the pressure never exceeds ceiling_bar with the real nozzles nor with the
+    safe end of the learnt range (ramps()): the plan cannot know the valve is later. Over every
+    t_c (10-ms grid, refined to 1 ms around the best) and every return-valve path within those
+    bounds, the least time after which the pressure can stay within +/-5 % of p_set. changes: list
+    of (nozzles from, ramps()). The worst over them."""
+    r = hyd
+    k, ceiling = r.k_n, cfg["section_compensation"]["ceiling_bar"]
+    u_max = cfg["actuator"]["u_max_v"]
+    v = valve["k_m_deg_per_vs"] * (u_max - valve["c0_v"]) * dt
+    d_lo, d_hi = valve["delay_down_s"], valve["delay_up_s"]
+
+    def x_at(p, n):  # the static balance inverted: the angle where n nozzles hold p
+        c = r.q_p / math.sqrt(p * 1e5)
+        s0 = r.q_p / (c + r.n0 * k - n * k)
+        return (r.beta - s0 * r.gamma) / (s0 - r.alpha)
+
+    def ramp(t, s, e):
+        return 1.0 if t >= e else 0.0 if t <= s else (t - s) / (e - s)
+
+    def feasible(nf, rs, t_c, t_r):
+        x0 = x_at(p_set, nf)
+        a = b = x0
+        t_end = t_c + max(max(q[2][1], q[3][1]) for q in rs)
+        steps = int(max(t_r, t_end) / dt) + 2
+        for j in range(steps):
+            t = j * dt
+            if t >= d_lo:
+                a -= v
+            if t >= d_hi:
+                b += v
+            n_real = nf + sum(kn * sg * ramp(t - t_c, *re) for kn, sg, re, _ in rs)
+            n_safe = nf + sum(kn * sg * ramp(t - t_c, *sa) for kn, sg, _, sa in rs)
+            b = min(b, x_at(ceiling, n_real), x_at(ceiling, n_safe))
+            if t >= t_r:
+                a = max(a, x_at(0.95 * p_set, n_real))
+                b = min(b, x_at(1.05 * p_set, n_real))
+            if a > b:
+                return False
+        return True
+
+    def least_t_r(nf, rs, t_c, hi=2.0):
+        if not feasible(nf, rs, t_c, hi):
+            return float("inf")
+        lo = 0.0
+        if feasible(nf, rs, t_c, lo):
+            return 0.0
+        while hi - lo > 1e-3:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if feasible(nf, rs, t_c, mid) else (mid, hi)
+        return hi
+
+    out = 0.0
+    for nf, rs in changes:
+        coarse = sorted((least_t_r(nf, rs, 0.01 * i), 0.01 * i) for i in range(61))
+        best = coarse[0][0]
+        for _, tc in coarse[:3]:
+            for j in range(-9, 10):
+                if tc + 1e-3 * j >= 0.0:
+                    best = min(best, least_t_r(nf, rs, tc + 1e-3 * j))
+        out = max(out, best)
+    return out
+
+
+def told_exactly(report):
+    """--set that tell the daemon the simulated valves exactly: each section's command -> end
+    position time both ways and the dead time (learning stays on, the told times are planned as
+    told while the measurements agree with them)."""
+    sim = report["section_valves"]["simulated"]
+    d = sim.get("dead_time_s", 0.0)
+    return [f"section_valves.close_s=[{', '.join(f'{d + t:.6f}' for t in sim['close_s'])}]",
+            f"section_valves.open_s=[{', '.join(f'{d + t:.6f}' for t in sim['open_s'])}]",
+            f"section_valves.dead_time_s={d}"]
+
+
+def slower(slowest, r, f, cfg, hyd, p_set, valve, told=False):
+    """(recovery, floor) of the slower of two runs: the floor is strict_recovery_floor() of the
+    run's slowest learnt changes."""
+    rec = f["recovery_learnt"]
+    rec = float("inf") if rec is None else rec
+    if rec <= slowest[0]:
+        return slowest
+    ch = r["control"]["sections"]
+    own = [(hyd.nozzles(ch[i]["from_mask"]), ramps(r, ch[i]["from_mask"], ch[i]["to_mask"], hyd, told))
+           for i in learnt_changes(ch) if ch[i]["recovery_s"] is None or ch[i]["recovery_s"] >= rec]
+    return rec, strict_recovery_floor(cfg, hyd, p_set, own, valve)
 
 
 def worst(a, b):
@@ -332,15 +408,17 @@ def main():
           f"{1e3 * DEAD_S:.0f} ms dead time; worst over {len(rig_corners)} rig corner(s)\n")
     print("| plant valves | m/s | faults | latched | peak while learning % | learnt: peak % "
           "| floor % | target % | recovery s | recovery floor s (range's deviation %) "
-          "| return-valve recovery floor s, worst corner | meets | before the first switch |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| recovery floor s, worst corner (learnt range) | told exactly: recovery s | its floor s "
+          "| meets | before the first switch |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     reports, nominal = {}, {}
     for name, mean_s, vsets in rows:
         for mps, scen in SCENARIOS:
             p_set = hyd.set_point(mps)
             w = None
             ch_learnt = None
-            slowest = (-1.0, 0.0)  # the worst corner's recovery and its return-valve floor
+            slowest = slowest_told = (-1.0, 0.0)  # the worst corner's recovery and its floor
+            wt = None  # told exactly
             for cname, csets in rig_corners:
                 r = run(a.rigd, scen, a.set + NOTHING_TOLD + vsets + csets)
                 reports[f"{name}, {mps} m/s, {cname}"] = r
@@ -351,21 +429,26 @@ def main():
                 ch = r["control"]["sections"]
                 if ch_learnt is None:
                     ch_learnt = [(ch[i]["from_mask"], ch[i]["to_mask"]) for i in learnt_changes(ch)]
-                rec = f["recovery_learnt"]
-                rec = float("inf") if rec is None else rec
-                if rec > slowest[0]:
-                    own = [(ch[i]["from_mask"], ch[i]["to_mask"]) for i in learnt_changes(ch)
-                           if ch[i]["recovery_s"] is None or ch[i]["recovery_s"] >= rec]
-                    late = closing_lateness(r, own) if mean_s == 0.0 else 0.0
-                    slowest = (rec, valve_recovery_floor(cfg, hyd, p_set, own,
-                                                         corner_valve(cfg["sim"]["rig_a"], csets), late))
+                if mean_s > STEP_LIKE_S:
+                    continue
+                valve = corner_valve(cfg["sim"]["rig_a"], csets)
+                slowest = slower(slowest, r, f, cfg, hyd, p_set, valve)
+                if mps == SCENARIOS[-1][0]:  # the same run, told the simulated valves exactly
+                    rt = run(a.rigd, scen, a.set + NOTHING_TOLD + vsets + csets + told_exactly(r))
+                    reports[f"{name}, {mps} m/s, {cname}, told exactly"] = rt
+                    ft = figures(rt, hyd, p_set)
+                    wt = worst(wt, ft)
+                    slowest_told = slower(slowest_told, rt, ft, cfg, hyd, p_set, valve, told=True)
             rec_floor, rec_dev = recovery_floor(cfg, hyd, p_set, mean_s, ch_learnt) if mean_s > 0 else (0.0, 0.0)
             faults = ", ".join(f"{k} x{v}" for k, v in sorted(w["faults"].items()) if v) or "none"
             startup = ", ".join(f"{k} x{v}" for k, v in sorted(w["startup"].items()) if v) or "none"
             print(f"| {name} | {mps} | {faults} | {'yes' if w['latched'] else 'no'} | {w['peak_all']:.1f} "
                   f"| {w['peak_learnt']:.1f} | {w['floor_learnt']:.1f} | {target(mean_s, w)} "
-                  f"| {fmt(w['recovery_learnt'], '.2f')} | {rec_floor:.2f} ({rec_dev:.1f}) "
-                  f"| {f'{slowest[1]:.2f}' if mean_s <= STEP_LIKE_S else '-'} "
+                  f"| {fmt(w['recovery_learnt'], '.3f')} | {rec_floor:.2f} ({rec_dev:.1f}) "
+                  f"| {f'{slowest[1]:.3f}' if mean_s <= STEP_LIKE_S else '-'} "
+                  f"| {fmt(wt['recovery_learnt'], '.3f') if wt else '-'}"
+                  f"{' (over_pressure)' if wt and (wt['over_pressure'] or wt['latched']) else ''} "
+                  f"| {f'{slowest_told[1]:.3f}' if wt else '-'} "
                   f"| {'yes' if met(mean_s, w) else 'no'} | {startup} |")
 
     print("\nLearnt (command -> end position, +/- uncertainty) against simulated, nominal rig at 2.0 m/s:")
