@@ -641,9 +641,10 @@ CompensationStep SectionChangeCompensator::step(double t, double p_measured_bar)
         onset_seen_ = true;
         h_lo_ = std::max(h_lo_, t - t_move - kOnsetDeg / (k_slow_ * rate_) - p_.filter_lag_s);
       }
-      // So is it by the earliest switch, d_early after the command.
-      const double ahead =
-          k_slow_ * rate_ * std::max(0.0, std::min(t + d_early_s_, t_stop + h_lo_) - (t - p_.filter_lag_s));
+      // So is it by the earliest switch, d_early after the command. A move not seen yet may
+      // start as late as its longest delay: it moves from then on, not from what was seen.
+      const double from = onset_seen_ ? t - p_.filter_lag_s : std::max(t - p_.filter_lag_s, t_move + h_hi_);
+      const double ahead = k_slow_ * rate_ * std::max(0.0, std::min(t + d_early_s_, t_stop + h_lo_) - from);
       s.switch_sections = seen + ahead >= d_ceil_ + kGateMarginDeg || tau >= p_.max_lead_s;
     }
     if (s.switch_sections) {

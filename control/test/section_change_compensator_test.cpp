@@ -189,7 +189,8 @@ struct ChangeRun {
 // measured: the plan is given the pressure (as the sensor sees it, unfiltered) every cycle.
 // plan_switch_s >= 0: the plan is told the sections' ramp (no dead time) for this change.
 ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, double p_set,
-               double section_s, const Corner& k, bool measured = false, double plan_switch_s = -1.0) {
+               double section_s, const Corner& k, bool measured = false, double plan_switch_s = -1.0,
+               double dead_s = 0.0) {
   MotorVoltageActuator act({}, ValveMotion{});
   const AngleMapModel m(ValveMapParams{}, rig_a_balance());
   const double dt = 1e-3;
@@ -199,7 +200,7 @@ ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, do
   std::vector<double> x(1, m.position_for(p_set, n_from));
   ChangeRun r;
   if (!c.begin(0.0, n_from, n_to, p_set, act.position_estimate(), act.feedforward_rate(),
-               act.pressure_sign_of_positive_voltage(), plan_switch_s < 0.0 ? -1.0 : 0.0, plan_switch_s))
+               act.pressure_sign_of_positive_voltage(), plan_switch_s < 0.0 ? -1.0 : dead_s, plan_switch_s))
     return r;
   double held_until = -1.0, p = p_set;
   for (double t = 0.0; held_until < 0.0 || t < held_until; t += dt) {
@@ -212,7 +213,8 @@ ChangeRun run_change(SectionChangeCompensator& c, double n_from, double n_to, do
     const double f = std::fabs(u) > k.dz * 2.72 ? u - std::copysign(k.dz * 2.72, u) : 0.0;
     x.push_back(x.back() + k.km * 1.71 * f * dt);
     const double seen = x[x.size() > lag ? x.size() - 1 - lag : 0];
-    const double ramp = r.switch_s < 0.0 ? 0.0 : section_s > 0.0 ? std::min(1.0, (t - r.switch_s) / section_s) : 1.0;
+    const double since = t - r.switch_s - dead_s;  // the sections' ramp starts dead_s after their command
+    const double ramp = r.switch_s < 0.0 || since < 0.0 ? 0.0 : section_s > 0.0 ? std::min(1.0, since / section_s) : 1.0;
     p = m.pressure_at(seen, n_from + (n_to - n_from) * ramp);
     r.p_max_bar = std::max(r.p_max_bar, p);
     if (std::fabs(p / p_set - 1.0) > 0.05) r.recovery_s = t + dt;
@@ -455,6 +457,30 @@ TEST(SectionChangeCompensator, AStepLikeClosingRampIsCommandedForItsFastEndsFini
         worst_late = std::max(worst_late, late);
       }
   std::printf("  step-like 12 -> 6 at 5.9 bar: closed at most %.3f s after the ceiling's angle\n", worst_late);
+}
+
+TEST(SectionChangeCompensator, AClosingRampPlannedAsASwitchWaitsForAMoveItHasNotSeenYet) {
+  // 12 -> 3 at 5.9 bar on 0.25-s closing ramps after a 50-ms dead time, told exactly (no
+  // uncertainty), planned as an instant switch for its ramp's finish, the daemon's filter lag.
+  // The gate must not count on the return valve moving before its longest delay: released on a
+  // move not seen yet, the ramp closes the nozzles while the valve still waits (7.9 bar on the
+  // identified K_m with the delay 25 % long). The other K_m corners are printed: the plan's
+  // margins, not the gate, decide those (up to 6.7 bar at K_m -15 % dz +15 %).
+  double others = 0.0;
+  for (const double km : {0.85, 1.0, 1.15})
+    for (const double dz : {0.85, 1.0, 1.15})
+      for (const double hf : {0.75, 1.0, 1.25}) {
+        SectionCompensationParams params = learning_delay();
+        params.filter_lag_s = 0.033;  // the daemon's filters at the defaults
+        params.delay_margin_frac = 0.2;
+        SectionChangeCompensator c = rig_a(params);
+        double p_max = 0.0;
+        for (int i = 0; i < 3; ++i)
+          p_max = std::max(p_max, run_change(c, 12, 3, 5.9, 0.25, {km, dz, hf}, true, 0.25, 0.05).p_max_bar);
+        if (km == 1.0) EXPECT_LE(p_max, 6.5) << "dz x" << dz << " h x" << hf;
+        else others = std::max(others, p_max);
+      }
+  std::printf("  told 0.25-s 12 -> 3 ramps at 5.9 bar: highest %.2f bar at the K_m corners\n", others);
 }
 
 TEST(SectionChangeCompensator, AfterARaisingMoveTheLawResumesOnlyOnceALoweringOneWouldShowItsEnd) {
