@@ -98,9 +98,14 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample, d
     const double unexplained = sample - (pred - rate_before * dt + v.rate_per_s * dt);
     v.spread_s += w * (std::fabs(unexplained) - v.spread_s);
   }
+  // Set-membership on the frame grid: the edge comes within one period after the valve's end.
+  const double edge_lo = sample - 0.5 * p_.feedback_period_s;
+  const bool steady = v.switches >= 2 && v.rate_per_s == 0.0;
+  v.grid_lo_s = steady ? std::max(v.grid_lo_s, edge_lo) : edge_lo;
   v.last_t_s = t;
   v.last_sample_s = sample;
   v.uncertainty_s = base_uncertainty(v);
+  v.lo_floor_s = steady ? v.grid_lo_s - (v.uncertainty_s - 0.5 * p_.feedback_period_s) : 0.0;
   if (p_.told_dead_s < 0.0 && (v.dead_early_n == 0 || v.dead_late_n == 0)) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
   v.confirms_told = v.told_s >= 0.0 && std::fabs(v.total_s - v.told_s) <=
                                            0.5 * p_.feedback_period_s + std::max(p_.margin_frac * v.told_s, p_.margin_s);
@@ -199,6 +204,7 @@ void SectionTimingEstimator::feedback(double t, SectionBits fb) noexcept {
       const double moved = v.rate_per_s * std::max(0.0, t - v.last_t_s);
       v.total_s = std::max(0.0, v.level_s + moved);
       v.uncertainty_s = base_uncertainty(v) + 0.25 * std::fabs(moved);
+      v.lo_floor_s = 0.0;  // a wearing valve is not steady
     }
   // Warnings, from the measured valves.
   slowed_ = short_ = 0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace spray::control {
@@ -74,6 +75,34 @@ TEST(SectionTimingEstimator, LearnsEachSectionAndDirectionWithinFiveSwitches) {
   EXPECT_EQ(b.est.overdue(), 0U);
   EXPECT_EQ(b.est.slowed(), 0U);
   EXPECT_EQ(b.est.deadline_short(), 0b1100U);  // closes/opens beyond the 0.75 s deadline
+}
+
+TEST(SectionTimingEstimator, ASteadyValvesFastEndNarrowsOnTheFrameGrid) {
+  // A 0.153-s valve commanded at varying phases of the 20-ms feedback grid. It reached its end no
+  // later than each edge, so no sooner than the latest edge less a frame: less the margin, the
+  // range's lower end rises above total - uncertainty, and never above the truth. A valve that
+  // keeps slowing (a rate) keeps the symmetric range.
+  const auto closings = [](double grow_s) {
+    Bench b{SectionTimingEstimator({}, 4)};
+    b.close_s = b.open_s = {0.153, 0.153, 0.153, 0.153};
+    b.run(0.5);
+    for (int k = 0; k < 5; ++k) {
+      b.command(0x0);
+      b.run(1.0 + 0.007 * k);
+      b.command(0xF);
+      b.run(1.0);
+      for (auto& c : b.close_s) c += grow_s;
+    }
+    return b.est.timing(0, false);
+  };
+  const ValveTiming steady = closings(0.0);
+  EXPECT_LE(steady.lo(), 0.153);
+  EXPECT_GT(steady.lo(), steady.total_s - steady.uncertainty_s + 0.001);
+  std::printf("  steady 0.153-s valve: range %.3f-%.3f, lower end %.3f\n", steady.total_s - steady.uncertainty_s,
+              steady.hi(), steady.lo());
+  const ValveTiming wearing = closings(0.06);
+  EXPECT_NE(wearing.rate_per_s, 0.0);
+  EXPECT_DOUBLE_EQ(wearing.lo(), wearing.total_s - wearing.uncertainty_s);
 }
 
 TEST(SectionTimingEstimator, StuckValveIsOverdueAgainstItsOwnTime) {

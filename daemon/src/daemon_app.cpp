@@ -551,7 +551,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
             {"last_sample_s", v.last_sample_s}, {"lead_s", loop.section_lead_s(i, opening)},
             // dead time from the pressure's onset: onsets fitted, the window the plans take
             {"dead_onsets", v.dead_switches}, {"dead_lo_s", st->dead_lo_s(i, opening)},
-            {"dead_hi_s", st->dead_hi_s(i, opening)}, {"dead_unc_s", v.dead_unc_s}};
+            {"dead_hi_s", st->dead_hi_s(i, opening)}, {"dead_unc_s", v.dead_unc_s},
+            // the plausible range the plans take (a steady valve's lower end from the frame grid)
+            {"lo_s", v.lo()}, {"hi_s", v.hi()}};
       }
       secs.push_back(one);
     }

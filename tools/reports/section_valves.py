@@ -170,8 +170,8 @@ def ramps(report, a, b, hyd, told=False):
     """Per changed section of a change (a -> b masks): its nozzles, the sign of its move, the real
     ramp (start, end after the section command: the simulated dead time and switching time) and
     the safe end of the daemon's learnt range at the run's end (closing: the fast end, from the
-    dead time's lower bound to total - uncertainty; opening: the slow end, from its upper bound to
-    total + uncertainty): the ramp that would leave the fewest nozzles open. told: the safe ramp is
+    dead time's lower bound to the range's lower end lo_s; opening: the slow end, from its upper
+    bound to hi_s): the ramp that would leave the fewest nozzles open. told: the safe ramp is
     the real one (nothing uncertain)."""
     sv = report.get("section_valves") or {}
     sim, secs = sv.get("simulated"), {s["section"] - 1: s for s in sv.get("sections", [])}
@@ -186,7 +186,8 @@ def ramps(report, a, b, hyd, told=False):
         safe = real
         if not told and i in secs:
             e = secs[i]["open" if opening else "close"]
-            end = e["total_s"] + e["uncertainty_s"] if opening else max(e["total_s"] - e["uncertainty_s"], 0.0)
+            end = e.get("hi_s", e["total_s"] + e["uncertainty_s"]) if opening else \
+                e.get("lo_s", max(e["total_s"] - e["uncertainty_s"], 0.0))
             start = e.get("dead_hi_s" if opening else "dead_lo_s", 0.0)
             safe = (min(start, end), end)
         out.append((hyd.per_section[i], 1.0 if opening else -1.0, real, safe))

@@ -1,4 +1,6 @@
 #pragma once
+
+#include <algorithm>
 // Each section valve's timing, measured online: for every section and direction the time from
 // the section command to the end-position feedback (SectionFeedback), with a plausible range
 // that starts from the config (told) or from a cautious prior (not told: anything from instant
@@ -67,9 +69,14 @@ struct ValveTiming {
   // The told time, within the frame grid and the margin of the estimate: planned as told.
   bool confirms_told = false;
   double told_s = -1.0;
+  // A steady valve (no rate): it reached its end no later than each edge, so no sooner than the
+  // latest edge less a frame; less the margin, that bounds it from below (lo_floor_s, 0: none).
+  double grid_lo_s = 0.0;
+  double lo_floor_s = 0.0;
   double lo() const noexcept {
     if (confirms_told) return told_s;
-    return total_s > uncertainty_s ? total_s - uncertainty_s : 0.0;
+    const double lo = total_s > uncertainty_s ? total_s - uncertainty_s : 0.0;
+    return std::clamp(lo_floor_s, lo, std::max(lo, total_s));
   }
   double hi() const noexcept { return confirms_told ? told_s : total_s + uncertainty_s; }
   double switch_s() const noexcept { return total_s > dead_s ? total_s - dead_s : 0.0; }
