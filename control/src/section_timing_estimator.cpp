@@ -26,6 +26,10 @@ SectionTimingEstimator::SectionTimingEstimator(const SectionTimingParams& p, int
                 std::isfinite(p.told_close_s[static_cast<std::size_t>(i)]) && p.told_close_s[static_cast<std::size_t>(i)] <= 10.0,
             "open_s and close_s must be <= 10 s");
   require(std::isfinite(p.told_dead_s) && p.told_dead_s <= 5.0, "told dead time must be <= 5 s");
+  for (std::size_t i = 0; i < p.told_open_dead_s.size(); ++i)
+    require(std::isfinite(p.told_open_dead_s[i]) && p.told_open_dead_s[i] <= 5.0 &&
+                std::isfinite(p.told_close_dead_s[i]) && p.told_close_dead_s[i] <= 5.0,
+            "open_dead_s and close_dead_s must be <= 5 s");
   require(std::isfinite(p.prior_max_s) && p.prior_max_s > 0.0 && p.prior_max_s <= 10.0,
           "prior_max_s must be in (0, 10]");
   require(finite_ge0(p.dead_max_s), "dead_max_s must be >= 0");
@@ -40,23 +44,29 @@ SectionTimingEstimator::SectionTimingEstimator(const SectionTimingParams& p, int
   const bool told = p.told_total_s >= 0.0;
   // A told switching time without a told dead time is the config's ramp from the command on.
   if (told && p_.told_dead_s < 0.0) p_.told_dead_s = 0.0;
-  const double told_dead = std::max(p_.told_dead_s, 0.0);
   for (std::size_t k = 0; k < timing_.size(); ++k) {
     ValveTiming& v = timing_[k];
+    const double dead = told_dead_s(static_cast<int>(k / 2), k % 2 == 1);
     const double each = (k % 2 == 1 ? p.told_open_s : p.told_close_s)[k / 2];
     if (each >= 0.0) {
       v.total_s = v.told_s = each;  // told for this valve: trusted until measured
       v.confirms_told = true;
     } else if (told) {
-      v.total_s = p.told_total_s + told_dead;  // trusted until measured
+      v.total_s = p.told_total_s + std::max(dead, 0.0);  // trusted until measured
       v.uncertainty_s = 0.0;
       v.told_s = v.total_s;
       v.confirms_told = true;
     } else {
       v.total_s = v.uncertainty_s = 0.5 * p.prior_max_s;  // anything in [0, prior_max]
     }
-    v.dead_s = p_.told_dead_s >= 0.0 ? p_.told_dead_s : 0.5 * std::min(p_.dead_max_s, v.total_s);
+    v.dead_s = dead >= 0.0 ? dead : 0.5 * std::min(p_.dead_max_s, v.total_s);
   }
+}
+
+double SectionTimingEstimator::told_dead_s(int section, bool opening) const noexcept {
+  const auto i = static_cast<std::size_t>(std::clamp(section, 0, kMaxTimedSections - 1));
+  const double each = (opening ? p_.told_open_dead_s : p_.told_close_dead_s)[i];
+  return each >= 0.0 ? each : p_.told_dead_s;
 }
 
 const ValveTiming& SectionTimingEstimator::timing(int section, bool opening) const noexcept {
@@ -106,7 +116,7 @@ void SectionTimingEstimator::measure(int section, bool opening, double sample, d
   v.last_sample_s = sample;
   v.uncertainty_s = base_uncertainty(v);
   v.lo_floor_s = steady ? v.grid_lo_s - (v.uncertainty_s - 0.5 * p_.feedback_period_s) : 0.0;
-  if (p_.told_dead_s < 0.0 && (v.dead_early_n == 0 || v.dead_late_n == 0)) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
+  if (told_dead_s(section, opening) < 0.0 && (v.dead_early_n == 0 || v.dead_late_n == 0)) v.dead_s = 0.5 * std::min(p_.dead_max_s, v.total_s);
   v.confirms_told = v.told_s >= 0.0 && std::fabs(v.total_s - v.told_s) <=
                                            0.5 * p_.feedback_period_s + std::max(p_.margin_frac * v.told_s, p_.margin_s);
 }
@@ -303,14 +313,14 @@ void SectionTimingEstimator::learn_dead(bool early_ok, double early, bool late_o
     }
     const bool both = v.dead_early_n > 0 && v.dead_late_n > 0;
     v.dead_unc_s = both ? 0.5 * std::fabs(v.dead_late_s - v.dead_early_s) + p_.margin_s + 2.0 * v.dead_spread_s : 0.0;
-    if (p_.told_dead_s < 0.0 && both)
+    if (told_dead_s(i, onset_opening_) < 0.0 && both)
       v.dead_s = std::min(0.5 * (v.dead_early_s + v.dead_late_s), v.total_s);
   }
 }
 
 double SectionTimingEstimator::dead_lo_s(int section, bool opening) const noexcept {
   const ValveTiming& v = timing(section, opening);
-  if (p_.told_dead_s >= 0.0) return v.dead_s;
+  if (told_dead_s(section, opening) >= 0.0) return v.dead_s;
   if (v.dead_early_n < kDeadLearnAfter) return 0.0;
   const double lo = v.dead_early_s - p_.margin_s - 2.0 * v.dead_spread_s;
   return std::clamp(lo, 0.0, v.lo());
@@ -318,7 +328,7 @@ double SectionTimingEstimator::dead_lo_s(int section, bool opening) const noexce
 
 double SectionTimingEstimator::dead_hi_s(int section, bool opening) const noexcept {
   const ValveTiming& v = timing(section, opening);
-  if (p_.told_dead_s >= 0.0) return v.dead_s;
+  if (told_dead_s(section, opening) >= 0.0) return v.dead_s;
   double hi = std::min(p_.dead_max_s, v.hi());
   if (v.dead_late_n >= kDeadLearnAfter && v.dead_solo)
     hi = std::min(v.hi(), v.dead_late_s + p_.margin_s + 2.0 * v.dead_spread_s);

@@ -191,6 +191,36 @@ TEST(SectionTimingEstimator, ToldPerSectionStartsEachValveFromItsOwnTime) {
   EXPECT_DOUBLE_EQ(b.est.bounds(0b0010, true).total_hi_s, 0.6);
 }
 
+TEST(SectionTimingEstimator, ToldDeadTimePerSectionAndDirectionIsEachValvesOwnWindow) {
+  SectionTimingParams p;  // nothing else told: the valves not told keep the window [0, dead_max_s]
+  p.told_close_dead_s[0] = 0.03;
+  p.told_open_dead_s[0] = 0.07;
+  p.told_close_dead_s[2] = 0.12;
+  p.told_open_dead_s[2] = 0.02;
+  const SectionTimingEstimator e(p, 4);
+  EXPECT_DOUBLE_EQ(e.dead_lo_s(0, false), 0.03);
+  EXPECT_DOUBLE_EQ(e.dead_hi_s(0, false), 0.03);
+  EXPECT_DOUBLE_EQ(e.dead_lo_s(0, true), 0.07);
+  EXPECT_DOUBLE_EQ(e.dead_hi_s(0, true), 0.07);
+  EXPECT_DOUBLE_EQ(e.dead_lo_s(2, false), 0.12);
+  EXPECT_DOUBLE_EQ(e.dead_hi_s(2, true), 0.02);
+  EXPECT_DOUBLE_EQ(e.timing(2, false).dead_s, 0.12);
+  EXPECT_DOUBLE_EQ(e.dead_lo_s(1, false), 0.0);  // not told: its window
+  EXPECT_DOUBLE_EQ(e.dead_hi_s(1, false), p.dead_max_s);
+  // The one figure for every valve, the arrays winning where given; a told switching time adds
+  // each valve's own dead time.
+  p.told_dead_s = 0.05;
+  p.told_total_s = 0.3;
+  const SectionTimingEstimator f(p, 4);
+  EXPECT_DOUBLE_EQ(f.dead_hi_s(0, true), 0.07);
+  EXPECT_DOUBLE_EQ(f.dead_lo_s(1, true), 0.05);
+  EXPECT_DOUBLE_EQ(f.dead_hi_s(1, false), 0.05);
+  EXPECT_DOUBLE_EQ(f.timing(2, false).total_s, 0.42);
+  EXPECT_DOUBLE_EQ(f.timing(1, false).total_s, 0.35);
+  p.told_open_dead_s[3] = 6.0;
+  EXPECT_THROW(SectionTimingEstimator(p, 4), std::invalid_argument);
+}
+
 TEST(SectionTimingEstimator, RejectsBadParameters) {
   EXPECT_THROW(SectionTimingEstimator({.prior_max_s = 0.0}, 4), std::invalid_argument);
   EXPECT_THROW(SectionTimingEstimator({.blend = 0.0}, 4), std::invalid_argument);

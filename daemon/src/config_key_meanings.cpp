@@ -781,6 +781,11 @@ constexpr KeyMeaning kKeyMeanings[] = {
      "told per section: command → end position when opening; [] = not told per section", ""},
     {"section_valves.close_s",
      "told per section: command → end position when closing; [] = not told per section", ""},
+    // Section valves' dead time told per section and direction (spray-tune writes it).
+    {"section_valves.close_dead_s",
+     "told per section: command → start of the closing ramp; [] = dead_time_s for every section", ""},
+    {"section_valves.open_dead_s",
+     "told per section: command → start of the opening ramp; [] = dead_time_s for every section", ""},
     {"speed_fusion.enabled", "fuse the wheel with a ground-based speed once one has been seen", ""},
     {"speed_fusion.wheel_calibration", "wheel metres per true metre without slip (learnt: --wheel-calibration-out)", "-"},
     {"speed_fusion.wheel_sigma_mps", "1-sigma noise of one wheel-speed frame", ""},

@@ -644,6 +644,17 @@ void read_section_valves(const ConfigView& root, RigConfig& c) {
     auto& told = opening ? p.told_open_s : p.told_close_s;
     for (std::size_t i = 0; i < each.size() && i < told.size(); ++i) told[i] = each[i];
   }
+  // Per section and direction, command → start of the ramp; [] = dead_time_s for all of them.
+  for (const bool opening : {false, true}) {
+    const char* key = opening ? "open_dead_s" : "close_dead_s";
+    const auto each = v.get_array_or<double>(key, {}, Range::closed(0, 5));
+    if (each.empty()) continue;
+    if (each.size() != n_sections)
+      v.fail(key, "needs one dead time per section (" + std::to_string(n_sections) + ", as [nozzles] per_section), has " +
+                      std::to_string(each.size()));
+    auto& told = opening ? p.told_open_dead_s : p.told_close_dead_s;
+    for (std::size_t i = 0; i < each.size() && i < told.size(); ++i) told[i] = each[i];
+  }
   checked(v, "", [&] {
     control::SectionTimingEstimator probe(p, static_cast<int>(l.nozzles_per_section.size()));
     return 0;

@@ -182,6 +182,8 @@ SectionTimingResults run_section_timing(RigSession& s, const daemon::RigConfig& 
     v.close_s = mean_of(v.close_samples_s);
     v.open_s = mean_of(v.open_samples_s);
     fastest = std::min({fastest, v.close_s, v.open_s});
+    if (!v.close_onset_s.empty()) v.close_dead_s = std::clamp(median(v.close_onset_s), 0.0, v.close_s);
+    if (!v.open_onset_s.empty()) v.open_dead_s = std::clamp(median(v.open_onset_s), 0.0, v.open_s);
     on_close.insert(on_close.end(), v.close_onset_s.begin(), v.close_onset_s.end());
     on_open.insert(on_open.end(), v.open_onset_s.begin(), v.open_onset_s.end());
   }

@@ -152,6 +152,22 @@ Fragment rig_a_fragment(const RigAResults& r, const daemon::RigConfig& cfg, cons
     } else {
       se.push_back({"dead_time_s", "-1.0", "no pressure onset found: not told, taken within [0, dead_max_s]"});
     }
+    // Each valve's own, where its onsets were found; else the one figure; neither: not written.
+    for (const bool opening : {false, true}) {
+      std::vector<std::string> each;
+      int own = 0;
+      for (const auto& x : st.valves) {
+        const double own_s = opening ? x.open_dead_s : x.close_dead_s;
+        own += std::isfinite(own_s) ? 1 : 0;
+        const double told = std::isfinite(own_s) ? own_s : st.dead_time_s;
+        if (std::isfinite(told)) each.push_back(toml_float(told, 3));
+      }
+      if (each.size() != st.valves.size() || each.empty()) continue;
+      se.push_back({opening ? "open_dead_s" : "close_dead_s", "[" + join(each, ", ") + "]",
+                    fmt::format("{}: median pressure onset of each valve's {} switches; {} of {} valves showed one "
+                                "(the others: dead_time_s); section 1 first",
+                                opening ? "opening" : "closing", n, own, st.valves.size())});
+    }
     sv.rows.push_back(std::move(se));
     f.blocks.push_back(std::move(sv));
     FragmentBlock sc;
@@ -281,11 +297,12 @@ nlohmann::json rig_a_report(const RigAResults& r) {
   if (r.sections) {
     const SectionTimingResults& st = *r.sections;
     nlohmann::json v = nlohmann::json::array();
+    auto nan_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
     for (const auto& x : st.valves)
       v.push_back({{"section", x.section + 1}, {"close_s", x.close_s}, {"open_s", x.open_s},
                    {"close_samples_s", x.close_samples_s}, {"open_samples_s", x.open_samples_s},
-                   {"close_pressure_onset_s", x.close_onset_s}, {"open_pressure_onset_s", x.open_onset_s}});
-    auto nan_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+                   {"close_pressure_onset_s", x.close_onset_s}, {"open_pressure_onset_s", x.open_onset_s},
+                   {"close_dead_s", nan_null(x.close_dead_s)}, {"open_dead_s", nan_null(x.open_dead_s)}});
     j["section_valves"] = {{"operating_bar", st.operating_bar}, {"feedback_period_s", st.feedback_period_s},
                            {"dead_time_s", nan_null(st.dead_time_s)}, {"dead_close_s", nan_null(st.dead_close_s)},
                            {"dead_open_s", nan_null(st.dead_open_s)}, {"valves", v}};
@@ -368,7 +385,8 @@ std::string rig_a_summary(const RigAResults& r) {
     const SectionTimingResults& st = *r.sections;
     s += fmt::format("  section valves ({:.2f} bar, valve held), command -> end position:", st.operating_bar);
     for (const auto& x : st.valves)
-      s += fmt::format("  {} close {:.3f} s open {:.3f} s;", x.section + 1, x.close_s, x.open_s);
+      s += fmt::format("  {} close {:.3f} s open {:.3f} s (dead {:.3f}/{:.3f} s);", x.section + 1, x.close_s, x.open_s,
+                       x.close_dead_s, x.open_dead_s);
     s += fmt::format("  dead time {:.3f} s (pressure onset: closing {:.3f}, opening {:.3f} s)\n", st.dead_time_s,
                      st.dead_close_s, st.dead_open_s);
   }

@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include "spray/control/section_timing_estimator.hpp"
 #include "spray/daemon/config_document.hpp"
@@ -21,6 +24,9 @@ constexpr double kClose[] = {0.15, 0.35, 0.60, 0.90};  // ramps, after the dead 
 constexpr double kOpen[] = {0.25, 0.50, 0.80, 1.20};
 
 double tol(double truth) { return std::max(0.1 * truth, 0.020); }
+// One valve's onsets, one direction: the line fit's bias (late on a closing ramp's convex start,
+// early on an opening's concave one) is not averaged out as in the one figure.
+constexpr double kDeadTol = 0.030;
 
 TEST(SprayTuneSectionValves, MeasuresEachValveAndWritesItToTheConfig) {
   const std::string dir = test::scratch_dir("section_valves");
@@ -56,6 +62,13 @@ TEST(SprayTuneSectionValves, MeasuresEachValveAndWritesItToTheConfig) {
     EXPECT_NEAR(p.told_open_s[i], kDead + kOpen[i], tol(kDead + kOpen[i])) << "section " << i + 1;
   }
   EXPECT_NEAR(p.told_dead_s, kDead, 0.020);
+  // Each valve's own dead time, per direction (every valve here shows its onsets).
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(p.told_close_dead_s[i], std::round(st.valves[i].close_dead_s * 1e3) / 1e3) << "section " << i + 1;
+    EXPECT_DOUBLE_EQ(p.told_open_dead_s[i], std::round(st.valves[i].open_dead_s * 1e3) / 1e3) << "section " << i + 1;
+    EXPECT_NEAR(p.told_close_dead_s[i], kDead, kDeadTol) << "section " << i + 1;
+    EXPECT_NEAR(p.told_open_dead_s[i], kDead, kDeadTol) << "section " << i + 1;
+  }
   EXPECT_NEAR(cfg.loop.compensation.section_switch_s, kOpen[3], tol(kOpen[3]));  // the slowest ramp
 
   // The daemon's estimator starts from them, trusted as told.
@@ -76,6 +89,17 @@ TEST(SprayTuneSectionValves, ATimeListOfTheWrongLengthIsAConfigError) {
     const std::string what = e.what();
     EXPECT_NE(what.find("close_s"), std::string::npos) << what;
     EXPECT_NE(what.find("one time per section (4"), std::string::npos) << what;
+  }
+  for (const auto& [set, says] : {std::pair<std::string, std::string>{"section_valves.open_dead_s=[0.05]", "one dead time per section (4"},
+                                   {"section_valves.close_dead_s=[0.05, 0.05, 7.0, 0.05]", "[0, 5]"}}) {
+    try {
+      (void)test::load_with(test::source_path("config/rig-a.toml"), {set});
+      FAIL() << "accepted " << set;
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(set.substr(15, set.find('=') - 15)), std::string::npos) << what;
+      EXPECT_NE(what.find(says), std::string::npos) << what;
+    }
   }
 }
 

@@ -44,6 +44,10 @@ struct SectionTimingParams {
   // that valve falls back to told_total_s. A told valve is trusted as told_total_s is.
   std::array<double, kMaxTimedSections> told_open_s = filled(-1.0);
   std::array<double, kMaxTimedSections> told_close_s = filled(-1.0);
+  // Told dead time per section and direction, command → start of the ramp; < 0: that valve
+  // takes told_dead_s (or, not told either, its window).
+  std::array<double, kMaxTimedSections> told_open_dead_s = filled(-1.0);
+  std::array<double, kMaxTimedSections> told_close_dead_s = filled(-1.0);
 
   static constexpr std::array<double, kMaxTimedSections> filled(double x) noexcept {
     std::array<double, kMaxTimedSections> a{};
@@ -135,6 +139,8 @@ class SectionTimingEstimator {
   SectionBits deadline_short() const noexcept { return short_; }    // configured deadline < measured
   int sections() const noexcept { return count_; }
   const SectionTimingParams& params() const noexcept { return p_; }
+  // The told dead time of this valve (its own, else told_dead_s); < 0: not told.
+  double told_dead_s(int section, bool opening) const noexcept;
 
  private:
   void measure(int section, bool opening, double sample_s, double t_s) noexcept;

@@ -52,6 +52,9 @@ struct SectionValveMeasurement {
   std::vector<double> close_samples_s, open_samples_s;
   std::vector<double> close_onset_s, open_onset_s;  // pressure onset − command, where found
   double close_s = 0.0, open_s = 0.0;   // means of the samples
+  // This valve's dead time: the median of its onsets, at most its time; NaN: no onset found.
+  double close_dead_s = std::numeric_limits<double>::quiet_NaN();
+  double open_dead_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SectionTimingResults {
