@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 
 #include "spray/tune/tuned_config.hpp"
 #include "tune_test_support.hpp"
@@ -123,3 +124,38 @@ TEST(TuneRigBFragment, GainScheduleLoads) {
 }
 
 }  // namespace
+
+// Each valve's own dead time per direction; where a valve showed no onset, the one figure; with
+// no one figure either, no arrays (the daemon then takes the dead time within its window).
+TEST(TuneRigAFragment, SectionDeadTimesFallBackToTheOneFigure) {
+  const std::string config = test::source_path("config/rig-a.toml");
+  const auto cfg = test::load_with(config, {});
+  RigAResults r = rig_a_results();
+  const Smc2DesignParams dp;
+  r.smc2 = design_smc2(r.id, dp, cfg.controllers.smc2);
+  SectionTimingResults st;
+  st.operating_bar = 2.0;
+  st.feedback_period_s = 0.02;
+  for (int i = 0; i < 4; ++i) {
+    SectionValveMeasurement v;
+    v.section = i;
+    v.close_s = 0.3;
+    v.open_s = 0.4;
+    v.close_dead_s = 0.04 + 0.01 * i;
+    v.open_dead_s = 0.03;
+    st.valves.push_back(v);
+  }
+  st.valves[1].close_dead_s = std::numeric_limits<double>::quiet_NaN();
+  st.dead_time_s = 0.045;
+  r.sections = st;
+  const auto a = test::load_with(config, to_overrides(rig_a_fragment(r, cfg, dp))).loop.section_timing;
+  EXPECT_DOUBLE_EQ(a.told_close_dead_s[0], 0.04);
+  EXPECT_DOUBLE_EQ(a.told_close_dead_s[1], 0.045);  // no onset: the one figure
+  EXPECT_DOUBLE_EQ(a.told_close_dead_s[3], 0.07);
+  EXPECT_DOUBLE_EQ(a.told_open_dead_s[2], 0.03);
+  EXPECT_DOUBLE_EQ(a.told_dead_s, 0.045);
+  r.sections->dead_time_s = std::numeric_limits<double>::quiet_NaN();
+  const auto b = test::load_with(config, to_overrides(rig_a_fragment(r, cfg, dp))).loop.section_timing;
+  EXPECT_LT(b.told_close_dead_s[0], 0.0);        // a gap and no one figure: not written
+  EXPECT_DOUBLE_EQ(b.told_open_dead_s[0], 0.03);  // every valve showed one
+}
