@@ -841,7 +841,9 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   s.speed_sources_disagree = s.speed_fusion_active && f.disagreement;
   // Section valves' learnt dead time and the return valve's learnt delay
   if (timing_) {
-    s.section_dead_told = timing_->params().told_dead_s >= 0.0;
+    s.section_dead_told = true;  // every valve's, each way (dead_time_s or the per-valve arrays)
+    for (int i = 0; i < timing_->sections(); ++i)
+      s.section_dead_told = s.section_dead_told && timing_->told_dead_s(i, true) >= 0.0 && timing_->told_dead_s(i, false) >= 0.0;
     for (int i = 0; i < timing_->sections(); ++i) {
       const auto k = static_cast<std::size_t>(i);
       const control::ValveTiming &vo = timing_->timing(i, true), &vc = timing_->timing(i, false);

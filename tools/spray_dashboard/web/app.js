@@ -258,7 +258,8 @@
   // A dead time: told; or the prior window [0, hi] before any pressure onset; or the estimate with
   // the window the plans take and the onsets it came from.
   function deadText(s, lo, hi, onsets, told) {
-    if (told) return fmt(s, 3) + ' told';
+    // One valve told ([section_valves] close_dead_s / open_dead_s): its window has no width.
+    if (told || (!onsets && lo === hi)) return fmt(s, 3) + ' told';
     if (!onsets) return '≤ ' + fmt(hi, 3) + ' prior';
     return fmt(s, 3) + ' [' + fmt(lo, 3) + '–' + fmt(hi, 3) + '] ×' + onsets;
   }

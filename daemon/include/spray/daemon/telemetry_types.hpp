@@ -115,7 +115,7 @@ struct StatusSnapshot {
   std::array<double, kMaxSections> section_open_dead_lo_s{}, section_open_dead_hi_s{};
   std::array<double, kMaxSections> section_close_dead_lo_s{}, section_close_dead_hi_s{};
   std::array<uint16_t, kMaxSections> section_open_dead_onsets{}, section_close_dead_onsets{};
-  bool section_dead_told = false;
+  bool section_dead_told = false;  // every valve told, each way (one told valve: lo == hi, 0 onsets)
   // Return valve's delay learnt from the pressure's onset (lower: the move lowers the pressure),
   // NaN while nothing is learnt; samples 0 with a value: only a lower bound seen so far. The
   // identified delays (config) beside them; all NaN when the compensator is off.
