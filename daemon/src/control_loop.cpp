@@ -842,10 +842,9 @@ void ControlLoop::fill_status(StatusSnapshot& s, int64_t now_ns) const noexcept 
   // Section valves' learnt dead time and the return valve's learnt delay
   if (timing_) {
     s.section_dead_told = true;  // every valve's, each way (dead_time_s or the per-valve arrays)
-    for (int i = 0; i < timing_->sections(); ++i)
-      s.section_dead_told = s.section_dead_told && timing_->told_dead_s(i, true) >= 0.0 && timing_->told_dead_s(i, false) >= 0.0;
     for (int i = 0; i < timing_->sections(); ++i) {
       const auto k = static_cast<std::size_t>(i);
+      s.section_dead_told = s.section_dead_told && timing_->told_dead_s(i, true) >= 0.0 && timing_->told_dead_s(i, false) >= 0.0;
       const control::ValveTiming &vo = timing_->timing(i, true), &vc = timing_->timing(i, false);
       s.section_open_dead_s[k] = vo.dead_s;
       s.section_close_dead_s[k] = vc.dead_s;

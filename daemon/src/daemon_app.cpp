@@ -546,10 +546,9 @@ DaemonOutcome run_daemon(const DaemonOptions& o) {
                                 {"lead_close_s", loop.section_lead_max_s(false)}};
     if (const control::SectionChangeCompensator* c = loop.section_compensator()) {
       // The return valve's delay learnt from the pressure's onset (null: none yet), by direction.
-      const auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
       for (const bool raise : {false, true})
         report["section_valves"]["return_delay"][raise ? "raise" : "lower"] = {
-            {"learnt_s", num(c->learnt_delay_s(raise))},
+            {"learnt_s", finite_or_null(c->learnt_delay_s(raise))},
             {"samples", c->learnt_delay_samples(raise)},
             {"identified_s", raise ? c->params().delay_raise_s : c->params().delay_lower_s}};
     }

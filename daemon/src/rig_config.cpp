@@ -632,29 +632,22 @@ void read_section_valves(const ConfigView& root, RigConfig& c) {
   l.section_instant_below_s = v.get_or<double>("instant_below_s", l.section_instant_below_s, Range::closed(0, 1));
   // Ramps followed on the measured valves' timing are re-timed from the pressure's response.
   l.compensation.retime_from_pressure = l.section_timing_enabled && v.get_or<bool>("retime", true);
-  // Per section, command → end position, as spray-tune measures them; [] = not told per section.
+  // Per section and direction, as spray-tune measures them; [] = not told per section.
   const std::size_t n_sections = l.nozzles_per_section.size();
-  for (const bool opening : {true, false}) {
-    const char* key = opening ? "open_s" : "close_s";
-    const auto each = v.get_array_or<double>(key, {}, Range::closed(0, 10));
-    if (each.empty()) continue;
+  auto read_each = [&](const char* key, const char* what, double max_s, auto& told) {
+    const auto each = v.get_array_or<double>(key, {}, Range::closed(0, max_s));
+    if (each.empty()) return;
     if (each.size() != n_sections)
-      v.fail(key, "needs one time per section (" + std::to_string(n_sections) + ", as [nozzles] per_section), has " +
-                      std::to_string(each.size()));
-    auto& told = opening ? p.told_open_s : p.told_close_s;
+      v.fail(key, std::string("needs one ") + what + " per section (" + std::to_string(n_sections) +
+                      ", as [nozzles] per_section), has " + std::to_string(each.size()));
     for (std::size_t i = 0; i < each.size() && i < told.size(); ++i) told[i] = each[i];
-  }
-  // Per section and direction, command → start of the ramp; [] = dead_time_s for all of them.
-  for (const bool opening : {false, true}) {
-    const char* key = opening ? "open_dead_s" : "close_dead_s";
-    const auto each = v.get_array_or<double>(key, {}, Range::closed(0, 5));
-    if (each.empty()) continue;
-    if (each.size() != n_sections)
-      v.fail(key, "needs one dead time per section (" + std::to_string(n_sections) + ", as [nozzles] per_section), has " +
-                      std::to_string(each.size()));
-    auto& told = opening ? p.told_open_dead_s : p.told_close_dead_s;
-    for (std::size_t i = 0; i < each.size() && i < told.size(); ++i) told[i] = each[i];
-  }
+  };
+  // command → end position
+  read_each("open_s", "time", 10, p.told_open_s);
+  read_each("close_s", "time", 10, p.told_close_s);
+  // command → start of the ramp; [] = dead_time_s for all of them
+  read_each("close_dead_s", "dead time", 5, p.told_close_dead_s);
+  read_each("open_dead_s", "dead time", 5, p.told_open_dead_s);
   checked(v, "", [&] {
     control::SectionTimingEstimator probe(p, static_cast<int>(l.nozzles_per_section.size()));
     return 0;

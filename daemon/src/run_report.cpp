@@ -16,11 +16,11 @@ nlohmann::json opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
+}  // namespace
+
 nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
-
-}  // namespace
 
 nlohmann::json latency_json(const LatencyHistogram& h) {
   auto us = [](int64_t ns) { return static_cast<double>(ns) * 1e-3; };
@@ -180,7 +180,7 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
     j["windows"] = w;
     // speed estimate's error: the set point's RMS; the fusion's own, before the set point's filter
     j["setpoint_speed_error_pct"]["rms"] = r.speed_error_rms_pct;
-    const auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+    const auto num = finite_or_null;
     j["fused_speed_error_pct"] = {{"mean", num(r.fused_error_mean_pct)},
                                   {"rms", num(r.fused_error_rms_pct)},
                                   {"p95", num(r.fused_error_p95_pct)}};

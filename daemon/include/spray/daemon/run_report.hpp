@@ -20,6 +20,8 @@ struct RunDescription {
   uint64_t telemetry_dropped = 0;
 };
 
+// A figure, or null where it is NaN or infinite (JSON has neither).
+nlohmann::json finite_or_null(double v);
 nlohmann::json latency_json(const LatencyHistogram& h);
 nlohmann::json control_json(const sim::MetricsReport& m);
 nlohmann::json make_run_report(const RunDescription& d, const RunResult& r,
