@@ -51,6 +51,8 @@ SpeedFusion::SpeedFusion(const SpeedFusionParams& params) : p_(params) {
   check(p_.dropout_slip_correlation_m, "dropout_slip_correlation_m", false);
   check(p_.dropout_slip_sigma, "dropout_slip_sigma", false);
   check(p_.slip_mean_distance_m, "slip_mean_distance_m", true);
+  check(p_.knot_llr, "knot_llr", false);
+  check(p_.knot_window_s, "knot_window_s", true);
   mu_ = p_.wheel_calibration;
   f_ = p_.wheel_calibration;
   pf_ = p_.initial_slip_sigma * p_.initial_slip_sigma;
@@ -102,6 +104,26 @@ void SpeedFusion::predict_into(double dt, double (&x)[3], double (&P)[3][3]) con
 
 void SpeedFusion::predict(double dt) noexcept { predict_into(dt, x_, P_); }
 
+void SpeedFusion::open_acceleration(int64_t t_ns, double var) noexcept {
+  if (!(var > 0.0) || !std::isfinite(var)) return;
+  open_[open_head_] = {t_ns, var};
+  open_head_ = (open_head_ + 1) % open_.size();
+  open_n_ = std::min(open_n_ + 1, open_.size());
+  P_[1][1] += var;
+}
+
+void SpeedFusion::predict_span(int64_t t0, int64_t t1, double (&x)[3], double (&P)[3][3]) const noexcept {
+  int64_t at = t0;
+  for (std::size_t i = open_n_; i-- > 0;) {  // oldest first
+    const Opening& o = open_[(open_head_ + open_.size() - 1 - i) % open_.size()];
+    if (o.t_ns <= at || o.t_ns > t1) continue;
+    predict_into(static_cast<double>(o.t_ns - at) * 1e-9, x, P);
+    P[1][1] += o.var;
+    at = o.t_ns;
+  }
+  predict_into(static_cast<double>(t1 - at) * 1e-9, x, P);
+}
+
 double SpeedFusion::correct_into(double y, double h1, double h2, double r, double (&x)[3],
                                  double (&P)[3][3]) noexcept {
   const double h[3] = {1.0, h1, h2};
@@ -138,7 +160,11 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
       break;
     }
   }
-  if (lat_ns <= 0 || k == kHistory) {
+  const bool live = lat_ns <= 0 || k == kHistory;
+  gp_[gp_head_] = {t_ref, g.speed_mps, r, live};
+  gp_head_ = (gp_head_ + 1) % gp_.size();
+  gp_n_ = std::min(gp_n_ + 1, gp_.size());
+  if (live) {
     // No latency, or older than the history: at the current state, v(t − L) ≈ v − a·L.
     open_if_manoeuvre(x_, P_, -g.latency_s);
     correct_into(g.speed_mps, -g.latency_s, 0.0, r, x_, P_);
@@ -152,13 +178,13 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) P[i][j] = base.P[i][j];
   if (base.used) correct_into(base.y, 0.0, base.hn, base.r, x, P);
-  predict_into(static_cast<double>(t_ref - base.t_ns) * 1e-9, x, P);
+  predict_span(base.t_ns, t_ref, x, P);
   open_if_manoeuvre(x, P, 0.0);
   correct_into(g.speed_mps, 0.0, 0.0, r, x, P);
   int64_t at = t_ref;
   for (std::size_t i = k; i-- > 0;) {
     Snapshot& sn = snap_[(snap_head_ + kHistory - 1 - i) % kHistory];
-    predict_into(static_cast<double>(sn.t_ns - at) * 1e-9, x, P);
+    predict_span(at, sn.t_ns, x, P);
     at = sn.t_ns;
     for (int a = 0; a < 3; ++a) sn.x[a] = x[a];
     for (int a = 0; a < 3; ++a)
@@ -166,11 +192,96 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
     if (sn.used && p_.wheel_bridges_latency) correct_into(sn.y, 0.0, sn.hn, sn.r, x, P);
   }
   const int64_t newest = snap_[(snap_head_ + kHistory - 1) % kHistory].t_ns;
-  predict_into(since_snap_s_ - static_cast<double>(at - newest) * 1e-9, x, P);
+  predict_span(at, newest + static_cast<int64_t>(std::llround(since_snap_s_ * 1e9)), x, P);
   for (int a = 0; a < 3; ++a) x_[a] = x[a];
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) P_[a][b] = P[a][b];
   ++st_.replays;
+}
+
+double SpeedFusion::replay_from(std::size_t k, double var, bool write) noexcept {
+  Snapshot& base = snap_[(snap_head_ + kHistory - 1 - k) % kHistory];
+  double x[3] = {base.x[0], base.x[1], base.x[2]};
+  double P[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) P[i][j] = base.P[i][j];
+  P[1][1] += var;
+  if (write) base.P[1][1] += var;
+  const auto ll = [](double nis, double s) { return -0.5 * (nis + std::log(s)); };
+  const auto step = [&](double y, double h2, double r, double& sum) {
+    const double s = P[0][0] + 2.0 * h2 * P[0][2] + h2 * h2 * P[2][2] + r;
+    sum += ll(correct_into(y, 0.0, h2, r, x, P), s);
+  };
+  double sum = 0.0;
+  if (base.used) step(base.y, base.hn, base.r, sum);
+  int64_t at = base.t_ns;
+  // Ground corrections at or after the base frame (the base snapshot holds those before it).
+  // At the same instant as a frame, a live correction came before it, a replayed one after.
+  const auto before = [](const GroundPoint& q, int64_t t) {
+    return q.t_ns < t || (q.t_ns == t && q.before_frame);
+  };
+  std::size_t gi = gp_n_;  // age index + 1 of the next ground point to apply (oldest first)
+  while (gi > 0 && before(gp_[(gp_head_ + gp_.size() - gi) % gp_.size()], base.t_ns)) --gi;
+  const auto ground_until = [&](int64_t t_end, bool inclusive) {
+    while (gi > 0) {
+      const GroundPoint& q = gp_[(gp_head_ + gp_.size() - gi) % gp_.size()];
+      if (!(inclusive ? q.t_ns <= t_end : before(q, t_end))) break;
+      predict_span(at, q.t_ns, x, P);
+      at = q.t_ns;
+      step(q.y, 0.0, q.r, sum);
+      --gi;
+    }
+  };
+  for (std::size_t i = k; i-- > 0;) {
+    Snapshot& sn = snap_[(snap_head_ + kHistory - 1 - i) % kHistory];
+    ground_until(sn.t_ns, false);
+    predict_span(at, sn.t_ns, x, P);
+    at = sn.t_ns;
+    if (write) {
+      for (int a = 0; a < 3; ++a) sn.x[a] = x[a];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) sn.P[a][b] = P[a][b];
+    }
+    if (sn.used) step(sn.y, sn.hn, sn.r, sum);
+  }
+  const int64_t now = snap_[(snap_head_ + kHistory - 1) % kHistory].t_ns +
+                      static_cast<int64_t>(std::llround(since_snap_s_ * 1e9));
+  ground_until(now, true);
+  predict_span(at, now, x, P);
+  if (write) {
+    for (int a = 0; a < 3; ++a) x_[a] = x[a];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) P_[a][b] = P[a][b];
+  }
+  return sum;
+}
+
+void SpeedFusion::detect_knot() noexcept {
+  // GLR (Willsky & Jones 1976): the jump's instant that best explains the measurements since it,
+  // against none; a knot only after the last one found.
+  const double var = p_.manoeuvre_accel_mps2 * p_.manoeuvre_accel_mps2;
+  if (snap_n_ < 2 || !(var > 0.0)) return;
+  const int64_t newest = snap_[(snap_head_ + kHistory - 1) % kHistory].t_ns;
+  const auto window = static_cast<int64_t>(p_.knot_window_s * 1e9);
+  double best = p_.knot_llr;
+  std::size_t best_k = kHistory;
+  for (std::size_t k = 0; k < snap_n_; ++k) {
+    const int64_t t = snap_[(snap_head_ + kHistory - 1 - k) % kHistory].t_ns;
+    if (newest - t > window || t <= last_knot_ns_) break;
+    const double gain = replay_from(k, var, false) - replay_from(k, 0.0, false);
+    if (gain > best) {
+      best = gain;
+      best_k = k;
+    }
+  }
+  if (best_k == kHistory) return;
+  replay_from(best_k, var, true);
+  last_knot_ns_ = snap_[(snap_head_ + kHistory - 1 - best_k) % kHistory].t_ns;
+  open_[open_head_] = {last_knot_ns_, var};
+  open_head_ = (open_head_ + 1) % open_.size();
+  open_n_ = std::min(open_n_ + 1, open_.size());
+  ++st_.knots;
+  st_.last_knot_ns = last_knot_ns_;
 }
 
 double SpeedFusion::ground_sigma(const GroundSpeedMeasurement& g) const noexcept {
@@ -315,6 +426,7 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
     snap_n_ = std::min(snap_n_ + 1, kHistory);
     since_snap_s_ = 0.0;
   }
+  if (g_ok && p_.knot_llr > 0.0 && !wheel_suspect) detect_knot();
   if (x_[0] < 0.0) x_[0] = 0.0;
 
   st_.speed_mps = x_[0];

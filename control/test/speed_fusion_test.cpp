@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 using namespace spray::control;
 
@@ -211,6 +213,8 @@ TEST(SpeedFusion, RejectsBadParameters) {
   EXPECT_THROW(SpeedFusion({.manoeuvre_nis = std::nan("")}), std::invalid_argument);
   EXPECT_THROW(SpeedFusion({.dropout_slip_correlation_m = -1.0}), std::invalid_argument);
   EXPECT_THROW(SpeedFusion({.slip_mean_distance_m = 0.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.knot_llr = -1.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusion({.knot_window_s = 0.0}), std::invalid_argument);
 }
 
 // The field pass's soil noise: ±0.1 m/s uniform drawn every 0.2 s, linear between draws
@@ -274,6 +278,122 @@ TEST(SpeedFusion, ALateGroundSpeedIsAppliedAtItsInstantAndRampsOpenTheAccelerati
   radar.drive(5.0, constant(2.0), constant(1.05), always(true));
   EXPECT_EQ(radar.fusion.state().replays, 0u);
   EXPECT_GT(radar.fusion.state().ground_updates, 40u);
+}
+
+namespace {
+
+// The knot test's drive: the field pass's soil noise and a GNSS σ 0.02 m/s 0.15 s late, as in
+// coloured_drive, on a speed profile v(t); the instants the knots were put at, and when each was
+// found. Returns the RMS of (fused − true) / true after 5 s.
+struct KnotFound {
+  double at_s, found_s;
+};
+template <class V>
+double knot_drive(const SpeedFusionParams& p, V v_of, double seconds, uint64_t seed,
+                  std::vector<KnotFound>* found = nullptr) {
+  SpeedFusion fusion(p);
+  std::mt19937_64 rng{seed};
+  std::uniform_real_distribution<double> soil{-0.1, 0.1};
+  std::normal_distribution<double> gnss{0.0, 0.02};
+  double n0 = soil(rng), n1 = soil(rng), t0 = 0.0, sq = 0.0, dist = 0.0;
+  uint64_t knots = 0;
+  const auto end = static_cast<int64_t>(seconds * 1e9);
+  for (int64_t t_ns = 1'000'000; t_ns <= end; t_ns += 1'000'000) {
+    const double t = static_cast<double>(t_ns) * 1e-9;
+    while (t >= t0 + 0.2) {
+      t0 += 0.2;
+      n0 = n1;
+      n1 = soil(rng);
+    }
+    const bool frame = t_ns % 100'000'000 == 0;
+    WheelSpeedMeasurement w{v_of(t) * 1.06 + n0 + (n1 - n0) * (t - t0) / 0.2, t_ns, true};
+    GroundSpeedMeasurement g{v_of(t - 0.15) + gnss(rng), t_ns, 0.15, 0.02,
+                             GroundSpeedSourceKind::Gnss, true};
+    const auto& s = fusion.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
+    if (s.knots != knots && found != nullptr) {
+      found->push_back({static_cast<double>(s.last_knot_ns) * 1e-9, t});
+    }
+    knots = s.knots;
+    if (t > 5.0) {
+      const double e = (s.speed_mps - v_of(t)) / v_of(t);
+      sq += e * e * v_of(t);
+      dist += v_of(t);
+    }
+  }
+  return std::sqrt(sq / dist);
+}
+
+// Rig A's shipped [speed_fusion] (config/rig-a.toml): straight between knots, the test on.
+SpeedFusionParams with_knot_test() {
+  SpeedFusionParams p;
+  p.wheel_sigma_mps = 0.05;
+  p.wheel_noise_tau_s = 0.133;
+  p.manoeuvre_nis = 0.0;
+  p.jerk_psd = 0.001;
+  p.manoeuvre_accel_mps2 = 0.4;
+  p.knot_llr = 6.0;
+  return p;
+}
+
+double ramps(double t) {  // knots at 8, 10, 15 and 17 s
+  if (t < 8.0) return 2.0;
+  if (t < 10.0) return 2.0 - 0.4 * (t - 8.0);
+  if (t < 15.0) return 1.2;
+  if (t < 17.0) return 1.2 + 0.8 * (t - 15.0);
+  return 2.8;
+}
+
+}  // namespace
+
+TEST(SpeedFusion, TheKnotTestFindsEachRampsStartAndEndAtItsInstant) {
+  const double knots[] = {8.0, 10.0, 15.0, 17.0};
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    std::vector<KnotFound> found;
+    knot_drive(with_knot_test(), ramps, 25.0, seed, &found);
+    std::string list;
+    for (const auto& k : found) list += std::to_string(k.at_s) + "@" + std::to_string(k.found_s) + " ";
+    for (double knot : knots) {
+      // Put at the wheel frame nearest the jump, found once the late GNSS shows it (a large
+      // jump may take a second step within the second after).
+      bool hit = false;
+      for (const auto& k : found) {
+        hit = hit || (std::fabs(k.at_s - knot) <= 0.21 && k.found_s > knot + 0.15 && k.found_s < knot + 0.8);
+      }
+      EXPECT_TRUE(hit) << "seed " << seed << " knot " << knot << ": " << list;
+    }
+    for (const auto& k : found) {
+      bool near = false;
+      for (double knot : knots) near = near || (k.at_s > knot - 0.21 && k.at_s < knot + 1.0);
+      EXPECT_TRUE(near) << "seed " << seed << ": a knot put where there is none: " << list;
+    }
+  }
+}
+
+TEST(SpeedFusion, TheKnotTestFindsNoKnotAtASteadySpeed) {
+  std::size_t n = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    std::vector<KnotFound> found;
+    knot_drive(with_knot_test(), constant(2.0), 60.0, seed, &found);
+    n += found.size();
+  }
+  EXPECT_LE(n, 1u);  // five minutes of soil noise and GNSS noise
+}
+
+TEST(SpeedFusion, WithTheKnotTestTheRampsAreTrackedCloserThanByAWhiteJerk) {
+  // The linear filter of the same sources (white jerk of the profile's mean power, docs/speed.md)
+  // against the straight filter with the knot test.
+  SpeedFusionParams linear = with_knot_test();
+  linear.knot_llr = 0.0;
+  linear.jerk_psd = 0.106;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const double with = knot_drive(with_knot_test(), ramps, 25.0, seed);
+    const double without = knot_drive(linear, ramps, 25.0, seed);
+    EXPECT_LT(with, without) << "seed " << seed;
+  }
+  // Straight without the test: the ramps are missed altogether.
+  SpeedFusionParams blind = with_knot_test();
+  blind.knot_llr = 0.0;
+  EXPECT_GT(knot_drive(blind, ramps, 25.0, 1), knot_drive(with_knot_test(), ramps, 25.0, 1));
 }
 
 TEST(WheelCalibrationLearner, LearnsTheFactorWithin0p3PercentOverA100mRun) {

@@ -808,7 +808,9 @@ constexpr KeyMeaning kKeyMeanings[] = {
     // speed fusion: coloured wheel noise, manoeuvres
     {"speed_fusion.wheel_noise_tau_s", "correlation time of the wheel's soil noise, a state of the fused filter; 0 = white", ""},
     {"speed_fusion.manoeuvre_nis", "ground innovation squared over its variance above this opens the acceleration; 0 = off", "-"},
-    {"speed_fusion.manoeuvre_accel_mps2", "1-sigma added to the acceleration then", ""},
+    {"speed_fusion.manoeuvre_accel_mps2", "1-sigma added to the acceleration then, and at a detected knot", ""},
+    {"speed_fusion.knot_llr", "a ramp's start or end (a jump of the acceleration) detected when the log-likelihood gain of opening the acceleration at a past wheel frame exceeds this (generalised likelihood ratio); 0: off", ""},
+    {"speed_fusion.knot_window_s", "how far back the knot test looks for the jump's instant", ""},
     {"speed_fusion.wheel_bridges_latency", "wheel frames within a late ground source's latency correct the speed at once; false = they wait for it", ""},
     {"speed_fusion.setpoint_late_noise_mps", "set point's speed filter on the fused speed, with a late ground source (GNSS): frame noise", ""},
     // speed fusion: preview lead on the fusion's acceleration
@@ -818,7 +820,7 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.dropout_slip_sigma", "the slip's stationary 1-sigma (x calibration): the estimate's uncertainty grows toward it while silent", "-"},
     {"speed_fusion.slip_mean_distance_m", "the long-run slip is the learnt slip's mean over this much distance", ""},
     // speed fusion: a diagnosis in simulation
-    {"speed_fusion.diagnosis_truth", "simulation only: the set point's preview lead takes the true acceleration (lead_accel) or its filter the true speed (speed); none = the fusion's", ""},
+    {"speed_fusion.diagnosis_truth", "simulation only: the set point's preview lead takes the true acceleration (lead_accel), or its filter the true speed (speed), or the fusion is told the profile's knots (knots: σ_a opened where the true acceleration jumps); none = the fusion's own", ""},
     // section valves: the section-change plan with the return valve at its plausible worst
     {"section_compensation.return_delay_margin_pct",
      "the plan takes the return valve's delay up to this much longer or shorter than identified", ""},

@@ -296,6 +296,12 @@ void ControlLoop::fuse_speed(int64_t now) noexcept {
     ground_late_ = latency > 0.0;
   }
   fusion_frame_ = w_new || g_new;
+  // Diagnosis: the simulated profile's knots (a jump of its acceleration) told to the fusion.
+  if (cfg_.speed_truth == ControlLoopConfig::SpeedTruth::Knots && std::isfinite(a_true_mps2_) &&
+      std::fabs(a_true_mps2_ - a_knot_mps2_) > 0.05) {
+    fusion_.open_acceleration(now, 1.0);
+    a_knot_mps2_ = a_true_mps2_;
+  }
   fusion_.update(dt_s_, w_new ? &w : nullptr, g_new ? &g : nullptr);
   // Raw wheel distance against ground distance (the calibration factor, no slip assumed). The
   // wheel as it was when the ground speed was measured: a GNSS speed is `latency` old.

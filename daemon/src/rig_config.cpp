@@ -828,6 +828,8 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   f.wheel_noise_tau_s = v.get_or<double>("wheel_noise_tau_s", f.wheel_noise_tau_s, {0, 10});
   f.manoeuvre_nis = v.get_or<double>("manoeuvre_nis", f.manoeuvre_nis, {0, 1e3});
   f.manoeuvre_accel_mps2 = v.get_or<double>("manoeuvre_accel_mps2", f.manoeuvre_accel_mps2, {0, 10});
+  f.knot_llr = v.get_or<double>("knot_llr", f.knot_llr, {0, 1e3});
+  f.knot_window_s = v.get_or<double>("knot_window_s", f.knot_window_s, {0, 3, true, false});
   f.wheel_bridges_latency = v.get_or<bool>("wheel_bridges_latency", f.wheel_bridges_latency);
   l.fused_late_speed_filter = ff;  // the same, but for its frame noise
   l.fused_late_speed_filter.measurement_noise_mps =
@@ -842,9 +844,12 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   f.slip_mean_distance_m =
       v.get_or<double>("slip_mean_distance_m", f.slip_mean_distance_m, {0, 1e6, true, false});
   // a diagnosis in simulation: part of the set point's fused speed from the truth
-  const std::string truth = v.get_enum("diagnosis_truth", {"none", "lead_accel", "speed"}, "none");
+  const std::string truth = v.get_enum("diagnosis_truth", {"none", "lead_accel", "speed", "knots"}, "none");
   using Truth = ControlLoopConfig::SpeedTruth;
-  l.speed_truth = truth == "lead_accel" ? Truth::LeadAccel : truth == "speed" ? Truth::Speed : Truth::None;
+  l.speed_truth = truth == "lead_accel" ? Truth::LeadAccel
+                  : truth == "speed"    ? Truth::Speed
+                  : truth == "knots"    ? Truth::Knots
+                                        : Truth::None;
   checked(v, "", [&] {
     control::SpeedFusion probe(f);
     control::SpeedFilter probe2(ff);

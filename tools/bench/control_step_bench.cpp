@@ -13,6 +13,7 @@
 #include "spray/control/section_change_compensator.hpp"
 #include "spray/control/section_timing_estimator.hpp"
 #include "spray/control/sliding_mode.hpp"
+#include "spray/control/speed_fusion.hpp"
 #include "spray/daemon/supervisor.hpp"
 
 namespace {
@@ -132,6 +133,43 @@ void BM_SectionRampChange_onset_fit(benchmark::State& s) { section_ramp_change(s
 void BM_SectionRampChange_no_fit(benchmark::State& s) { section_ramp_change(s, false); }
 void BM_SectionRampChange_onset_fit_no_retime(benchmark::State& s) { section_ramp_change(s, true, false); }
 
+// The speed fusion's 1 ms step, a wheel and a GNSS frame (0.15 s late, replayed at its instant)
+// every 100 ms, on a steady pass with soil noise: the mean over 100 steps, and with the knot
+// test (knot_llr, its replays from each wheel frame within knot_window_s at every GNSS frame).
+void speed_fusion_100ms(benchmark::State& state, double knot_llr) {
+  spray::control::SpeedFusionParams p;
+  p.wheel_sigma_mps = 0.05;
+  p.wheel_noise_tau_s = 0.133;
+  p.manoeuvre_nis = 0.0;
+  p.jerk_psd = knot_llr > 0.0 ? 0.001 : 0.106;
+  p.manoeuvre_accel_mps2 = 0.4;
+  p.knot_llr = knot_llr;
+  spray::control::SpeedFusion f(p);
+  int64_t t_ns = 0;
+  uint32_t lcg = 1;
+  const auto noise = [&lcg] {
+    lcg = lcg * 1664525u + 1013904223u;
+    return (static_cast<double>(lcg >> 8) / 16777216.0 - 0.5) * 0.2;
+  };
+  const auto hundred = [&] {
+    for (int i = 0; i < 100; ++i) {
+      t_ns += 1'000'000;
+      const bool frame = i == 99;
+      spray::control::WheelSpeedMeasurement w{2.12 + noise(), t_ns, true};
+      spray::control::GroundSpeedMeasurement g{2.0 + 0.2 * noise(), t_ns, 0.15, 0.02,
+                                               spray::control::GroundSpeedSourceKind::Gnss, true};
+      benchmark::DoNotOptimize(f.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr));
+    }
+  };
+  for (int k = 0; k < 50; ++k) hundred();  // 5 s: the histories full
+  for (auto _ : state) hundred();
+  state.SetItemsProcessed(state.iterations() * 100);
+}
+void BM_SpeedFusion100ms_knot_test(benchmark::State& s) { speed_fusion_100ms(s, 6.0); }
+void BM_SpeedFusion100ms_no_knot_test(benchmark::State& s) { speed_fusion_100ms(s, 0.0); }
+
+BENCHMARK(BM_SpeedFusion100ms_knot_test);
+BENCHMARK(BM_SpeedFusion100ms_no_knot_test);
 BENCHMARK(BM_ControlStep_smc2);
 BENCHMARK(BM_ControlStep_smc1);
 BENCHMARK(BM_ControlStep_pi);

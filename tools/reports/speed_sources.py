@@ -11,6 +11,8 @@ Seeds: every scenario seed (soil noise, slip, radar, GNSS) is replaced by one nu
     the estimators are compared on these only;
     the dropout's slip predictor (relax vs hold) was chosen on these; its L and sigma come from the
     simulated slip model;
+  - the knot test (knot_llr, jerk_psd between knots, manoeuvre_accel_mps2) and
+    setpoint_late_noise_mps were chosen on 2024 and 1001-1024 (--knot-grid prints that grid);
   - held-out seeds 6-17 (the field-pass report's held-out soil seeds): never used to choose anything.
 Printed beside the figures, on the same passes:
   - the ceiling without any speed error: the wheel and the radar both exact (no soil noise, no
@@ -18,7 +20,7 @@ Printed beside the figures, on the same passes:
   - the ideal-pressure ceiling of field_pass_limits.py (only the 1 bar floor's slow metres off).
 
   /usr/bin/python3 tools/reports/speed_sources.py [--rigd BUILD/daemon/spray-rigd] [--json out.json] [--tuning] [--dropout]
-                                                 [--phases]
+                                                 [--phases] [--knot-grid]
 --phases: where wheel + GNSS loses its on-rate distance, by phase of the pass and per ramp (tuning
 seeds, then held-out), beside the causes removed and the set point's lead on the true acceleration.
 """
@@ -36,6 +38,7 @@ from field_pass_limits import ceiling_pct
 CONFIG = "config/rig-a.toml"
 SC = "config/scenarios/"
 TUNING_SEEDS = (2024, 1001, 1002, 1003, 1004)
+KNOT_GRID_SEEDS = (2024,) + tuple(range(1001, 1025))  # tuning only: the knot test's settings
 HELD_OUT_SEEDS = tuple(range(6, 18))
 DOSE_MAX, ON_MIN, ON_MEAN_MIN = 1.0, 93.0, 94.0
 
@@ -136,8 +139,10 @@ def model_matched(text, frame_period_s=0.1):
     slopes = [(b["mps"] - a["mps"]) / (b["t_s"] - a["t_s"]) for a, b in zip(pts, pts[1:])]
     jumps = [slopes[0]] + [b - a for a, b in zip(slopes, slopes[1:])] + [slopes[-1]]
     jerk = sum(j * j for j in jumps) / (pts[-1]["t_s"] - pts[0]["t_s"])
+    # Linear-Gaussian: no knot test (its jumps are what a white jerk stands for here), and the set
+    # point's filter as it was shipped with this filter.
     sets = {"wheel_sigma_mps": var ** 0.5, "wheel_noise_tau_s": tau, "slip_q_per_m": q_slip,
-            "jerk_psd": jerk, "manoeuvre_nis": 0.0}
+            "jerk_psd": jerk, "manoeuvre_nis": 0.0, "knot_llr": 0.0, "setpoint_late_noise_mps": 0.03}
     if gn:
         sets["machine_selected_sigma_mps"] = gn.get("noise_mps", 0.0)
         sets["machine_selected_latency_s"] = gn.get("latency_s", 0.0)
@@ -342,13 +347,21 @@ def phase_block(rigd, d, variants, seeds, label):
     return res
 
 
-NOWHEEL = ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.wheel_noise_tau_s=0", "speed_fusion.manoeuvre_nis=0"]
+NOWHEEL = ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.wheel_noise_tau_s=0", "speed_fusion.manoeuvre_nis=0",
+           "speed_fusion.knot_llr=0"]
+# The fusion as shipped before the knot test: a white jerk of the field pass's mean power.
+NO_KNOT_TEST = ["speed_fusion.knot_llr=0", "speed_fusion.jerk_psd=0.106", "speed_fusion.manoeuvre_accel_mps2=0.6",
+                "speed_fusion.setpoint_late_noise_mps=0.03"]
+# The knots of the simulated profile told to the fusion (simulation only): the knot test's floor.
+KNOTS_TOLD = ["speed_fusion.diagnosis_truth=knots"]
 
 
 def phase_variants(texts, extra=()):
     """The shipped wheel + GNSS against the causes removed, wheel + radar and the ceiling."""
     g = texts["gnss"]
     return {"wheel + GNSS (shipped)": (g, []), **dict(extra),
+            "without the knot test": (g, NO_KNOT_TEST),
+            "the knots told": (g, KNOTS_TOLD),
             # One part of the set point's speed from the truth, the rest as shipped (simulation
             # only, [speed_fusion] diagnosis_truth): what that part's error costs.
             "the lead on the true acceleration": (g, ["speed_fusion.diagnosis_truth=lead_accel"]),
@@ -360,12 +373,38 @@ def phase_variants(texts, extra=()):
             "ceiling: no speed error": (exact(texts["radar"]), [])}
 
 
+def knot_grid(r, g):
+    """Wheel + GNSS over the knot test's settings, tuning seeds only. Chosen: the best mean on-rate
+    whose worst dose is no worse than without the test; ties to the smaller jerk (the profile is
+    straight between knots)."""
+    import itertools
+    print(f"Knot test grid, wheel + GNSS, tuning seeds 2024, 1001-{KNOT_GRID_SEEDS[-1]}: on-rate min / "
+          "10th percentile / mean %, dose min .. max %")
+    out = {}
+    grid = [("without the knot test", NO_KNOT_TEST)] + [
+        (f"knot_llr {h}, jerk_psd {j}, setpoint_late_noise_mps {n}, manoeuvre_accel_mps2 {v}",
+         [f"speed_fusion.knot_llr={h}", f"speed_fusion.jerk_psd={j}",
+          f"speed_fusion.setpoint_late_noise_mps={n}", f"speed_fusion.manoeuvre_accel_mps2={v}"])
+        for h, j, n, v in itertools.product((5, 6, 8, 10), (0.001, 0.003), (0.01, 0.02), (0.4, 0.6))]
+    for name, sets in grid:
+        rows = [row(r.run(g, s, sets)) for s in KNOT_GRID_SEEDS]
+        sm = summary(rows)
+        on = sorted(x["on_rate_pct"] for x in rows)
+        p10 = on[len(on) // 10]
+        out[name] = {**sm, "on_p10": p10}
+        print(f"  {name}: {sm['on_min']:.1f} / {p10:.1f} / {sm['on_mean']:.2f}, "
+              f"{sm['dose_min']:+.2f} .. {sm['dose_max']:+.2f}", flush=True)
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     add_rigd_argument(ap)
     ap.add_argument("--json", help="also write the figures here")
     ap.add_argument("--tuning", action="store_true", help="also print the tuning seeds' rows")
     ap.add_argument("--dropout", action="store_true", help="only the radar dropout's figures (≈ 20 s)")
+    ap.add_argument("--knot-grid", action="store_true",
+                    help="only the grid the knot test's settings were chosen on (tuning seeds 2024, 1001-1024, ≈ 1 min)")
     ap.add_argument("--phases", action="store_true",
                     help="only where the off-rate distance accrues, by phase of the pass (≈ 3 min)")
     a = ap.parse_args()
@@ -388,6 +427,12 @@ def main():
           + " ".join(f"{k}={v:.4g}" for k, v in model_matched(texts["gnss"]).items()) + "\n")
     with tempfile.TemporaryDirectory() as d:
         r = Runner(a.rigd, d)
+        if a.knot_grid:
+            out = {"knot_grid": knot_grid(r, texts["gnss"])}
+            if a.json:
+                with open(a.json, "w") as f:
+                    json.dump(out, f, indent=2)
+            return
         if a.phases:
             out = {"phases": {label: phase_block(a.rigd, d, phase_variants(texts), seeds, label)
                               for label, seeds in [("tuning", TUNING_SEEDS), ("held-out", HELD_OUT_SEEDS)]}}
@@ -431,8 +476,7 @@ def main():
         # Which estimator (tuning seeds only: nothing is judged on the held-out ones here). Per
         # variant the fusion's own error (before the set point's filter and lead) and the on-rate.
         g = texts["gnss"]
-        nowheel = ["speed_fusion.wheel_sigma_mps=2", "speed_fusion.wheel_noise_tau_s=0",
-                   "speed_fusion.manoeuvre_nis=0"]
+        nowheel = NOWHEEL
         exact_late = (g.replace("noise_mps = 0.02", "noise_mps = 0.0"), nowheel + ["speed_fusion.jerk_psd=30"])
         estimators = {
             "GNSS alone, raw (its latency not compensated)": (
@@ -450,7 +494,9 @@ def main():
                     "speed_fusion.jerk_psd=0.2", "speed_fusion.manoeuvre_nis=5",
                     "speed_fusion.setpoint_lead_on_fusion_accel=false"]),
             "fusion, the wheel not bridging the latency": (g, ["speed_fusion.wheel_bridges_latency=false"]),
+            "fusion without the knot test (white jerk 0.106; shipped before)": (g, NO_KNOT_TEST),
             "fusion (shipped)": (g, []),
+            "floor: the profile's knots told to the fusion (diagnosis_truth knots)": (g, KNOTS_TOLD),
             "fusion, model-matched (derived from the simulator's model)": (g, sets_of(model_matched(g))),
             "floor: exact GNSS 0.15 s late, wheel unused": exact_late,
             **{"floor: " + k: v for k, v in each_cause_removed(g).items()},
@@ -468,6 +514,8 @@ def main():
         g = texts["gnss"]
         causes = each_cause_removed(g)
         floors = {
+            "without the knot test (shipped before)": (g, NO_KNOT_TEST),
+            "the profile's knots told to the fusion": (g, KNOTS_TOLD),
             "GNSS without latency": causes["GNSS without latency"],
             "GNSS without noise": causes["GNSS without noise"],
             # The latency's own cost: the ground speed exact but 0.15 s late, the wheel not used,

@@ -58,7 +58,15 @@ struct SpeedFusionParams {
   // Coloured wheel noise and manoeuvres (tuning seeds: docs/speed.md).
   double wheel_noise_tau_s = 0.2;     // soil noise correlation time; 0: white (σ wheel_sigma_mps)
   double manoeuvre_nis = 5.0;         // ground innovation² / its variance above this: manoeuvre; 0: off
-  double manoeuvre_accel_mps2 = 0.6;  // σ added to a then
+  double manoeuvre_accel_mps2 = 0.6;  // σ added to a then (and at a detected knot)
+  // A knot (a jump of the acceleration: a ramp's start or end) detected by a generalised
+  // likelihood ratio over the measurements since each candidate instant (Willsky & Jones, IEEE
+  // TAC 1976): at each ground frame, for every wheel frame within knot_window_s, the filter is
+  // replayed from there with σ_a opened by manoeuvre_accel_mps2; the best instant whose
+  // log-likelihood gain exceeds knot_llr is taken as a knot, the filter continues from that
+  // replay. Between knots the acceleration wanders only by jerk_psd. 0: off.
+  double knot_llr = 0.0;
+  double knot_window_s = 1.5;
   // A late ground source: the wheel frames within its latency correct the current speed (true),
   // or wait for the ground speed that covers them, the latency bridged by the model alone.
   bool wheel_bridges_latency = true;
@@ -86,6 +94,8 @@ struct SpeedFusionState {
   uint64_t ground_updates = 0, ratio_updates = 0, ratio_rejected = 0;
   uint64_t manoeuvres = 0;       // ground innovations that opened σ_a
   uint64_t replays = 0;          // ground corrections made at their instant, frames replayed
+  uint64_t knots = 0;            // knots detected (knot_llr)
+  int64_t last_knot_ns = 0;      // the instant the last one was put at (a wheel frame's)
   double slip_mean = 0.0;        // μ̂ / calibration − 1: the long-run slip a silence relaxes to
 };
 
@@ -102,6 +112,10 @@ class SpeedFusion {
   // The wheel speed at t_ns from the frames seen (linear between two, the newest after them);
   // false when t_ns is older than the history (≈ 3 s) or no frame came yet.
   bool wheel_at(int64_t t_ns, double& v) const noexcept;
+  // A jump of the acceleration at t_ns (now or just before), of variance var (m²/s⁴): σ_a
+  // opened there, and again when a late ground speed replays past t_ns. A diagnosis: with the
+  // simulated profile's knots it is the filter that knows where a ramp starts and ends.
+  void open_acceleration(int64_t t_ns, double var) noexcept;
 
  private:
   struct WheelPoint {
@@ -121,6 +135,27 @@ class SpeedFusion {
   static constexpr double kWheelWhiteMps = 0.01;  // white part of a wheel frame besides n
   void predict(double dt_s) noexcept;
   void predict_into(double dt_s, double (&x)[3], double (&P)[3][3]) const noexcept;
+  // t0 → t1, σ_a opened at each opening within (t0, t1].
+  void predict_span(int64_t t0_ns, int64_t t1_ns, double (&x)[3], double (&P)[3][3]) const noexcept;
+  struct Opening {
+    int64_t t_ns = 0;
+    double var = 0.0;
+  };
+  std::array<Opening, 8> open_{};
+  std::size_t open_n_ = 0, open_head_ = 0;
+  struct GroundPoint {  // a ground correction made at its instant, for the knot test's replays
+    int64_t t_ns = 0;
+    double y = 0.0, r = 0.0;
+    bool before_frame = false;  // made live, before a wheel frame of the same instant
+  };
+  std::array<GroundPoint, 32> gp_{};
+  std::size_t gp_n_ = 0, gp_head_ = 0;
+  int64_t last_knot_ns_ = INT64_MIN;
+  // From the snapshot of age k (0 newest), with `var` added to σ_a² there: every wheel frame and
+  // ground correction since, to now; the log-likelihood of those measurements. write: the
+  // snapshots and the current state become this replay's.
+  double replay_from(std::size_t k, double var, bool write) noexcept;
+  void detect_knot() noexcept;
   // H = [1, h1, h2]; returns the innovation's normalised square.
   static double correct_into(double y, double h1, double h2, double r, double (&x)[3],
                              double (&P)[3][3]) noexcept;

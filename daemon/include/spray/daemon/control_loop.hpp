@@ -88,7 +88,7 @@ struct ControlLoopConfig {
   bool fused_lead_on_fusion_accel = false;
   // speed fusion, a diagnosis in simulation: one part of the fused set-point speed taken from
   // the truth (set_speed_truth), to measure what that part's error costs on the same passes.
-  enum class SpeedTruth : uint8_t { None, LeadAccel, Speed };
+  enum class SpeedTruth : uint8_t { None, LeadAccel, Speed, Knots };
   SpeedTruth speed_truth = SpeedTruth::None;
 };
 
@@ -269,6 +269,7 @@ class ControlLoop {
   double p_true_bar_ = -1.0;
   double v_true_mps_ = std::numeric_limits<double>::quiet_NaN();  // speed fusion diagnosis
   double a_true_mps2_ = std::numeric_limits<double>::quiet_NaN();
+  double a_knot_mps2_ = 0.0;  // the true acceleration as of the last knot given to the fusion
   int64_t telemetry_period_ns_, status_period_ns_;
   int64_t next_telemetry_ns_ = 0, next_status_ns_ = 0;
   uint32_t last_status_faults_ = 0;
