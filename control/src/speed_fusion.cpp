@@ -199,7 +199,7 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
   ++st_.replays;
 }
 
-double SpeedFusion::replay_from(std::size_t k, double var, bool write) noexcept {
+double SpeedFusion::replay_from(std::size_t k, double var, bool write, double* prefix) noexcept {
   Snapshot& base = snap_[(snap_head_ + kHistory - 1 - k) % kHistory];
   double x[3] = {base.x[0], base.x[1], base.x[2]};
   double P[3][3];
@@ -235,6 +235,7 @@ double SpeedFusion::replay_from(std::size_t k, double var, bool write) noexcept 
   for (std::size_t i = k; i-- > 0;) {
     Snapshot& sn = snap_[(snap_head_ + kHistory - 1 - i) % kHistory];
     ground_until(sn.t_ns, false);
+    if (prefix != nullptr) prefix[i] = sum;
     predict_span(at, sn.t_ns, x, P);
     at = sn.t_ns;
     if (write) {
@@ -263,12 +264,22 @@ void SpeedFusion::detect_knot() noexcept {
   if (snap_n_ < 2 || !(var > 0.0)) return;
   const int64_t newest = snap_[(snap_head_ + kHistory - 1) % kHistory].t_ns;
   const auto window = static_cast<int64_t>(p_.knot_window_s * 1e9);
+  std::size_t n = 0;  // candidates: the wheel frames within the window, after the last knot
+  while (n < snap_n_) {
+    const int64_t t = snap_[(snap_head_ + kHistory - 1 - n) % kHistory].t_ns;
+    if (newest - t > window || t <= last_knot_ns_) break;
+    ++n;
+  }
+  if (n == 0) return;
+  // No jump: one replay from the oldest candidate, split at each newer one (the snapshots are
+  // that filter's states, so its sum from snapshot k on is the replay from k's).
+  double prefix[kHistory] = {};
+  const double total = replay_from(n - 1, 0.0, false, prefix);
+  prefix[n - 1] = 0.0;
   double best = p_.knot_llr;
   std::size_t best_k = kHistory;
-  for (std::size_t k = 0; k < snap_n_; ++k) {
-    const int64_t t = snap_[(snap_head_ + kHistory - 1 - k) % kHistory].t_ns;
-    if (newest - t > window || t <= last_knot_ns_) break;
-    const double gain = replay_from(k, var, false) - replay_from(k, 0.0, false);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double gain = replay_from(k, var, false) - (total - prefix[k]);
     if (gain > best) {
       best = gain;
       best_k = k;

@@ -99,6 +99,29 @@ TEST(SpeedFusionClosedLoop, TheLeadsAccelerationIsWhereTheGnssCaseLosesItsOnRate
   EXPECT_LE(std::fabs(dose(truth.report)), 1.0);
 }
 
+// The knot test (rig A's [speed_fusion] knot_llr): the field pass's ramps have 7 knots it can
+// see (0, 3, 18, 20, 25, 27 and 37 s; the stop at 40 s ends the pass). It finds them, on-rate
+// rises against the same filter without it, and the knots told (diagnosis) bound it from above.
+TEST(SpeedFusionClosedLoop, TheKnotTestFindsTheRampsKnotsAndRaisesTheGnssOnRate) {
+  const auto on = [](const nlohmann::json& r) { return r.at("control").at("on_rate_distance_pct").get<double>(); };
+  const auto shipped = run("field-pass-slip-gnss");
+  const auto knots = shipped.at("speed").at("knots").get<uint64_t>();
+  EXPECT_GE(knots, 6u);
+  EXPECT_LE(knots, 10u);
+  const auto without = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass-slip-gnss.toml", "",
+                                       {"speed_fusion.knot_llr=0", "speed_fusion.jerk_psd=0.106",
+                                        "speed_fusion.manoeuvre_accel_mps2=0.6",
+                                        "speed_fusion.setpoint_late_noise_mps=0.03"});
+  const auto told = run_closed_loop("config/rig-a.toml", "config/scenarios/field-pass-slip-gnss.toml", "",
+                                    {"speed_fusion.diagnosis_truth=knots"});
+  std::printf("  on-rate: shipped %.2f %% (%llu knots), without the knot test %.2f %%, the knots told %.2f %%\n",
+              on(shipped), static_cast<unsigned long long>(knots), on(without.report), on(told.report));
+  EXPECT_EQ(without.report.at("speed").at("knots").get<uint64_t>(), 0u);
+  EXPECT_GT(on(shipped), on(without.report) + 0.3);
+  EXPECT_GT(on(told.report), on(shipped) + 1.0);
+  EXPECT_LE(std::fabs(dose(shipped)), 1.0);
+}
+
 // ISO 11783-7: a machine selected speed whose source is the wheel (0) is no ground reference.
 TEST(SpeedFusionClosedLoop, AMachineSelectedWheelSpeedIsNotAGroundSource) {
   std::ifstream in(spray::test::source_path("config/scenarios/field-pass-slip-gnss.toml"));

@@ -229,6 +229,7 @@ def each_summary(runner, variants, seeds):
 PHASES = ("ramp start (first 0.5 s)", "ramp middle", "ramp end (last 0.5 s)", "after a ramp (1 s)",
           "section change (1.5 s)", "wet-patch edge (±1 s)", "wet patch", "steady speed")
 Q_REF, P_REF, SPACING = 1.2, 3.0, 0.5  # rig A: ISO 03 nozzles, 0.5 m (config/rig-a.toml [nozzles])
+NOZZLES_PER_SECTION = 3  # rig A: 12 nozzles in 4 sections
 
 
 def phase_of(t, s, ramps, changes, edges, patch):
@@ -268,25 +269,29 @@ def phase_breakdown(rigd, text, path, csv_path, sets):
                               ("t_s", "p_true_bar", "speed_filt_mps", "target_rate_lpha", "sections_fb"))
         for line in f:
             c = line.split(",")  # no section open (the first half second): not sprayed
-            rows.append((float(c[it]), float(c[ip]), float(c[iv]), float(c[ir]) if int(c[io]) else 0.0))
+            rows.append((float(c[it]), float(c[ip]), float(c[iv]), float(c[ir]) if int(c[io]) else 0.0,
+                         NOZZLES_PER_SECTION * bin(int(c[io])).count("1")))
     s, t_prev, trace = 0.0, rows[0][0] - 0.001, []
-    for t, p, vs, rate in rows:
+    for t, p, vs, rate, n in rows:
         v = v_true(t)
         dt, t_prev = t - t_prev, t
         s += v * dt
-        trace.append((t, s, v, dt, p, vs, rate))
+        trace.append((t, s, v, dt, p, vs, rate, n))
     # the distance at which the wet patch's edges are crossed, as times
     edges = [next((t for t, x, *_ in trace if x >= m), None) for a, b in patch for m in (a, b)]
     edges = [e for e in edges if e is not None]
-    out = {k: {"m": 0.0, "off_m": 0.0, "err": 0.0, "err2": 0.0} for k in PHASES}
+    out = {k: {"m": 0.0, "off_m": 0.0, "err": 0.0, "err2": 0.0, "excess_l": 0.0} for k in PHASES}
     # per ramp, with the second after it
     per_ramp = {f"{a['mps']:g} -> {b['mps']:g} m/s ({a['t_s']:g}-{b['t_s']:g} s)": [a["t_s"], b["t_s"] + 1.0, 0.0]
                 for a, b in zip(pts, pts[1:]) if a["mps"] != b["mps"]}
-    total = off = 0.0
-    for t, x, v, dt, p, vs, rate in trace:
+    total = off = target_l = 0.0
+    for t, x, v, dt, p, vs, rate, n in trace:
         if v <= 0.0 or not rate > 0.0:
             continue
         q = Q_REF * math.sqrt(max(p, 0.0) / P_REF)
+        # the dose: volume applied against the target's over the area of the open sections
+        want = rate * v * n * SPACING * dt / 1e4
+        target_l += want
         bad = abs(q * 1e4 / (60.0 * v * SPACING) - rate) > 0.05 * rate
         b = out[phase_of(t, x, ramps, changes, edges, patch)]
         e = 100.0 * (vs - v) / v
@@ -294,11 +299,14 @@ def phase_breakdown(rigd, text, path, csv_path, sets):
         b["off_m"] += v * dt if bad else 0.0
         b["err"] += e * v * dt
         b["err2"] += e * e * v * dt
+        b["excess_l"] += n * q * dt / 60.0 - want
         total += v * dt
         off += v * dt if bad else 0.0
         for w in per_ramp.values():
             if bad and w[0] <= t < w[1]:
                 w[2] += v * dt
+    for b in out.values():
+        b["dose_pct"] = 100.0 * b["excess_l"] / target_l if target_l > 0.0 else 0.0
     return {"phases": out, "sprayed_m": total, "ramps": {k: w[2] for k, w in per_ramp.items()}, "on_rate_trace_pct": 100.0 * (1.0 - off / total),
             "on_rate_report_pct": rep["control"]["on_rate_distance_pct"]}
 
@@ -320,7 +328,9 @@ def phase_block(rigd, d, variants, seeds, label):
             agg[k] = {"distance_pct": 100.0 * m / sum(p["sprayed_m"] for p in per),
                       "off_rate_pct": sum(100.0 * p["phases"][k]["off_m"] / p["sprayed_m"] for p in per) / len(per),
                       "speed_error_mean_pct": sum(p["phases"][k]["err"] for p in per) / m if m else 0.0,
-                      "speed_error_rms_pct": (sum(p["phases"][k]["err2"] for p in per) / m) ** 0.5 if m else 0.0}
+                      "speed_error_rms_pct": (sum(p["phases"][k]["err2"] for p in per) / m) ** 0.5 if m else 0.0,
+                      "dose_pct_mean": sum(p["phases"][k]["dose_pct"] for p in per) / len(per),
+                      "dose_pct_max": max(p["phases"][k]["dose_pct"] for p in per)}
         ramps = {k: sum(100.0 * p["ramps"][k] / p["sprayed_m"] for p in per) / len(per) for k in per[0]["ramps"]}
         res[name] = {"phases": agg, "ramps": ramps,
                      "on_rate_trace_pct": sum(p["on_rate_trace_pct"] for p in per) / len(per),
@@ -339,6 +349,15 @@ def phase_block(rigd, d, variants, seeds, label):
     print("| on-rate mean: trace (report) [report's min] | | " + " | ".join(
         f"{res[n]['on_rate_trace_pct']:.2f} ({res[n]['on_rate_report_pct']:.2f}) [{res[n]['on_rate_report_min_pct']:.1f}]"
         for n in names) + " |")
+    print(f"\nThe dose by phase ({label} seeds): (volume applied - the target's) in that phase, % of the "
+          "pass's target volume, mean [largest] over the seeds (a column's means sum to the trace's dose error)")
+    print("| phase | " + " | ".join(names) + " |")
+    print("|---|" + "---|" * len(names))
+    for k in PHASES:
+        print(f"| {k} | " + " | ".join(f"{res[n]['phases'][k]['dose_pct_mean']:+.3f} [{res[n]['phases'][k]['dose_pct_max']:+.3f}]"
+                                      for n in names) + " |")
+    print("| sum of the means | " + " | ".join(f"{sum(res[n]['phases'][k]['dose_pct_mean'] for k in PHASES):+.3f}"
+                                           for n in names) + " |")
     print(f"\nThe same per ramp ({label} seeds), the ramp and the second after it: off-rate % of the sprayed distance")
     print("| ramp | " + " | ".join(names) + " |")
     print("|---|" + "---|" * len(names))

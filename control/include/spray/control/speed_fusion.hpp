@@ -153,8 +153,9 @@ class SpeedFusion {
   int64_t last_knot_ns_ = INT64_MIN;
   // From the snapshot of age k (0 newest), with `var` added to σ_a² there: every wheel frame and
   // ground correction since, to now; the log-likelihood of those measurements. write: the
-  // snapshots and the current state become this replay's.
-  double replay_from(std::size_t k, double var, bool write) noexcept;
+  // snapshots and the current state become this replay's. prefix (size kHistory): for each newer
+  // snapshot i, the log-likelihood of the measurements before it (to split one replay's sum).
+  double replay_from(std::size_t k, double var, bool write, double* prefix = nullptr) noexcept;
   void detect_knot() noexcept;
   // H = [1, h1, h2]; returns the innovation's normalised square.
   static double correct_into(double y, double h1, double h2, double r, double (&x)[3],
