@@ -217,24 +217,26 @@ TEST(SpeedFusion, RejectsBadParameters) {
   EXPECT_THROW(SpeedFusion({.knot_window_s = 0.0}), std::invalid_argument);
 }
 
-// The field pass's soil noise: ±0.1 m/s uniform drawn every 0.2 s, linear between draws
-// (coloured), a wheel factor of 1.06, and a GNSS speed σ 0.02 m/s, 0.15 s late; 1 ms steps.
-// Returns the RMS of (fused − true) / true over the ramps and holds after 5 s.
-double coloured_drive(const SpeedFusionParams& p, SpeedFusionState* end = nullptr,
-                      double claimed_latency_s = 0.15) {
+namespace {
+
+// The knot test's drive: the field pass's soil noise and a GNSS σ 0.02 m/s 0.15 s late, as in
+// below, on a speed profile v(t); the instants the knots were put at, and when each was
+// found. Returns the RMS of (fused − true) / true after 5 s.
+struct KnotFound {
+  double at_s, found_s;
+};
+template <class V>
+double knot_drive(const SpeedFusionParams& p, V v_of, double seconds, uint64_t seed,
+                  std::vector<KnotFound>* found = nullptr, double claimed_latency_s = 0.15,
+                  SpeedFusionState* end_state = nullptr) {
   SpeedFusion fusion(p);
-  std::mt19937_64 rng{11};
+  std::mt19937_64 rng{seed};
   std::uniform_real_distribution<double> soil{-0.1, 0.1};
   std::normal_distribution<double> gnss{0.0, 0.02};
-  auto v_of = [](double t) {
-    if (t < 8.0) return 2.0;
-    if (t < 10.0) return 2.0 - 0.4 * (t - 8.0);  // to 1.2 m/s
-    if (t < 15.0) return 1.2;
-    if (t < 17.0) return 1.2 + 0.8 * (t - 15.0);  // to 2.8 m/s
-    return 2.8;
-  };
   double n0 = soil(rng), n1 = soil(rng), t0 = 0.0, sq = 0.0, dist = 0.0;
-  for (int64_t t_ns = 1'000'000; t_ns <= 25'000'000'000; t_ns += 1'000'000) {
+  uint64_t knots = 0;
+  const auto end = static_cast<int64_t>(seconds * 1e9);
+  for (int64_t t_ns = 1'000'000; t_ns <= end; t_ns += 1'000'000) {
     const double t = static_cast<double>(t_ns) * 1e-9;
     while (t >= t0 + 0.2) {
       t0 += 0.2;
@@ -246,14 +248,48 @@ double coloured_drive(const SpeedFusionParams& p, SpeedFusionState* end = nullpt
     GroundSpeedMeasurement g{v_of(t - 0.15) + gnss(rng), t_ns, claimed_latency_s, 0.02,
                              GroundSpeedSourceKind::Gnss, true};
     const auto& s = fusion.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
+    if (s.knots != knots && found != nullptr) {
+      found->push_back({static_cast<double>(s.last_knot_ns) * 1e-9, t});
+    }
+    knots = s.knots;
     if (t > 5.0) {
       const double e = (s.speed_mps - v_of(t)) / v_of(t);
       sq += e * e * v_of(t);
       dist += v_of(t);
     }
   }
-  if (end != nullptr) *end = fusion.state();
+  if (end_state != nullptr) *end_state = fusion.state();
   return std::sqrt(sq / dist);
+}
+
+// Rig A's shipped [speed_fusion] (config/rig-a.toml): straight between knots, the test on.
+SpeedFusionParams with_knot_test() {
+  SpeedFusionParams p;
+  p.wheel_sigma_mps = 0.05;
+  p.wheel_noise_tau_s = 0.133;
+  p.manoeuvre_nis = 0.0;
+  p.jerk_psd = 0.001;
+  p.manoeuvre_accel_mps2 = 0.4;
+  p.knot_llr = 6.0;
+  return p;
+}
+
+double ramps(double t) {  // knots at 8, 10, 15 and 17 s
+  if (t < 8.0) return 2.0;
+  if (t < 10.0) return 2.0 - 0.4 * (t - 8.0);
+  if (t < 15.0) return 1.2;
+  if (t < 17.0) return 1.2 + 0.8 * (t - 15.0);
+  return 2.8;
+}
+
+}  // namespace
+
+// The field pass's soil noise: ±0.1 m/s uniform drawn every 0.2 s, linear between draws
+// (coloured), a wheel factor of 1.06, and a GNSS speed σ 0.02 m/s, 0.15 s late; 1 ms steps.
+// Returns the RMS of (fused − true) / true over the ramps and holds after 5 s.
+double coloured_drive(const SpeedFusionParams& p, SpeedFusionState* end = nullptr,
+                      double claimed_latency_s = 0.15) {
+  return knot_drive(p, ramps, 25.0, 11, nullptr, claimed_latency_s, end);
 }
 
 TEST(SpeedFusion, TracksTheFieldPassRampsThroughColouredSoilNoiseAndALateGnss) {
@@ -279,71 +315,6 @@ TEST(SpeedFusion, ALateGroundSpeedIsAppliedAtItsInstantAndRampsOpenTheAccelerati
   EXPECT_EQ(radar.fusion.state().replays, 0u);
   EXPECT_GT(radar.fusion.state().ground_updates, 40u);
 }
-
-namespace {
-
-// The knot test's drive: the field pass's soil noise and a GNSS σ 0.02 m/s 0.15 s late, as in
-// coloured_drive, on a speed profile v(t); the instants the knots were put at, and when each was
-// found. Returns the RMS of (fused − true) / true after 5 s.
-struct KnotFound {
-  double at_s, found_s;
-};
-template <class V>
-double knot_drive(const SpeedFusionParams& p, V v_of, double seconds, uint64_t seed,
-                  std::vector<KnotFound>* found = nullptr) {
-  SpeedFusion fusion(p);
-  std::mt19937_64 rng{seed};
-  std::uniform_real_distribution<double> soil{-0.1, 0.1};
-  std::normal_distribution<double> gnss{0.0, 0.02};
-  double n0 = soil(rng), n1 = soil(rng), t0 = 0.0, sq = 0.0, dist = 0.0;
-  uint64_t knots = 0;
-  const auto end = static_cast<int64_t>(seconds * 1e9);
-  for (int64_t t_ns = 1'000'000; t_ns <= end; t_ns += 1'000'000) {
-    const double t = static_cast<double>(t_ns) * 1e-9;
-    while (t >= t0 + 0.2) {
-      t0 += 0.2;
-      n0 = n1;
-      n1 = soil(rng);
-    }
-    const bool frame = t_ns % 100'000'000 == 0;
-    WheelSpeedMeasurement w{v_of(t) * 1.06 + n0 + (n1 - n0) * (t - t0) / 0.2, t_ns, true};
-    GroundSpeedMeasurement g{v_of(t - 0.15) + gnss(rng), t_ns, 0.15, 0.02,
-                             GroundSpeedSourceKind::Gnss, true};
-    const auto& s = fusion.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
-    if (s.knots != knots && found != nullptr) {
-      found->push_back({static_cast<double>(s.last_knot_ns) * 1e-9, t});
-    }
-    knots = s.knots;
-    if (t > 5.0) {
-      const double e = (s.speed_mps - v_of(t)) / v_of(t);
-      sq += e * e * v_of(t);
-      dist += v_of(t);
-    }
-  }
-  return std::sqrt(sq / dist);
-}
-
-// Rig A's shipped [speed_fusion] (config/rig-a.toml): straight between knots, the test on.
-SpeedFusionParams with_knot_test() {
-  SpeedFusionParams p;
-  p.wheel_sigma_mps = 0.05;
-  p.wheel_noise_tau_s = 0.133;
-  p.manoeuvre_nis = 0.0;
-  p.jerk_psd = 0.001;
-  p.manoeuvre_accel_mps2 = 0.4;
-  p.knot_llr = 6.0;
-  return p;
-}
-
-double ramps(double t) {  // knots at 8, 10, 15 and 17 s
-  if (t < 8.0) return 2.0;
-  if (t < 10.0) return 2.0 - 0.4 * (t - 8.0);
-  if (t < 15.0) return 1.2;
-  if (t < 17.0) return 1.2 + 0.8 * (t - 15.0);
-  return 2.8;
-}
-
-}  // namespace
 
 TEST(SpeedFusion, TheKnotTestFindsEachRampsStartAndEndAtItsInstant) {
   const double knots[] = {8.0, 10.0, 15.0, 17.0};
