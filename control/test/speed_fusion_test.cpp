@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -365,6 +366,48 @@ TEST(SpeedFusion, WithTheKnotTestTheRampsAreTrackedCloserThanByAWhiteJerk) {
   SpeedFusionParams blind = with_knot_test();
   blind.knot_llr = 0.0;
   EXPECT_GT(knot_drive(blind, ramps, 25.0, 1), knot_drive(with_knot_test(), ramps, 25.0, 1));
+}
+
+// The knot test's settings against the profile's shape (docs/speed.md, Known limits). Rig A's
+// (straight between knots, jerk 0.001) suits straight ramps; on a speed that wanders smoothly it
+// costs against the linear filter. With the linear filter's white jerk the test is that filter
+// where nothing jumps, and still gains on ramps. Prints the table; five seeds of 60 s each.
+TEST(SpeedFusion, TheKnotTestAgainstTheLinearFilterOnSmoothAndRampedSpeeds) {
+  SpeedFusionParams linear = with_knot_test();
+  linear.knot_llr = 0.0;
+  linear.jerk_psd = 0.106;
+  linear.manoeuvre_accel_mps2 = 0.6;
+  SpeedFusionParams knots_on_white_jerk = with_knot_test();
+  knots_on_white_jerk.jerk_psd = 0.106;
+  struct Profile {
+    const char* name;
+    double (*v)(double);
+  };
+  const Profile profiles[] = {
+      {"steady 2 m/s", [](double) { return 2.0; }},
+      {"2 ± 0.4 m/s, 8-s sine", [](double t) { return 2.0 + 0.4 * std::sin(2.0 * M_PI * t / 8.0); }},
+      {"2 ± 0.4 m/s, 4-s sine", [](double t) { return 2.0 + 0.4 * std::sin(2.0 * M_PI * t / 4.0); }},
+      {"2 ± 0.1 m/s, 3-s sine", [](double t) { return 2.0 + 0.1 * std::sin(2.0 * M_PI * t / 3.0); }},
+      {"2 → 1.2 m/s, 3-s S-curves", [](double t) {
+         const double x = std::fmod(t, 20.0);
+         const double u = std::clamp((x - 10.0) / 3.0, 0.0, 1.0);
+         return x < 10.0 ? 2.0 : 2.0 - 0.8 * (0.5 - 0.5 * std::cos(M_PI * u));
+       }},
+      {"the field pass's ramps", ramps},
+  };
+  const auto rms = [](const SpeedFusionParams& p, double (*v)(double)) {
+    double sum = 0.0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) sum += knot_drive(p, v, 60.0, seed);
+    return 100.0 * sum / 5.0;
+  };
+  std::printf("  fused speed error RMS %%: rig A (knots, jerk 0.001) | knots on jerk 0.106 | linear (jerk 0.106)\n");
+  for (const Profile& pr : profiles) {
+    const double a = rms(with_knot_test(), pr.v), b = rms(knots_on_white_jerk, pr.v), c = rms(linear, pr.v);
+    std::printf("  %-28s %5.2f | %5.2f | %5.2f\n", pr.name, a, b, c);
+    EXPECT_LE(b, c * 1.02) << pr.name;  // the test on the linear filter's jerk: never worse
+  }
+  EXPECT_LT(rms(knots_on_white_jerk, profiles[4].v), 0.8 * rms(linear, profiles[4].v));
+  EXPECT_GT(rms(with_knot_test(), profiles[1].v), rms(linear, profiles[1].v));  // the cost, stated
 }
 
 TEST(WheelCalibrationLearner, LearnsTheFactorWithin0p3PercentOverA100mRun) {
