@@ -167,7 +167,10 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
   if (live) {
     // No latency, or older than the history: at the current state, v(t − L) ≈ v − a·L.
     open_if_manoeuvre(x_, P_, -g.latency_s);
-    correct_into(g.speed_mps, -g.latency_s, 0.0, r, x_, P_);
+    const double h1 = -g.latency_s;
+    const double sv = P_[0][0] + 2.0 * h1 * P_[0][1] + h1 * h1 * P_[1][1] + r;
+    const double nis = correct_into(g.speed_mps, h1, 0.0, r, x_, P_);
+    st_.ground_loglik = sv > 0.0 ? -0.5 * (nis + std::log(2.0 * M_PI * sv)) : 0.0;
     return;
   }
   // Back to the frame before t_ref (as it was before that frame), that frame, the correction at
@@ -180,7 +183,9 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
   if (base.used) correct_into(base.y, 0.0, base.hn, base.r, x, P);
   predict_span(base.t_ns, t_ref, x, P);
   open_if_manoeuvre(x, P, 0.0);
-  correct_into(g.speed_mps, 0.0, 0.0, r, x, P);
+  const double sv = P[0][0] + r;
+  const double nis = correct_into(g.speed_mps, 0.0, 0.0, r, x, P);
+  st_.ground_loglik = sv > 0.0 ? -0.5 * (nis + std::log(2.0 * M_PI * sv)) : 0.0;
   int64_t at = t_ref;
   for (std::size_t i = k; i-- > 0;) {
     Snapshot& sn = snap_[(snap_head_ + kHistory - 1 - i) % kHistory];
@@ -448,6 +453,51 @@ const SpeedFusionState& SpeedFusion::update(double dt_s, const WheelSpeedMeasure
   st_.slip = f_ / p_.wheel_calibration - 1.0;
   st_.slip_mean = mu_ / p_.wheel_calibration - 1.0;
   st_.dropout_warning = st_.ground_seen && st_.ground_age_s >= p_.dropout_warn_s;
+  return st_;
+}
+
+SpeedFusionParams SpeedFusionBank::wandering(const SpeedFusionParams& p) {
+  SpeedFusionParams w = p;
+  if (p.wandering_jerk_psd > 0.0) w.jerk_psd = p.wandering_jerk_psd;
+  return w;
+}
+
+SpeedFusionBank::SpeedFusionBank(const SpeedFusionParams& params)
+    : straight_(params), wandering_(wandering(params)), two_(params.wandering_jerk_psd > 0.0) {
+  check(params.wandering_jerk_psd, "wandering_jerk_psd", false);
+  if (!(params.model_forgetting > 0.0 && params.model_forgetting < 1.0)) {
+    throw std::invalid_argument("SpeedFusionParams.model_forgetting must lie within (0, 1)");
+  }
+  st_ = straight_.state();
+}
+
+void SpeedFusionBank::open_acceleration(int64_t t_ns, double var) noexcept {
+  straight_.open_acceleration(t_ns, var);
+  if (two_) wandering_.open_acceleration(t_ns, var);
+}
+
+const SpeedFusionState& SpeedFusionBank::update(double dt_s, const WheelSpeedMeasurement* wheel,
+                                                const GroundSpeedMeasurement* ground) noexcept {
+  const uint64_t seen = straight_.state().ground_updates;
+  const SpeedFusionState& a = straight_.update(dt_s, wheel, ground);
+  st_ = a;
+  if (!two_) return st_;
+  const SpeedFusionState& b = wandering_.update(dt_s, wheel, ground);
+  if (a.ground_updates != seen) {
+    const double lam = straight_.params().model_forgetting;
+    score_s_ = lam * score_s_ + a.ground_loglik;
+    score_w_ = lam * score_w_ + b.ground_loglik;
+  }
+  const double m = std::max(score_s_, score_w_);
+  const double es = std::exp(score_s_ - m), ew = std::exp(score_w_ - m);
+  const double w = es / (es + ew);
+  st_.straight_weight = w;
+  st_.speed_mps = w * a.speed_mps + (1.0 - w) * b.speed_mps;
+  st_.accel_mps2 = w * a.accel_mps2 + (1.0 - w) * b.accel_mps2;
+  // The mixture's spread: each model's variance and its distance from the mean.
+  const double da = a.speed_mps - st_.speed_mps, db = b.speed_mps - st_.speed_mps;
+  st_.speed_sigma_mps = std::sqrt(w * (a.speed_sigma_mps * a.speed_sigma_mps + da * da) +
+                                  (1.0 - w) * (b.speed_sigma_mps * b.speed_sigma_mps + db * db));
   return st_;
 }
 

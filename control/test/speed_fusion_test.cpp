@@ -229,8 +229,10 @@ struct KnotFound {
 template <class V>
 double knot_drive(const SpeedFusionParams& p, V v_of, double seconds, uint64_t seed,
                   std::vector<KnotFound>* found = nullptr, double claimed_latency_s = 0.15,
-                  SpeedFusionState* end_state = nullptr) {
-  SpeedFusion fusion(p);
+                  SpeedFusionState* end_state = nullptr, double* straight_weight = nullptr) {
+  SpeedFusionBank fusion(p);  // one model unless p.wandering_jerk_psd > 0
+  double weight = 0.0;
+  int64_t weighed = 0;
   std::mt19937_64 rng{seed};
   std::uniform_real_distribution<double> soil{-0.1, 0.1};
   std::normal_distribution<double> gnss{0.0, 0.02};
@@ -257,9 +259,12 @@ double knot_drive(const SpeedFusionParams& p, V v_of, double seconds, uint64_t s
       const double e = (s.speed_mps - v_of(t)) / v_of(t);
       sq += e * e * v_of(t);
       dist += v_of(t);
+      weight += s.straight_weight;
+      ++weighed;
     }
   }
   if (end_state != nullptr) *end_state = fusion.state();
+  if (straight_weight != nullptr) *straight_weight = weight / static_cast<double>(weighed);
   return std::sqrt(sq / dist);
 }
 
@@ -400,14 +405,64 @@ TEST(SpeedFusion, TheKnotTestAgainstTheLinearFilterOnSmoothAndRampedSpeeds) {
     for (uint64_t seed = 1; seed <= 5; ++seed) sum += knot_drive(p, v, 60.0, seed);
     return 100.0 * sum / 5.0;
   };
-  std::printf("  fused speed error RMS %%: rig A (knots, jerk 0.001) | knots on jerk 0.106 | linear (jerk 0.106)\n");
+  SpeedFusionParams both = with_knot_test();  // the two models (SpeedFusionBank)
+  both.wandering_jerk_psd = 0.106;
+  std::printf("  fused speed error RMS %%: rig A (knots, jerk 0.001) | knots on jerk 0.106 | linear (jerk 0.106)"
+              " | both models [the straight one's weight]\n");
   for (const Profile& pr : profiles) {
     const double a = rms(with_knot_test(), pr.v), b = rms(knots_on_white_jerk, pr.v), c = rms(linear, pr.v);
-    std::printf("  %-28s %5.2f | %5.2f | %5.2f\n", pr.name, a, b, c);
+    double w = 0.0;
+    double d = 0.0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      double ws = 0.0;
+      d += 100.0 * knot_drive(both, pr.v, 60.0, seed, nullptr, 0.15, nullptr, &ws) / 5.0;
+      w += ws / 5.0;
+    }
+    std::printf("  %-28s %5.2f | %5.2f | %5.2f | %5.2f [%.2f]\n", pr.name, a, b, c, d, w);
     EXPECT_LE(b, c * 1.02) << pr.name;  // the test on the linear filter's jerk: never worse
+    EXPECT_LE(d, std::min(a, c) * 1.1) << pr.name;  // both models: within 10 % of the better one
   }
   EXPECT_LT(rms(knots_on_white_jerk, profiles[4].v), 0.8 * rms(linear, profiles[4].v));
   EXPECT_GT(rms(with_knot_test(), profiles[1].v), rms(linear, profiles[1].v));  // the cost, stated
+}
+
+TEST(SpeedFusionBank, OneModelIsTheFusionItself) {
+  SpeedFusionParams p = with_knot_test();
+  SpeedFusion one(p);
+  SpeedFusionBank bank(p);
+  EXPECT_FALSE(bank.two_models());
+  std::mt19937_64 rng{3};
+  std::normal_distribution<double> n{0.0, 0.03};
+  for (int64_t t_ns = 1'000'000; t_ns <= 20'000'000'000; t_ns += 1'000'000) {
+    const double t = static_cast<double>(t_ns) * 1e-9;
+    const bool frame = t_ns % 100'000'000 == 0;
+    const double v = ramps(t);
+    WheelSpeedMeasurement w{v * 1.05 + n(rng), t_ns, true};
+    GroundSpeedMeasurement g{ramps(t - 0.15) + n(rng), t_ns, 0.15, 0.02, GroundSpeedSourceKind::Gnss, true};
+    const auto& a = one.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
+    const auto& b = bank.update(1e-3, frame ? &w : nullptr, frame ? &g : nullptr);
+    ASSERT_EQ(a.speed_mps, b.speed_mps) << t;
+    ASSERT_EQ(a.accel_mps2, b.accel_mps2) << t;
+    ASSERT_EQ(b.straight_weight, 1.0);
+  }
+}
+
+TEST(SpeedFusionBank, WeighsTheStraightModelWhereTheSpeedHoldsAndTheWanderingOneOnASine) {
+  SpeedFusionParams both = with_knot_test();
+  both.wandering_jerk_psd = 0.106;
+  EXPECT_TRUE(SpeedFusionBank(both).two_models());
+  double steady = 0.0, sine = 0.0;
+  knot_drive(both, constant(2.0), 60.0, 1, nullptr, 0.15, nullptr, &steady);
+  knot_drive(both, [](double t) { return 2.0 + 0.4 * std::sin(2.0 * M_PI * t / 4.0); }, 60.0, 1,
+             nullptr, 0.15, nullptr, &sine);
+  EXPECT_GT(steady, 0.8);
+  EXPECT_LT(sine, 0.2);
+}
+
+TEST(SpeedFusionBank, RejectsBadParameters) {
+  EXPECT_THROW(SpeedFusionBank({.wandering_jerk_psd = -1.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusionBank({.model_forgetting = 1.0}), std::invalid_argument);
+  EXPECT_THROW(SpeedFusionBank({.model_forgetting = 0.0}), std::invalid_argument);
 }
 
 TEST(WheelCalibrationLearner, LearnsTheFactorWithin0p3PercentOverA100mRun) {

@@ -811,6 +811,8 @@ constexpr KeyMeaning kKeyMeanings[] = {
     {"speed_fusion.manoeuvre_accel_mps2", "1-sigma added to the acceleration then, and at a detected knot", ""},
     {"speed_fusion.knot_llr", "a ramp's start or end (a jump of the acceleration) detected when the log-likelihood gain of opening the acceleration at a past wheel frame exceeds this (generalised likelihood ratio); 0: off", ""},
     {"speed_fusion.knot_window_s", "how far back the knot test looks for the jump's instant", ""},
+    {"speed_fusion.wandering_jerk_psd", "a second speed model beside jerk_psd's, for a speed that wanders smoothly; the two weighted by how well each predicts the ground speed (multiple-model adaptive estimation); 0: one model", "m²/s⁵"},
+    {"speed_fusion.model_forgetting", "how much of each model's past score a ground frame keeps (0.95: about the last 20 frames)", ""},
     {"speed_fusion.wheel_bridges_latency", "wheel frames within a late ground source's latency correct the speed at once; false = they wait for it", ""},
     {"speed_fusion.setpoint_late_noise_mps", "set point's speed filter on the fused speed, with a late ground source (GNSS): frame noise", ""},
     // speed fusion: preview lead on the fusion's acceleration

@@ -830,6 +830,8 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
   f.manoeuvre_accel_mps2 = v.get_or<double>("manoeuvre_accel_mps2", f.manoeuvre_accel_mps2, {0, 10});
   f.knot_llr = v.get_or<double>("knot_llr", f.knot_llr, {0, 1e3});
   f.knot_window_s = v.get_or<double>("knot_window_s", f.knot_window_s, {0, 3, true, false});
+  f.wandering_jerk_psd = v.get_or<double>("wandering_jerk_psd", f.wandering_jerk_psd, {0, 1e4});
+  f.model_forgetting = v.get_or<double>("model_forgetting", f.model_forgetting, {0, 1, true, true});
   f.wheel_bridges_latency = v.get_or<bool>("wheel_bridges_latency", f.wheel_bridges_latency);
   l.fused_late_speed_filter = ff;  // the same, but for its frame noise
   l.fused_late_speed_filter.measurement_noise_mps =
@@ -851,7 +853,7 @@ void read_speed_fusion(const ConfigView& root, RigConfig& c) {
                   : truth == "knots"    ? Truth::Knots
                                         : Truth::None;
   checked(v, "", [&] {
-    control::SpeedFusion probe(f);
+    control::SpeedFusionBank probe(f);
     control::SpeedFilter probe2(ff);
     control::SpeedFilter probe3(l.fused_late_speed_filter);
     return 0;

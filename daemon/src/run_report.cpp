@@ -147,6 +147,7 @@ nlohmann::json speed_json(const ControlLoop& loop, const SimCoSimulation* simula
       {"ground_updates", f.ground_updates},
       {"ratio_updates", f.ratio_updates},
       {"knots", f.knots},
+      {"straight_weight", f.straight_weight},
       {"ratio_rejected", f.ratio_rejected},
       {"wheel_calibration_learnt",
        {{"factor", c.ground_distance_m() > 0.0 ? nlohmann::json(c.factor()) : nlohmann::json()},

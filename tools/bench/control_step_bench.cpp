@@ -136,7 +136,7 @@ void BM_SectionRampChange_onset_fit_no_retime(benchmark::State& s) { section_ram
 // The speed fusion's 1 ms step, a wheel and a GNSS frame (0.15 s late, replayed at its instant)
 // every 100 ms, on a steady pass with soil noise: the mean over 100 steps, and with the knot
 // test (knot_llr, its replays from each wheel frame within knot_window_s at every GNSS frame).
-void speed_fusion_100ms(benchmark::State& state, double knot_llr) {
+void speed_fusion_100ms(benchmark::State& state, double knot_llr, double wandering_jerk_psd = 0.0) {
   spray::control::SpeedFusionParams p;
   p.wheel_sigma_mps = 0.05;
   p.wheel_noise_tau_s = 0.133;
@@ -144,7 +144,8 @@ void speed_fusion_100ms(benchmark::State& state, double knot_llr) {
   p.jerk_psd = knot_llr > 0.0 ? 0.001 : 0.106;
   p.manoeuvre_accel_mps2 = 0.4;
   p.knot_llr = knot_llr;
-  spray::control::SpeedFusion f(p);
+  p.wandering_jerk_psd = wandering_jerk_psd;
+  spray::control::SpeedFusionBank f(p);  // one model unless wandering_jerk_psd > 0
   int64_t t_ns = 0;
   uint32_t lcg = 1;
   const auto noise = [&lcg] {
@@ -167,9 +168,11 @@ void speed_fusion_100ms(benchmark::State& state, double knot_llr) {
 }
 void BM_SpeedFusion100ms_knot_test(benchmark::State& s) { speed_fusion_100ms(s, 6.0); }
 void BM_SpeedFusion100ms_no_knot_test(benchmark::State& s) { speed_fusion_100ms(s, 0.0); }
+void BM_SpeedFusion100ms_two_models(benchmark::State& s) { speed_fusion_100ms(s, 6.0, 0.106); }
 
 BENCHMARK(BM_SpeedFusion100ms_knot_test);
 BENCHMARK(BM_SpeedFusion100ms_no_knot_test);
+BENCHMARK(BM_SpeedFusion100ms_two_models);
 BENCHMARK(BM_ControlStep_smc2);
 BENCHMARK(BM_ControlStep_smc1);
 BENCHMARK(BM_ControlStep_pi);

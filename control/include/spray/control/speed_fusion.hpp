@@ -67,6 +67,11 @@ struct SpeedFusionParams {
   // replay. Between knots the acceleration wanders only by jerk_psd. 0: off.
   double knot_llr = 0.0;
   double knot_window_s = 1.5;
+  // Two models of the speed (SpeedFusionBank): this one, and the same with wandering_jerk_psd
+  // for a speed that wanders smoothly; weighted by the likelihood of their ground innovations,
+  // each frame's past weighed by model_forgetting. 0: this model alone.
+  double wandering_jerk_psd = 0.0;
+  double model_forgetting = 0.95;
   // A late ground source: the wheel frames within its latency correct the current speed (true),
   // or wait for the ground speed that covers them, the latency bridged by the model alone.
   bool wheel_bridges_latency = true;
@@ -94,7 +99,9 @@ struct SpeedFusionState {
   uint64_t ground_updates = 0, ratio_updates = 0, ratio_rejected = 0;
   uint64_t manoeuvres = 0;       // ground innovations that opened σ_a
   uint64_t replays = 0;          // ground corrections made at their instant, frames replayed
+  double ground_loglik = 0.0;    // log-likelihood of the last ground speed (at its instant)
   uint64_t knots = 0;            // knots detected (knot_llr)
+  double straight_weight = 1.0;  // SpeedFusionBank: the first model's weight (1: it alone)
   int64_t last_knot_ns = 0;      // the instant the last one was put at (a wheel frame's)
   double slip_mean = 0.0;        // μ̂ / calibration − 1: the long-run slip a silence relaxes to
 };
@@ -181,6 +188,32 @@ class SpeedFusion {
   double mu_ = 1.0, mu_m_ = 0.0;  // μ̂ and the distance it has been learnt over
   double since_ratio_m_ = 0.0;     // travelled (not silent) since the last learnt ratio
   void learn_mean(double ds_m) noexcept;
+};
+
+// Multiple-model adaptive estimation (Magill, IEEE TAC 1965; Maybeck, Stochastic Models,
+// Estimation and Control vol. 2 §10.4): the speed fusion with jerk_psd (straight between knots)
+// and with wandering_jerk_psd (a speed that wanders smoothly), run side by side on the same
+// frames. Each ground speed's log-likelihood in each model adds to that model's score, the older
+// scores decaying by model_forgetting per frame, so the weights follow the driving. The speed
+// and the acceleration are the weighted means; the slip, the dropout and the disagreement are
+// the same in both (they do not depend on the speed model). Pure, no allocation in update().
+class SpeedFusionBank {
+ public:
+  explicit SpeedFusionBank(const SpeedFusionParams& params);
+  const SpeedFusionState& update(double dt_s, const WheelSpeedMeasurement* wheel,
+                                 const GroundSpeedMeasurement* ground) noexcept;
+  const SpeedFusionState& state() const noexcept { return st_; }
+  const SpeedFusionParams& params() const noexcept { return straight_.params(); }
+  bool wheel_at(int64_t t_ns, double& v) const noexcept { return straight_.wheel_at(t_ns, v); }
+  void open_acceleration(int64_t t_ns, double var) noexcept;
+  bool two_models() const noexcept { return two_; }
+
+ private:
+  static SpeedFusionParams wandering(const SpeedFusionParams& p);
+  SpeedFusion straight_, wandering_;
+  bool two_;
+  double score_s_ = 0.0, score_w_ = 0.0;
+  SpeedFusionState st_{};
 };
 
 // Learns the wheel's calibration factor (wheel distance per true metre) from a run with a ground

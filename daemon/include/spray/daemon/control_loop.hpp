@@ -184,7 +184,7 @@ class ControlLoop {
   double section_lead_s(int section, bool opening) const noexcept;
   double section_lead_max_s(bool opening) const noexcept;
   // Speed fusion: its state, and the wheel calibration learnt from the ground source so far.
-  const control::SpeedFusion& speed_fusion() const noexcept { return fusion_; }
+  const control::SpeedFusionBank& speed_fusion() const noexcept { return fusion_; }
   const control::WheelCalibrationLearner& wheel_calibration() const noexcept { return calib_; }
   struct SpeedStatusTrace {
     uint64_t published = 0, dropout = 0, disagreement = 0;  // Status snapshots, with each warning
@@ -232,7 +232,7 @@ class ControlLoop {
   control::SpeedFilter speed_filter_;
   // speed fusion
   void fuse_speed(int64_t now) noexcept;
-  control::SpeedFusion fusion_;
+  control::SpeedFusionBank fusion_;
   control::SpeedFilter fused_filter_;
   control::SpeedFilter fused_late_filter_;  // a late ground source's
   bool ground_late_ = false;                // the last ground frame was late (latency > 0)
