@@ -400,7 +400,10 @@ def knot_grid(r, g):
     print(f"Knot test grid, wheel + GNSS, tuning seeds 2024, 1001-{KNOT_GRID_SEEDS[-1]}: on-rate min / "
           "10th percentile / mean %, dose min .. max %")
     out = {}
-    grid = [("without the knot test", NO_KNOT_TEST)] + [
+    grid = [("without the knot test", NO_KNOT_TEST),
+            # for a speed that wanders smoothly (docs/speed.md, Known limits): not candidates here
+            ("the knot test on the white jerk (jerk_psd 0.106)", ["speed_fusion.jerk_psd=0.106"]),
+            ("both models (wandering_jerk_psd 0.106)", ["speed_fusion.wandering_jerk_psd=0.106"])] + [
         (f"knot_llr {h}, jerk_psd {j}, setpoint_late_noise_mps {n}, manoeuvre_accel_mps2 {v}",
          [f"speed_fusion.knot_llr={h}", f"speed_fusion.jerk_psd={j}",
           f"speed_fusion.setpoint_late_noise_mps={n}", f"speed_fusion.manoeuvre_accel_mps2={v}"])
