@@ -20,6 +20,11 @@ const char* to_string(GroundSpeedSourceKind k) noexcept {
 
 namespace {
 
+// Of an innovation of normalised square nis and variance s (a Gaussian's log-density).
+double log_likelihood(double nis, double s) noexcept {
+  return s > 0.0 ? -0.5 * (nis + std::log(2.0 * M_PI * s)) : 0.0;
+}
+
 void check(double v, const char* name, bool positive) {
   if (!std::isfinite(v) || v < 0.0 || (positive && v == 0.0)) {
     throw std::invalid_argument(std::string("SpeedFusionParams.") + name + " must be finite and " +
@@ -104,11 +109,15 @@ void SpeedFusion::predict_into(double dt, double (&x)[3], double (&P)[3][3]) con
 
 void SpeedFusion::predict(double dt) noexcept { predict_into(dt, x_, P_); }
 
-void SpeedFusion::open_acceleration(int64_t t_ns, double var) noexcept {
-  if (!(var > 0.0) || !std::isfinite(var)) return;
+void SpeedFusion::remember_opening(int64_t t_ns, double var) noexcept {
   open_[open_head_] = {t_ns, var};
   open_head_ = (open_head_ + 1) % open_.size();
   open_n_ = std::min(open_n_ + 1, open_.size());
+}
+
+void SpeedFusion::open_acceleration(int64_t t_ns, double var) noexcept {
+  if (!(var > 0.0) || !std::isfinite(var)) return;
+  remember_opening(t_ns, var);
   P_[1][1] += var;
 }
 
@@ -125,11 +134,12 @@ void SpeedFusion::predict_span(int64_t t0, int64_t t1, double (&x)[3], double (&
 }
 
 double SpeedFusion::correct_into(double y, double h1, double h2, double r, double (&x)[3],
-                                 double (&P)[3][3]) noexcept {
+                                 double (&P)[3][3], double* s_out) noexcept {
   const double h[3] = {1.0, h1, h2};
   double ph[3];
   for (int i = 0; i < 3; ++i) ph[i] = P[i][0] * h[0] + P[i][1] * h[1] + P[i][2] * h[2];
   const double s = h[0] * ph[0] + h[1] * ph[1] + h[2] * ph[2] + r;
+  if (s_out != nullptr) *s_out = s;
   if (!(s > 0.0)) return 0.0;
   const double innov = y - (x[0] + h1 * x[1] + h2 * x[2]);
   for (int i = 0; i < 3; ++i) x[i] += ph[i] / s * innov;
@@ -167,10 +177,9 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
   if (live) {
     // No latency, or older than the history: at the current state, v(t − L) ≈ v − a·L.
     open_if_manoeuvre(x_, P_, -g.latency_s);
-    const double h1 = -g.latency_s;
-    const double sv = P_[0][0] + 2.0 * h1 * P_[0][1] + h1 * h1 * P_[1][1] + r;
-    const double nis = correct_into(g.speed_mps, h1, 0.0, r, x_, P_);
-    st_.ground_loglik = sv > 0.0 ? -0.5 * (nis + std::log(2.0 * M_PI * sv)) : 0.0;
+    double sv = 0.0;
+    const double nis = correct_into(g.speed_mps, -g.latency_s, 0.0, r, x_, P_, &sv);
+    st_.ground_loglik = log_likelihood(nis, sv);
     return;
   }
   // Back to the frame before t_ref (as it was before that frame), that frame, the correction at
@@ -183,9 +192,9 @@ void SpeedFusion::correct_ground(const GroundSpeedMeasurement& g, double r) noex
   if (base.used) correct_into(base.y, 0.0, base.hn, base.r, x, P);
   predict_span(base.t_ns, t_ref, x, P);
   open_if_manoeuvre(x, P, 0.0);
-  const double sv = P[0][0] + r;
-  const double nis = correct_into(g.speed_mps, 0.0, 0.0, r, x, P);
-  st_.ground_loglik = sv > 0.0 ? -0.5 * (nis + std::log(2.0 * M_PI * sv)) : 0.0;
+  double sv = 0.0;
+  const double nis = correct_into(g.speed_mps, 0.0, 0.0, r, x, P, &sv);
+  st_.ground_loglik = log_likelihood(nis, sv);
   int64_t at = t_ref;
   for (std::size_t i = k; i-- > 0;) {
     Snapshot& sn = snap_[(snap_head_ + kHistory - 1 - i) % kHistory];
@@ -212,10 +221,10 @@ double SpeedFusion::replay_from(std::size_t k, double var, bool write, double* p
     for (int j = 0; j < 3; ++j) P[i][j] = base.P[i][j];
   P[1][1] += var;
   if (write) base.P[1][1] += var;
-  const auto ll = [](double nis, double s) { return -0.5 * (nis + std::log(s)); };
   const auto step = [&](double y, double h2, double r, double& sum) {
-    const double s = P[0][0] + 2.0 * h2 * P[0][2] + h2 * h2 * P[2][2] + r;
-    sum += ll(correct_into(y, 0.0, h2, r, x, P), s);
+    double s = 0.0;
+    const double nis = correct_into(y, 0.0, h2, r, x, P, &s);
+    sum += log_likelihood(nis, s);
   };
   double sum = 0.0;
   if (base.used) step(base.y, base.hn, base.r, sum);
@@ -272,7 +281,7 @@ void SpeedFusion::detect_knot() noexcept {
   std::size_t n = 0;  // candidates: the wheel frames within the window, after the last knot
   while (n < snap_n_) {
     const int64_t t = snap_[(snap_head_ + kHistory - 1 - n) % kHistory].t_ns;
-    if (newest - t > window || t <= last_knot_ns_) break;
+    if (newest - t > window || (st_.knots > 0 && t <= st_.last_knot_ns)) break;
     ++n;
   }
   if (n == 0) return;
@@ -291,13 +300,10 @@ void SpeedFusion::detect_knot() noexcept {
     }
   }
   if (best_k == kHistory) return;
-  replay_from(best_k, var, true);
-  last_knot_ns_ = snap_[(snap_head_ + kHistory - 1 - best_k) % kHistory].t_ns;
-  open_[open_head_] = {last_knot_ns_, var};
-  open_head_ = (open_head_ + 1) % open_.size();
-  open_n_ = std::min(open_n_ + 1, open_.size());
+  replay_from(best_k, var, true);  // opens σ_a in that snapshot; later replays pass it
+  st_.last_knot_ns = snap_[(snap_head_ + kHistory - 1 - best_k) % kHistory].t_ns;
+  remember_opening(st_.last_knot_ns, var);
   ++st_.knots;
-  st_.last_knot_ns = last_knot_ns_;
 }
 
 double SpeedFusion::ground_sigma(const GroundSpeedMeasurement& g) const noexcept {

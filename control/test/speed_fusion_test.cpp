@@ -220,9 +220,10 @@ TEST(SpeedFusion, RejectsBadParameters) {
 
 namespace {
 
-// The knot test's drive: the field pass's soil noise and a GNSS σ 0.02 m/s 0.15 s late, as in
-// below, on a speed profile v(t); the instants the knots were put at, and when each was
-// found. Returns the RMS of (fused − true) / true after 5 s.
+// A drive with the field pass's soil noise (±0.1 m/s uniform every 0.2 s, linear between draws),
+// a wheel factor of 1.06 and a GNSS σ 0.02 m/s 0.15 s late, on a speed profile v(t), 1-ms steps;
+// the instants knots were put at and when each was found, the straight model's mean weight.
+// Returns the RMS of (fused − true) / true after 5 s.
 struct KnotFound {
   double at_s, found_s;
 };

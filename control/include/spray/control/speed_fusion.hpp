@@ -150,6 +150,7 @@ class SpeedFusion {
   };
   std::array<Opening, 8> open_{};
   std::size_t open_n_ = 0, open_head_ = 0;
+  void remember_opening(int64_t t_ns, double var) noexcept;  // for the replays past t_ns
   struct GroundPoint {  // a ground correction made at its instant, for the knot test's replays
     int64_t t_ns = 0;
     double y = 0.0, r = 0.0;
@@ -157,16 +158,15 @@ class SpeedFusion {
   };
   std::array<GroundPoint, 32> gp_{};
   std::size_t gp_n_ = 0, gp_head_ = 0;
-  int64_t last_knot_ns_ = INT64_MIN;
   // From the snapshot of age k (0 newest), with `var` added to σ_a² there: every wheel frame and
   // ground correction since, to now; the log-likelihood of those measurements. write: the
   // snapshots and the current state become this replay's. prefix (size kHistory): for each newer
   // snapshot i, the log-likelihood of the measurements before it (to split one replay's sum).
   double replay_from(std::size_t k, double var, bool write, double* prefix = nullptr) noexcept;
   void detect_knot() noexcept;
-  // H = [1, h1, h2]; returns the innovation's normalised square.
+  // H = [1, h1, h2]; returns the innovation's normalised square, and its variance in *s.
   static double correct_into(double y, double h1, double h2, double r, double (&x)[3],
-                             double (&P)[3][3]) noexcept;
+                             double (&P)[3][3], double* s = nullptr) noexcept;
   void correct_ground(const GroundSpeedMeasurement& g, double r) noexcept;
   void learn_ratio(const GroundSpeedMeasurement& g) noexcept;
   double ground_sigma(const GroundSpeedMeasurement& g) const noexcept;
